@@ -1,0 +1,130 @@
+//! A checked covariance S of intended motions and its complete DoF set (eigenvectors,
+//! largest eigenvalue first), as in eq. 12-13 of Goldau & Frese (2021).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::{CompleteDofSet, CovarianceError, SignRule, apply_sign_rule};
+
+/// Relative tolerance for the symmetry check: |S_ij - S_ji| <= tol * max(1, max |S|).
+pub const SYMMETRY_TOLERANCE: f64 = 1e-6;
+
+/// A symmetric positive definite n x n matrix, validated on construction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Covariance {
+    matrix: DMatrix<f64>,
+}
+
+impl Covariance {
+    /// Checks `matrix` (finite, square, symmetric within [`SYMMETRY_TOLERANCE`], positive
+    /// definite) and symmetrises it exactly.
+    pub fn new(matrix: DMatrix<f64>) -> Result<Self, CovarianceError> {
+        let (rows, cols) = matrix.shape();
+        if rows == 0 || rows != cols {
+            return Err(CovarianceError::NotSquare { rows, cols });
+        }
+        if let Some((index, value)) = matrix.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            // nalgebra stores column-major.
+            return Err(CovarianceError::NotFinite {
+                row: index % rows,
+                col: index / rows,
+                value: *value,
+            });
+        }
+        let scale = matrix.amax().max(1.0);
+        let mut worst = (0, 0, 0.0_f64);
+        for row in 0..rows {
+            for col in row + 1..cols {
+                let difference = matrix[(row, col)] - matrix[(col, row)];
+                if difference.abs() > worst.2.abs() {
+                    worst = (row, col, difference);
+                }
+            }
+        }
+        if worst.2.abs() > SYMMETRY_TOLERANCE * scale {
+            return Err(CovarianceError::NotSymmetric {
+                row: worst.0,
+                col: worst.1,
+                difference: worst.2,
+            });
+        }
+        let symmetric = (&matrix + matrix.transpose()) * 0.5;
+        let smallest_eigenvalue = symmetric.symmetric_eigenvalues().min();
+        if smallest_eigenvalue.is_nan() || smallest_eigenvalue <= 0.0 {
+            return Err(CovarianceError::NotPositiveDefinite {
+                smallest_eigenvalue,
+            });
+        }
+        Ok(Self { matrix: symmetric })
+    }
+
+    /// The covariance layer of the paper's network: normalise each of the k vectors (each
+    /// of length n), average their outer products and add `eps * I`. The result has trace
+    /// `1 + n * eps`. Fails on no vectors, unequal lengths, or a zero or non-finite vector.
+    pub fn from_vectors(vectors: &[DVector<f64>], eps: f64) -> Result<Self, CovarianceError> {
+        let Some(first) = vectors.first() else {
+            return Err(CovarianceError::BadVectors("no vectors".into()));
+        };
+        if !(eps.is_finite() && eps > 0.0) {
+            return Err(CovarianceError::BadVectors(format!(
+                "eps must be positive, got {eps}"
+            )));
+        }
+        let n = first.len();
+        let mut sum = DMatrix::<f64>::zeros(n, n);
+        for (index, vector) in vectors.iter().enumerate() {
+            if vector.len() != n {
+                return Err(CovarianceError::BadVectors(format!(
+                    "vector {index} has length {}, expected {n}",
+                    vector.len()
+                )));
+            }
+            let norm = vector.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return Err(CovarianceError::BadVectors(format!(
+                    "vector {index} has norm {norm}"
+                )));
+            }
+            let unit = vector / norm;
+            sum += &unit * unit.transpose();
+        }
+        let matrix = sum / vectors.len() as f64 + DMatrix::identity(n, n) * eps;
+        Self::new(matrix)
+    }
+
+    /// Number of DoFs n.
+    pub fn dim(&self) -> usize {
+        self.matrix.nrows()
+    }
+
+    /// The validated symmetric matrix.
+    pub fn matrix(&self) -> &DMatrix<f64> {
+        &self.matrix
+    }
+
+    /// The complete DoF set: eigenvectors as columns, sorted by descending eigenvalue, each
+    /// oriented by `sign_rule` (with `previous` for [`SignRule::MatchPrevious`]).
+    pub fn dof_set(
+        &self,
+        sign_rule: SignRule,
+        previous: Option<&CompleteDofSet>,
+    ) -> CompleteDofSet {
+        let eigen = self.matrix.clone().symmetric_eigen();
+        let n = self.dim();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+        let mut dofs = DMatrix::<f64>::zeros(n, n);
+        let mut weights = DVector::<f64>::zeros(n);
+        for (target, &source) in order.iter().enumerate() {
+            dofs.set_column(target, &eigen.eigenvectors.column(source));
+            weights[target] = eigen.eigenvalues[source];
+        }
+        let unsigned = CompleteDofSet::from_parts(dofs, weights);
+        apply_sign_rule(unsigned, sign_rule, previous)
+    }
+
+    /// tr(D^T S D): the expected squared length of the intended motion that D can
+    /// reproduce (the quantity the top-m eigenvectors maximise).
+    pub fn captured_variance(&self, dofs: &DMatrix<f64>) -> f64 {
+        (dofs.transpose() * &self.matrix * dofs).trace()
+    }
+}

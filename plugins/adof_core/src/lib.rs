@@ -1,0 +1,29 @@
+//! adof_core: the maths of adaptive DoF mapping, generic in the number of robot DoFs n and
+//! input DoFs m, with no Bevy dependency.
+//!
+//! - [`DofMap`]: the n x m matrix D that turns an input u into a motion v = D u.
+//! - [`CompleteDofSet`]: n orthonormal DoFs (columns), largest first, with their weights;
+//!   [`ModeSet`] stacks m of them at a time into the modes a user cycles through.
+//! - [`Covariance`]: a checked symmetric positive definite S; its eigenvectors sorted by
+//!   descending eigenvalue are the complete DoF set of the paper.
+//! - [`SignRule`] and [`track_dofs`]: keeping DoFs stable across updates.
+//! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
+//! - [`reference_data`]: reader for the recorded demonstrations of the original study.
+#![warn(missing_docs)]
+
+pub mod cardinal;
+mod covariance;
+mod dof_map;
+mod dof_set;
+mod error;
+pub mod reference_data;
+mod tracking;
+
+pub use covariance::{Covariance, SYMMETRY_TOLERANCE};
+pub use dof_map::DofMap;
+pub use dof_set::{CompleteDofSet, ModeSet};
+pub use error::{CovarianceError, DimensionError};
+pub use tracking::{SignRule, apply_sign_rule, best_matching_permutation, track_dofs};
+
+/// Re-export of the linear algebra types used in the public API.
+pub use nalgebra::{DMatrix, DVector};

@@ -1,0 +1,221 @@
+//! Reader for the reference CSV format of the original study's demonstrations: a header,
+//! 12 numeric columns (a 13th empty one in some files), all-zero rows between runs.
+//!
+//! Every malformed input is reported as a [`DataError`] naming file, line and column.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Column names of the reference format, in order.
+pub const COLUMNS: [&str; 12] = [
+    "gripperX",
+    "gripperY",
+    "gripperRot",
+    "gripperGrasp",
+    "targetX",
+    "targetY",
+    "box1X",
+    "box1Y",
+    "box1Rot",
+    "box2X",
+    "box2Y",
+    "box2Rot",
+];
+
+/// One frame: the user's command on the four cardinal DoFs and the poses of goal and boxes
+/// relative to the gripper (pixels, gripper frame; angles in radians).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReferenceRow {
+    /// Forward, sideways, rotation, grasp, each in [-1, 1].
+    pub command: [f64; 4],
+    /// Goal position relative to the gripper.
+    pub target: [f64; 2],
+    /// Small box (20 px): x, y, angle relative to the gripper.
+    pub box1: [f64; 3],
+    /// Large box (30 px): x, y, angle relative to the gripper.
+    pub box2: [f64; 3],
+}
+
+impl ReferenceRow {
+    /// The 12 values in column order.
+    pub fn to_array(&self) -> [f64; 12] {
+        let [c0, c1, c2, c3] = self.command;
+        let [tx, ty] = self.target;
+        let [a0, a1, a2] = self.box1;
+        let [b0, b1, b2] = self.box2;
+        [c0, c1, c2, c3, tx, ty, a0, a1, a2, b0, b1, b2]
+    }
+
+    /// Builds a row from 12 values in column order.
+    pub fn from_array(v: [f64; 12]) -> Self {
+        Self {
+            command: [v[0], v[1], v[2], v[3]],
+            target: [v[4], v[5]],
+            box1: [v[6], v[7], v[8]],
+            box2: [v[9], v[10], v[11]],
+        }
+    }
+
+    /// Whether the user gave input in this frame (rows without input carry no label).
+    pub fn is_labelled(&self) -> bool {
+        self.command.iter().any(|&c| c != 0.0)
+    }
+}
+
+/// A run between two separator rows: consecutive frames, in order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sequence {
+    /// 1-based line number of the first row in the file.
+    pub first_line: usize,
+    /// The frames.
+    pub rows: Vec<ReferenceRow>,
+}
+
+/// What is wrong with a reference file, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataError {
+    /// The file being read.
+    pub file: PathBuf,
+    /// 1-based line number (0 when the whole file is at fault).
+    pub line: usize,
+    /// The column name, where one field is at fault.
+    pub column: Option<&'static str>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for DataError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if self.line > 0 {
+            write!(f, ":{}", self.line)?;
+        }
+        if let Some(column) = self.column {
+            write!(f, ", column {column}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for DataError {}
+
+/// Reads a reference CSV file into its sequences (separator rows removed, unlabelled rows
+/// kept: replay needs them; training drops them).
+pub fn read_file(path: &Path) -> Result<Vec<Sequence>, DataError> {
+    let text = std::fs::read_to_string(path).map_err(|error| DataError {
+        file: path.to_path_buf(),
+        line: 0,
+        column: None,
+        message: format!("cannot read: {error}"),
+    })?;
+    parse(path, &text)
+}
+
+/// Parses reference CSV `text`; `path` only names the source in errors.
+pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
+    let error = |line: usize, column: Option<&'static str>, message: String| DataError {
+        file: path.to_path_buf(),
+        line,
+        column,
+        message,
+    };
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let Some((_, header)) = lines.by_ref().find(|(_, l)| !l.trim().is_empty()) else {
+        return Err(error(0, None, "empty file: no header row".into()));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    if names.len() < COLUMNS.len() || names[..COLUMNS.len()] != COLUMNS {
+        return Err(error(
+            1,
+            None,
+            format!(
+                "header must start with {}, found {header:?}",
+                COLUMNS.join(",")
+            ),
+        ));
+    }
+    let mut sequences = Vec::new();
+    let mut current = Sequence::default();
+    for (number, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let extra_ok = fields.len() == COLUMNS.len() + 1 && fields[COLUMNS.len()].is_empty();
+        if fields.len() != COLUMNS.len() && !extra_ok {
+            return Err(error(
+                number,
+                None,
+                format!("expected {} columns, found {}", COLUMNS.len(), fields.len()),
+            ));
+        }
+        let mut values = [0.0; 12];
+        for (index, (value, field)) in values.iter_mut().zip(&fields).enumerate() {
+            let column = Some(COLUMNS[index]);
+            *value = field
+                .parse::<f64>()
+                .map_err(|_| error(number, column, format!("not a number: {field:?}")))?;
+            if !value.is_finite() {
+                return Err(error(number, column, format!("not finite: {field}")));
+            }
+        }
+        if values.iter().all(|&v| v == 0.0) {
+            if !current.rows.is_empty() {
+                sequences.push(std::mem::take(&mut current));
+            }
+            continue;
+        }
+        if current.rows.is_empty() {
+            current.first_line = number;
+        }
+        current.rows.push(ReferenceRow::from_array(values));
+    }
+    if !current.rows.is_empty() {
+        sequences.push(current);
+    }
+    if sequences.is_empty() {
+        return Err(error(0, None, "no data rows".into()));
+    }
+    Ok(sequences)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "gripperX,gripperY,gripperRot,gripperGrasp,targetX,targetY,box1X,box1Y,box1Rot,box2X,box2Y,box2Rot";
+
+    fn parse_str(text: &str) -> Result<Vec<Sequence>, DataError> {
+        parse(Path::new("demo.csv"), text)
+    }
+
+    #[test]
+    fn splits_sequences_at_zero_rows_and_accepts_blank_13th_column() {
+        let text = format!(
+            "{HEADER}, blank\n1,0,0,0,1,2,3,4,5,6,7,8,\n0,0,0,0,0,0,0,0,0,0,0,0,\n0,0,0,0,9,9,9,9,9,9,9,9,\n"
+        );
+        let sequences = parse_str(&text).unwrap();
+        assert_eq!(sequences.len(), 2);
+        assert_eq!(sequences[0].rows[0].target, [1.0, 2.0]);
+        assert!(sequences[0].rows[0].is_labelled());
+        assert!(!sequences[1].rows[0].is_labelled());
+        assert_eq!(sequences[1].first_line, 4);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_column() {
+        let bad_number = parse_str(&format!("{HEADER}\n1,0,0,0,1,2,x,4,5,6,7,8\n")).unwrap_err();
+        assert_eq!((bad_number.line, bad_number.column), (2, Some("box1X")));
+        assert!(
+            bad_number
+                .to_string()
+                .starts_with("demo.csv:2, column box1X")
+        );
+        let nan = parse_str(&format!("{HEADER}\n1,0,0,0,1,2,3,4,NaN,6,7,8\n")).unwrap_err();
+        assert_eq!(nan.column, Some("box1Rot"));
+        let short = parse_str(&format!("{HEADER}\n1,0,0\n")).unwrap_err();
+        assert_eq!((short.line, short.column), (2, None));
+        assert!(parse_str("").unwrap_err().message.contains("empty"));
+        assert!(parse_str("a,b\n").unwrap_err().message.contains("header"));
+    }
+}

@@ -1,0 +1,99 @@
+//! [`GripperState`]: what a learner or a recorder sees each step, in the dataset's format
+//! (the last command and the goal and box poses relative to the gripper) plus the 8 polar
+//! features of the original's small model.
+
+use adof_core::reference_data::ReferenceRow;
+use bevy::prelude::*;
+
+use crate::frames::{Pose2, mirror};
+use crate::scene::{GripperCommand, SceneEntities};
+
+/// The gripper-relative state of a scene, updated after every physics step. Positions in
+/// pixels and angles in radians in the dataset's gripper frame (+x towards the fingers,
+/// +y sideways as recorded, positive angles towards +y).
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
+pub struct GripperState {
+    /// The command given during the last step.
+    pub command: [f32; 4],
+    /// Goal position relative to the gripper.
+    pub target: Vec2,
+    /// Small and large box poses relative to the gripper.
+    pub boxes: [Pose2; 2],
+}
+
+impl GripperState {
+    /// The state from world poses (gripper, goal position, boxes) and a command.
+    pub fn from_world(command: [f32; 4], gripper: Pose2, goal: Vec2, boxes: [Pose2; 2]) -> Self {
+        Self {
+            command,
+            target: mirror(gripper.relative(&Pose2::new(goal, gripper.angle))).position,
+            boxes: boxes.map(|b| mirror(gripper.relative(&b))),
+        }
+    }
+
+    /// The 12 numbers of the reference format, in column order.
+    pub fn to_row(&self) -> [f32; 12] {
+        let [a, b] = self.boxes;
+        let [c0, c1, c2, c3] = self.command;
+        [
+            c0,
+            c1,
+            c2,
+            c3,
+            self.target.x,
+            self.target.y,
+            a.position.x,
+            a.position.y,
+            a.angle,
+            b.position.x,
+            b.position.y,
+            b.angle,
+        ]
+    }
+
+    /// As a [`ReferenceRow`] (for recording and comparison with the data).
+    pub fn to_reference_row(&self) -> ReferenceRow {
+        ReferenceRow::from_array(self.to_row().map(f64::from))
+    }
+
+    /// The original's 8 features: 10 / distance and bearing / pi of the goal and each box,
+    /// then each box's relative rotation / pi. Distances below 1 px count as 1 px.
+    pub fn polar_features(&self) -> [f32; 8] {
+        use std::f32::consts::PI;
+        let polar = |p: Vec2| [10.0 / p.length().max(1.0), p.y.atan2(p.x) / PI];
+        let [t0, t1] = polar(self.target);
+        let [a0, a1] = polar(self.boxes[0].position);
+        let [b0, b1] = polar(self.boxes[1].position);
+        [
+            t0,
+            t1,
+            a0,
+            a1,
+            b0,
+            b1,
+            self.boxes[0].angle / PI,
+            self.boxes[1].angle / PI,
+        ]
+    }
+}
+
+pub(crate) fn observe_state(
+    scenes: Query<&SceneEntities>,
+    transforms: Query<&Transform>,
+    mut grippers: Query<(&GripperCommand, &mut GripperState)>,
+) {
+    for parts in &scenes {
+        let pose = |e: Entity| transforms.get(e).map(Pose2::from_transform);
+        let (Ok(gripper), Ok(goal), Ok(small), Ok(large)) = (
+            pose(parts.gripper),
+            pose(parts.goal),
+            pose(parts.boxes[0]),
+            pose(parts.boxes[1]),
+        ) else {
+            continue;
+        };
+        if let Ok((command, mut state)) = grippers.get_mut(parts.gripper) {
+            *state = GripperState::from_world(command.0, gripper, goal.position, [small, large]);
+        }
+    }
+}

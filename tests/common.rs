@@ -1,0 +1,88 @@
+//! Shared helpers: headless apps with manual fixed steps, scene access, fixtures.
+
+use std::path::PathBuf;
+
+use adof_sim::headless::headless_app;
+use adof_sim::{GripperCommand, Layout, ResetScene, SceneEntities, SimPlugin};
+use bevy::app::Plugins;
+use bevy::prelude::*;
+
+/// The committed fixture folder of reference data.
+pub fn fixture(relative: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/reference-2d")
+        .join(relative)
+}
+
+/// A headless app with `plugins`, one fixed step per `app.update()`, after its first
+/// update (scenes spawned and populated).
+pub fn app<M>(plugins: impl Plugins<M>) -> App {
+    let mut app = headless_app(plugins, 1);
+    app.update();
+    app
+}
+
+/// An app with one scene from `seed`.
+pub fn one_scene_app(seed: u64) -> App {
+    app(SimPlugin { seed, ..default() })
+}
+
+/// All scenes of the app with their parts, in spawn order.
+pub fn scenes(app: &mut App) -> Vec<(Entity, SceneEntities)> {
+    let mut scenes: Vec<(Entity, SceneEntities)> = app
+        .world_mut()
+        .query::<(Entity, &SceneEntities)>()
+        .iter(app.world())
+        .map(|(e, p)| (e, *p))
+        .collect();
+    scenes.sort_by_key(|(e, _)| *e);
+    scenes
+}
+
+/// The only (first) scene.
+pub fn first_scene(app: &mut App) -> (Entity, SceneEntities) {
+    scenes(app)[0]
+}
+
+/// Sets the gripper command of `parts`' gripper (it persists until changed).
+pub fn command(app: &mut App, parts: &SceneEntities, command: [f32; 4]) {
+    app.world_mut()
+        .get_mut::<GripperCommand>(parts.gripper)
+        .expect("gripper has a command")
+        .0 = command;
+}
+
+/// Runs `steps` fixed steps.
+pub fn step(app: &mut App, steps: usize) {
+    for _ in 0..steps {
+        app.update();
+    }
+}
+
+/// Moves the scene to `layout` (applied at the next step).
+pub fn reset(app: &mut App, scene: Entity, layout: Layout) {
+    app.world_mut().trigger(ResetScene {
+        entity: scene,
+        layout,
+    });
+}
+
+/// The 2D pose of an entity.
+pub fn pose(app: &App, entity: Entity) -> adof_sim::frames::Pose2 {
+    adof_sim::frames::Pose2::from_transform(app.world().get::<Transform>(entity).unwrap())
+}
+
+/// Runs `steps` fixed steps and returns every message `M` sent meanwhile.
+pub fn step_collecting<M: bevy::ecs::message::Message + Clone>(
+    app: &mut App,
+    steps: usize,
+) -> Vec<M> {
+    use bevy::ecs::message::Messages;
+    let mut cursor = app.world().resource::<Messages<M>>().get_cursor_current();
+    let mut seen = Vec::new();
+    for _ in 0..steps {
+        app.update();
+        seen.extend(cursor.read(app.world().resource::<Messages<M>>()).cloned());
+    }
+    seen
+}

@@ -1,0 +1,264 @@
+//! The 2D scene under the plugins: spawning, determinism, grasping, arena bounds, zero
+//! command, delivery and spikes, all headless with manual fixed steps.
+
+use adof_sim::constants::{BOX_SIZES, FINGER_OFFSET_X};
+use adof_sim::frames::Pose2;
+use adof_sim::random_commands::{RandomCommandPlugin, RandomCommander};
+use adof_sim::{
+    ARENA_LIMIT, BoxDelivered, BoxGrasped, EpisodeComplete, Finger, Goal, Gripper, GripperState,
+    InScene, KeptInArena, Layout, SimBox, SimPlugin, Spikes, TaskProgress, Wall, scene_hash,
+};
+use bevy::prelude::*;
+use bevy_rapier2d::prelude::{Collider, RapierRigidBodySet};
+
+use crate::common::*;
+
+#[test]
+fn scene_spawns_all_entities_in_its_own_physics_context() {
+    let mut app = app(SimPlugin {
+        startup_scenes: 3,
+        ..default()
+    });
+    step(&mut app, 1);
+    let world = app.world_mut();
+    let count = |world: &mut World, f: fn(&mut World) -> usize| f(world);
+    assert_eq!(count(world, |w| w.query::<&Gripper>().iter(w).count()), 3);
+    assert_eq!(count(world, |w| w.query::<&Finger>().iter(w).count()), 6);
+    assert_eq!(count(world, |w| w.query::<&SimBox>().iter(w).count()), 6);
+    assert_eq!(count(world, |w| w.query::<&Goal>().iter(w).count()), 3);
+    assert_eq!(count(world, |w| w.query::<&Wall>().iter(w).count()), 12);
+    assert!(world.query::<&Goal>().iter(world).count() == 3);
+    for (scene, _) in scenes(&mut app) {
+        let bodies = app.world().get::<RapierRigidBodySet>(scene).unwrap();
+        // gripper + 2 fingers + 2 boxes; walls are bodiless colliders.
+        assert_eq!(bodies.entity2body().len(), 5);
+    }
+    // Every part names its scene, and despawning a scene takes its parts along.
+    let (scene, parts) = first_scene(&mut app);
+    assert_eq!(app.world().get::<InScene>(parts.gripper).unwrap().0, scene);
+    app.world_mut().despawn(scene);
+    assert!(app.world().get_entity(parts.gripper).is_err());
+}
+
+fn hash_after(seed: u64, steps: usize) -> u64 {
+    let mut app = app((SimPlugin { seed, ..default() }, RandomCommandPlugin));
+    let (scene, parts) = first_scene(&mut app);
+    app.world_mut()
+        .entity_mut(parts.gripper)
+        .insert(RandomCommander::new(seed));
+    step(&mut app, steps);
+    scene_hash(app.world(), scene).unwrap()
+}
+
+/// Update after a deliberate change of the simulation: run the test and paste the
+/// printed hash here.
+const PINNED_HASH_SEED_7_600_STEPS: u64 = 13736674830127297696;
+
+#[test]
+fn same_seed_same_episode_and_pinned_hash() {
+    let first = hash_after(7, 600);
+    assert_eq!(first, hash_after(7, 600), "two runs with seed 7 differ");
+    assert_ne!(
+        first,
+        hash_after(8, 600),
+        "different seeds gave the same episode"
+    );
+    assert_eq!(
+        first, PINNED_HASH_SEED_7_600_STEPS,
+        "the simulation changed: if intended, set PINNED_HASH_SEED_7_600_STEPS in tests/scene.rs to {first}"
+    );
+}
+
+/// A layout with the small box right between the open fingers, the other box and the goal
+/// far away.
+fn box_in_gripper_layout() -> Layout {
+    let gripper = Pose2::new(Vec2::new(-100.0, 0.0), 0.0);
+    Layout {
+        gripper,
+        boxes: [
+            Pose2::new(
+                gripper.transform_point(Vec2::new(FINGER_OFFSET_X, 0.0)),
+                0.0,
+            ),
+            Pose2::new(Vec2::new(200.0, 200.0), 0.0),
+        ],
+        goal: Vec2::new(200.0, -200.0),
+    }
+}
+
+#[test]
+fn fingers_close_on_a_box_and_carry_it_while_moving_and_turning() {
+    let mut app = one_scene_app(0);
+    let (scene, parts) = first_scene(&mut app);
+    reset(&mut app, scene, box_in_gripper_layout());
+    command(&mut app, &parts, [0.0, 0.0, 0.0, 1.0]);
+    let grasped = step_collecting::<BoxGrasped>(&mut app, 90);
+    let progress = *app.world().get::<TaskProgress>(scene).unwrap();
+    assert!(progress.held[0], "box not held after closing: {progress:?}");
+    assert_eq!(
+        grasped,
+        [BoxGrasped {
+            scene,
+            box_index: 0
+        }]
+    );
+
+    let start = pose(&app, parts.boxes[0]).position;
+    command(&mut app, &parts, [1.0, 0.3, 0.5, 1.0]);
+    step(&mut app, 90);
+    let state = *app.world().get::<GripperState>(parts.gripper).unwrap();
+    let held = state.boxes[0].position;
+    assert!(
+        (held.x - FINGER_OFFSET_X).abs() < 8.0 && held.y.abs() < 8.0,
+        "box slipped out of the grip: relative position {held}"
+    );
+    assert!(
+        pose(&app, parts.boxes[0]).position.distance(start) > 50.0,
+        "box was not carried"
+    );
+    assert!(app.world().get::<TaskProgress>(scene).unwrap().held[0]);
+}
+
+#[test]
+fn bodies_stay_inside_the_arena_under_random_commands() {
+    let mut app = app((
+        SimPlugin {
+            startup_scenes: 4,
+            seed: 11,
+            ..default()
+        },
+        RandomCommandPlugin,
+    ));
+    for (index, (_, parts)) in scenes(&mut app).into_iter().enumerate() {
+        app.world_mut()
+            .entity_mut(parts.gripper)
+            .insert(RandomCommander::new(index as u64));
+    }
+    let tolerance = Vec2::splat(1.0);
+    for chunk in 0..100 {
+        step(&mut app, 100);
+        let world = app.world_mut();
+        let mut bodies = world.query_filtered::<&Transform, With<KeptInArena>>();
+        for transform in bodies.iter(world) {
+            let p = transform.translation.truncate();
+            assert!(
+                p.is_finite() && transform.rotation.is_finite(),
+                "NaN at step {}",
+                chunk * 100
+            );
+            assert!(
+                p.abs().cmple(ARENA_LIMIT + tolerance).all(),
+                "body at {p} left the arena by step {}",
+                (chunk + 1) * 100
+            );
+        }
+    }
+}
+
+#[test]
+fn zero_command_gives_no_gripper_motion() {
+    let mut app = one_scene_app(3);
+    let (_, parts) = first_scene(&mut app);
+    let before = pose(&app, parts.gripper);
+    command(&mut app, &parts, [0.0; 4]);
+    step(&mut app, 120);
+    assert_eq!(pose(&app, parts.gripper), before);
+    // Non-finite input is treated as zero, never as motion.
+    command(&mut app, &parts, [f32::NAN, f32::INFINITY, f32::NAN, 0.0]);
+    step(&mut app, 10);
+    assert_eq!(pose(&app, parts.gripper), before);
+}
+
+#[test]
+fn boxes_at_the_goal_complete_the_episode() {
+    let mut app = one_scene_app(0);
+    let (scene, _) = first_scene(&mut app);
+    let goal = Vec2::new(100.0, 50.0);
+    let mut layout = Layout {
+        gripper: Pose2::new(Vec2::new(-250.0, -150.0), 0.0),
+        boxes: [
+            Pose2::new(goal + Vec2::new(-12.0, 0.0), 0.0),
+            Pose2::new(Vec2::new(200.0, -100.0), 0.0),
+        ],
+        goal,
+    };
+    reset(&mut app, scene, layout);
+    let delivered = step_collecting::<BoxDelivered>(&mut app, 3);
+    let progress = *app.world().get::<TaskProgress>(scene).unwrap();
+    assert_eq!(progress.delivered, [true, false]);
+    assert_eq!(progress.completed_at, None);
+    assert_eq!(
+        delivered,
+        [BoxDelivered {
+            scene,
+            box_index: 0
+        }]
+    );
+
+    layout.boxes[1] = Pose2::new(goal + Vec2::new(14.0, 0.0), 0.0);
+    reset(&mut app, scene, layout);
+    let complete = step_collecting::<EpisodeComplete>(&mut app, 3);
+    let progress = *app.world().get::<TaskProgress>(scene).unwrap();
+    assert_eq!(progress.delivered, [true, true]);
+    assert!(progress.completed_at.is_some());
+    assert_eq!(complete.len(), 1);
+    assert_eq!(complete[0].scene, scene);
+}
+
+#[test]
+fn pushed_box_comes_to_rest_by_floor_friction() {
+    let mut app = one_scene_app(0);
+    let (scene, parts) = first_scene(&mut app);
+    let gripper = Pose2::new(Vec2::new(-200.0, 0.0), 0.0);
+    reset(
+        &mut app,
+        scene,
+        Layout {
+            gripper,
+            // The large box just ahead of the gripper's face, between the fingers.
+            boxes: [
+                Pose2::new(Vec2::new(200.0, 200.0), 0.0),
+                Pose2::new(
+                    gripper.transform_point(Vec2::new(FINGER_OFFSET_X + 5.0, 0.0)),
+                    0.0,
+                ),
+            ],
+            goal: Vec2::new(200.0, -200.0),
+        },
+    );
+    command(&mut app, &parts, [1.0, 0.0, 0.0, 0.0]);
+    step(&mut app, 60);
+    let pushed = pose(&app, parts.boxes[1]).position;
+    assert!(
+        pushed.x > -200.0 + FINGER_OFFSET_X + 5.0 + 30.0,
+        "box was not pushed: {pushed}"
+    );
+    command(&mut app, &parts, [-1.0, 0.0, 0.0, 0.0]);
+    step(&mut app, 30);
+    let rest = pose(&app, parts.boxes[1]);
+    step(&mut app, 30);
+    let later = pose(&app, parts.boxes[1]);
+    assert!(
+        rest.position.distance(later.position) < 1e-3,
+        "box still sliding"
+    );
+}
+
+#[test]
+fn spikes_toggle_the_box_colliders_at_run_time() {
+    let mut app = one_scene_app(0);
+    let (scene, parts) = first_scene(&mut app);
+    let is_compound = |app: &App| {
+        let collider = app.world().get::<Collider>(parts.boxes[1]).unwrap();
+        collider.as_compound().is_some()
+    };
+    assert!(!is_compound(&app));
+    app.world_mut().get_mut::<Spikes>(scene).unwrap().0 = true;
+    step(&mut app, 1);
+    assert!(is_compound(&app));
+    let size = app.world().get::<SimBox>(parts.boxes[1]).unwrap().size;
+    assert_eq!(size, BOX_SIZES[1]);
+    app.world_mut().get_mut::<Spikes>(scene).unwrap().0 = false;
+    step(&mut app, 1);
+    assert!(!is_compound(&app));
+}
