@@ -1,28 +1,38 @@
-//! Command-line interface: `adof bench sim [--json]` and friends.
+//! Command-line interface: `adof [demo]`, `adof bench sim`, `adof dofs pca`.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
 use crate::bench::{self, SimBenchOptions};
+use crate::dofs::{PcaOptions, run_pca};
 
 /// Adaptive DoF mapping for assistive robot control.
 #[derive(Parser, Debug)]
 #[command(name = "adof", version, about)]
 pub struct Cli {
-    /// What to do.
+    /// What to do; without a subcommand the windowed demo starts.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
+    /// The windowed demo (the default).
+    #[cfg(feature = "window")]
+    Demo(crate::demo::DemoOptions),
     /// Measure speed: `adof bench sim`.
     Bench {
         /// Which benchmark.
         #[command(subcommand)]
         which: BenchCommand,
+    },
+    /// DoF sets from data: `adof dofs pca`.
+    Dofs {
+        /// What to compute.
+        #[command(subcommand)]
+        which: DofsCommand,
     },
 }
 
@@ -34,13 +44,44 @@ pub enum BenchCommand {
     Sim(SimBenchOptions),
 }
 
+/// DoF set computations.
+#[derive(Subcommand, Debug)]
+pub enum DofsCommand {
+    /// The static DoF set (PCA of the recorded commands) of a data set, as JSON.
+    Pca(PcaOptions),
+}
+
+#[cfg(feature = "window")]
+fn run_demo(options: crate::demo::DemoOptions) -> Result<(), String> {
+    use bevy::prelude::*;
+    let exit = App::new()
+        .add_plugins(crate::demo::DemoPlugin {
+            options,
+            windowed: true,
+        })
+        .run();
+    match exit {
+        AppExit::Success => Ok(()),
+        AppExit::Error(code) => Err(format!("the demo ended with error {code}")),
+    }
+}
+
 /// Parses the command line, runs it, and maps errors to a message and exit code 1.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Bench {
+        #[cfg(feature = "window")]
+        None => run_demo(crate::demo::DemoOptions::default()),
+        #[cfg(not(feature = "window"))]
+        None => Err("built without the `window` feature: no demo; see `adof --help`".into()),
+        #[cfg(feature = "window")]
+        Some(Command::Demo(options)) => run_demo(options),
+        Some(Command::Bench {
             which: BenchCommand::Sim(options),
-        } => bench::run_sim_bench(&options),
+        }) => bench::run_sim_bench(&options),
+        Some(Command::Dofs {
+            which: DofsCommand::Pca(options),
+        }) => run_pca(&options),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

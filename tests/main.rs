@@ -2,7 +2,11 @@
 
 mod bench;
 mod common;
+mod control;
 mod core_props;
+#[cfg(feature = "window")]
+mod demo;
+mod devices;
 mod reference_data;
 mod replay;
 mod scene;

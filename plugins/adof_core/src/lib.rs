@@ -7,6 +7,7 @@
 //! - [`Covariance`]: a checked symmetric positive definite S; its eigenvectors sorted by
 //!   descending eigenvalue are the complete DoF set of the paper.
 //! - [`SignRule`] and [`track_dofs`]: keeping DoFs stable across updates.
+//! - [`DofSelector`]: the mode state machine (idle switching, next/first, update policies).
 //! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
 //! - [`reference_data`]: reader for the recorded demonstrations of the original study.
 #![warn(missing_docs)]
@@ -17,12 +18,14 @@ mod dof_map;
 mod dof_set;
 mod error;
 pub mod reference_data;
+mod selector;
 mod tracking;
 
 pub use covariance::{Covariance, SYMMETRY_TOLERANCE};
 pub use dof_map::DofMap;
 pub use dof_set::{CompleteDofSet, ModeSet};
 pub use error::{CovarianceError, DimensionError};
+pub use selector::{DofSelector, SelectorConfig, UpdatePolicy};
 pub use tracking::{SignRule, apply_sign_rule, best_matching_permutation, track_dofs};
 
 /// Re-export of the linear algebra types used in the public API.

@@ -111,6 +111,37 @@ pub fn read_file(path: &Path) -> Result<Vec<Sequence>, DataError> {
     parse(path, &text)
 }
 
+/// All `.csv` files under `path` (itself if it is a file), recursively, sorted, as the
+/// original's loader read data folders.
+pub fn csv_files(path: &Path) -> Result<Vec<PathBuf>, DataError> {
+    let error = |message: String| DataError {
+        file: path.to_path_buf(),
+        line: 0,
+        column: None,
+        message,
+    };
+    if path.is_file() {
+        return Ok(vec![path.to_path_buf()]);
+    }
+    let entries = std::fs::read_dir(path).map_err(|e| error(format!("cannot read folder: {e}")))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let entry = entry
+            .map_err(|e| error(format!("cannot read folder: {e}")))?
+            .path();
+        if entry.is_dir() {
+            files.extend(csv_files(&entry)?);
+        } else if entry
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+        {
+            files.push(entry);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
 /// Parses reference CSV `text`; `path` only names the source in errors.
 pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
     let error = |line: usize, column: Option<&'static str>, message: String| DataError {
@@ -124,7 +155,10 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
         return Err(error(0, None, "empty file: no header row".into()));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    if names.len() < COLUMNS.len() || names[..COLUMNS.len()] != COLUMNS {
+    // Some of the original files carry a placeholder header of column letters.
+    const LETTERS: [&str; 12] = ["A", "B", "C", "D", "E", "F", "G", "H", "I", "J", "K", "L"];
+    let known = |expected: &[&str]| names.len() >= 12 && names[..12] == *expected;
+    if !known(&COLUMNS) && !known(&LETTERS) {
         return Err(error(
             1,
             None,
@@ -217,5 +251,7 @@ mod tests {
         assert_eq!((short.line, short.column), (2, None));
         assert!(parse_str("").unwrap_err().message.contains("empty"));
         assert!(parse_str("a,b\n").unwrap_err().message.contains("header"));
+        let letters = "A,B,C,D,E,F,G,H,I,J,K,L\n1,0,0,0,1,2,3,4,5,6,7,8\n";
+        assert_eq!(parse_str(letters).unwrap()[0].rows[0].box2, [6.0, 7.0, 8.0]);
     }
 }

@@ -102,48 +102,51 @@ impl Plugin for SimPlugin {
         if !app.is_plugin_added::<TransformPlugin>() {
             app.add_plugins(TransformPlugin);
         }
-        app.insert_resource(RapierContextInitialization::NoAutomaticRapierContext)
-            .add_plugins(RapierPhysicsPlugin::<NoUserData>::default().in_fixed_schedule())
-            .insert_resource(TimestepMode::Fixed {
-                dt: (1.0 / self.step_hz) as f32,
-                substeps: 1,
-            })
-            .insert_resource(Time::<Fixed>::from_hz(self.step_hz))
-            .insert_resource(DeliveryRadius(self.delivery_radius))
-            .add_message::<BoxGrasped>()
-            .add_message::<BoxReleased>()
-            .add_message::<BoxDelivered>()
-            .add_message::<EpisodeComplete>()
-            .add_observer(scene::populate_scene)
-            .add_observer(layout::reset_scene)
-            .configure_sets(
-                FixedUpdate,
-                (SimSystems::Input, SimSystems::Actuate)
-                    .chain()
-                    .before(PhysicsSet::SyncBackend),
-            )
-            .configure_sets(
-                FixedUpdate,
-                (SimSystems::Constrain, SimSystems::Observe)
-                    .chain()
-                    .after(PhysicsSet::Writeback),
-            )
-            .add_systems(
-                FixedUpdate,
+        app.add_plugins(
+            RapierPhysicsPlugin::<NoUserData>::default()
+                .with_custom_initialization(RapierContextInitialization::NoAutomaticRapierContext)
+                .in_fixed_schedule(),
+        )
+        .insert_resource(TimestepMode::Fixed {
+            dt: (1.0 / self.step_hz) as f32,
+            substeps: 1,
+        })
+        .insert_resource(Time::<Fixed>::from_hz(self.step_hz))
+        .insert_resource(DeliveryRadius(self.delivery_radius))
+        .add_message::<BoxGrasped>()
+        .add_message::<BoxReleased>()
+        .add_message::<BoxDelivered>()
+        .add_message::<EpisodeComplete>()
+        .add_observer(scene::populate_scene)
+        .add_observer(layout::reset_scene)
+        .configure_sets(
+            FixedUpdate,
+            (SimSystems::Input, SimSystems::Actuate)
+                .chain()
+                .before(PhysicsSet::SyncBackend),
+        )
+        .configure_sets(
+            FixedUpdate,
+            (SimSystems::Constrain, SimSystems::Observe)
+                .chain()
+                .after(PhysicsSet::Writeback),
+        )
+        .add_systems(
+            FixedUpdate,
+            (
                 (
-                    (
-                        actuation::apply_spikes,
-                        actuation::drive_gripper,
-                        actuation::drive_fingers,
-                        actuation::apply_floor_friction,
-                    )
-                        .in_set(SimSystems::Actuate),
-                    arena::keep_inside_arena.in_set(SimSystems::Constrain),
-                    (task::advance_clock, state::observe_state, task::track_task)
-                        .chain()
-                        .in_set(SimSystems::Observe),
-                ),
-            );
+                    actuation::apply_spikes,
+                    actuation::drive_gripper,
+                    actuation::drive_fingers,
+                    actuation::apply_floor_friction,
+                )
+                    .in_set(SimSystems::Actuate),
+                arena::keep_inside_arena.in_set(SimSystems::Constrain),
+                (task::advance_clock, state::observe_state, task::track_task)
+                    .chain()
+                    .in_set(SimSystems::Observe),
+            ),
+        );
         let (count, seed, spikes) = (self.startup_scenes, self.seed, self.spikes);
         if count > 0 {
             app.add_systems(Startup, move |mut commands: Commands| {

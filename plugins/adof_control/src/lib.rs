@@ -1,0 +1,111 @@
+//! adof_control: the paper's five ways to drive the 2D gripper.
+//!
+//! Devices (keyboard, gamepad; leafwing-input-manager) fill each gripper's [`DeviceInput`];
+//! headless runs and simulated users write it directly. Each fixed step the gripper's
+//! [`Controller`] takes new DoFs from its [`DofSource`], runs the DoF state machine
+//! (idle switching, next/first, update policy, sign rule) and writes the command
+//! v = D u into the scene's `GripperCommand`. Zero input always gives zero motion.
+#![warn(missing_docs)]
+
+mod controller;
+mod device;
+mod option;
+mod settings;
+mod source;
+
+use adof_sim::SimSystems;
+use bevy::prelude::*;
+use leafwing_input_manager::plugin::InputManagerPlugin;
+
+pub use controller::Controller;
+pub use device::{ControlAction, DeviceInput, shape_axis};
+pub use option::ControlOption;
+pub use settings::{ControlSettings, GamepadSettings, SettingsError};
+pub use source::{
+    CardinalSource, DofSource, DofSourceSlot, StaticSource, StoredDofSet, label_covariance,
+};
+
+/// Ordering of the control plugin's systems.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ControlSystems {
+    /// `PreUpdate`, after leafwing: devices into [`DeviceInput`].
+    ReadDevices,
+    /// `FixedUpdate`: write [`DeviceInput`] here to drive a gripper without devices.
+    DeviceInput,
+    /// `FixedUpdate`: DoF sources propose, requests are applied.
+    Sources,
+    /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`).
+    Decide,
+}
+
+/// The control options, DoF state machine and (optionally) real input devices.
+#[derive(Debug, Clone)]
+pub struct ControlPlugin {
+    /// Settings at start (option, DoF behaviour, bindings).
+    pub settings: ControlSettings,
+    /// Read keyboard and gamepads through leafwing; off for headless runs, where
+    /// [`DeviceInput`] is written directly.
+    pub devices: bool,
+}
+
+impl Default for ControlPlugin {
+    fn default() -> Self {
+        Self {
+            settings: ControlSettings::default(),
+            devices: true,
+        }
+    }
+}
+
+impl ControlPlugin {
+    /// Without real devices: tests and simulated users write [`DeviceInput`].
+    pub fn headless(settings: ControlSettings) -> Self {
+        Self {
+            settings,
+            devices: false,
+        }
+    }
+}
+
+impl Plugin for ControlPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(self.settings.clone())
+            .add_observer(controller::attach_controller)
+            .configure_sets(
+                FixedUpdate,
+                (
+                    ControlSystems::DeviceInput,
+                    ControlSystems::Sources,
+                    ControlSystems::Decide,
+                )
+                    .chain()
+                    .in_set(SimSystems::Input),
+            )
+            .add_systems(
+                FixedUpdate,
+                (
+                    (
+                        controller::apply_settings,
+                        controller::poll_sources,
+                        controller::handle_requests,
+                    )
+                        .chain()
+                        .in_set(ControlSystems::Sources),
+                    controller::decide.in_set(ControlSystems::Decide),
+                ),
+            );
+        if self.devices {
+            app.add_plugins(InputManagerPlugin::<ControlAction>::default())
+                .add_observer(controller::attach_input_map)
+                .configure_sets(
+                    PreUpdate,
+                    ControlSystems::ReadDevices
+                        .after(leafwing_input_manager::plugin::InputManagerSystem::Update),
+                )
+                .add_systems(
+                    PreUpdate,
+                    device::read_devices.in_set(ControlSystems::ReadDevices),
+                );
+        }
+    }
+}

@@ -1,0 +1,328 @@
+//! [`ControlSettings`]: control option, DoF behaviour and key/button bindings, read from
+//! and written to a TOML file. A bad entry is reported with file, line and field and the
+//! default stays in its place; the rest of the file still applies.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use adof_core::{SelectorConfig, SignRule, UpdatePolicy};
+use bevy::prelude::*;
+use leafwing_input_manager::prelude::*;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::device::ControlAction;
+use crate::option::ControlOption;
+
+/// The gamepad's dead zone and snapping of the original.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GamepadSettings {
+    /// Axis values with a smaller magnitude read as 0.
+    pub dead_zone: f32,
+    /// Axis values with a larger magnitude read as +-1.
+    pub snap: f32,
+}
+
+impl Default for GamepadSettings {
+    fn default() -> Self {
+        Self {
+            dead_zone: 0.01,
+            snap: 0.99,
+        }
+    }
+}
+
+/// Everything the control plugin can be told; `Default` is the original's behaviour.
+#[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControlSettings {
+    /// The control option at start.
+    pub option: ControlOption,
+    /// Offered DoFs in the adaptive options (1 or 2).
+    pub adaptive_dofs: usize,
+    /// Whether the offered DoFs switch after an idle time.
+    pub auto_switch: bool,
+    /// The idle time before a switch, seconds.
+    pub idle_switch_s: f64,
+    /// How new DoFs from the source are taken in.
+    pub policy: UpdatePolicy,
+    /// How new DoFs are oriented.
+    pub sign_rule: SignRule,
+    /// Gamepad axis shaping.
+    pub gamepad: GamepadSettings,
+    /// Keyboard bindings per action.
+    pub keys: BTreeMap<ControlAction, Vec<KeyCode>>,
+    /// Gamepad button bindings per action.
+    pub buttons: BTreeMap<ControlAction, Vec<GamepadButton>>,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        use ControlAction::*;
+        use KeyCode as K;
+        let keys = [
+            (Forward, K::ArrowUp),
+            (Backward, K::ArrowDown),
+            (Right, K::ArrowRight),
+            (Left, K::ArrowLeft),
+            (TurnRight, K::KeyL),
+            (TurnLeft, K::KeyJ),
+            (Close, K::KeyI),
+            (Open, K::KeyK),
+            (Dof1Plus, K::KeyW),
+            (Dof1Minus, K::KeyS),
+            (Dof2Plus, K::KeyD),
+            (Dof2Minus, K::KeyA),
+            (NextDofs, K::KeyE),
+            (FirstDofs, K::KeyQ),
+            (Restart, K::KeyR),
+            (ToggleHud, K::KeyH),
+            (ToggleSpikes, K::KeyP),
+            (Option1, K::Digit1),
+            (Option2, K::Digit2),
+            (Option3, K::Digit3),
+            (Option4, K::Digit4),
+            (Option5, K::Digit5),
+        ];
+        let buttons = [
+            (Dof1Plus, GamepadButton::DPadUp),
+            (Dof1Minus, GamepadButton::DPadDown),
+            (Dof2Plus, GamepadButton::DPadRight),
+            (Dof2Minus, GamepadButton::DPadLeft),
+            (NextDofs, GamepadButton::East),
+            (FirstDofs, GamepadButton::West),
+            (Restart, GamepadButton::Start),
+            (ToggleHud, GamepadButton::Select),
+        ];
+        Self {
+            option: ControlOption::default(),
+            adaptive_dofs: 2,
+            auto_switch: true,
+            idle_switch_s: 5.0,
+            policy: UpdatePolicy::default(),
+            sign_rule: SignRule::default(),
+            gamepad: GamepadSettings::default(),
+            keys: keys.into_iter().map(|(a, k)| (a, vec![k])).collect(),
+            buttons: buttons.into_iter().map(|(a, b)| (a, vec![b])).collect(),
+        }
+    }
+}
+
+impl ControlSettings {
+    /// The DoF state machine's settings for `input_dofs` inputs.
+    pub fn selector_config(&self, input_dofs: usize) -> SelectorConfig {
+        SelectorConfig {
+            input_dofs,
+            idle_switch_s: self.auto_switch.then_some(self.idle_switch_s),
+            policy: self.policy,
+            sign_rule: self.sign_rule,
+        }
+    }
+
+    /// The leafwing input map of these bindings, with the gamepad axes of the original:
+    /// left stick forward/sideways, right stick x rotation, triggers grasp.
+    pub fn input_map(&self) -> InputMap<ControlAction> {
+        let mut map = InputMap::default();
+        for (action, keys) in &self.keys {
+            for key in keys {
+                map.insert(*action, *key);
+            }
+        }
+        for (action, buttons) in &self.buttons {
+            for button in buttons {
+                map.insert(*action, *button);
+            }
+        }
+        map.insert_dual_axis(ControlAction::Stick, GamepadStick::LEFT);
+        map.insert_axis(ControlAction::Turn, GamepadControlAxis::RIGHT_X);
+        map.insert_axis(
+            ControlAction::Grasp,
+            VirtualAxis::new(GamepadButton::LeftTrigger2, GamepadButton::RightTrigger2),
+        );
+        map
+    }
+
+    /// These settings as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Writes the settings to `path`.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        std::fs::write(path, self.to_toml())
+    }
+
+    /// Reads settings from `path`: every valid entry applies, every bad one is reported
+    /// and keeps its default. A missing or unreadable file gives the defaults and one error.
+    pub fn load(path: &Path) -> (Self, Vec<SettingsError>) {
+        match std::fs::read_to_string(path) {
+            Ok(text) => Self::parse(path, &text),
+            Err(error) => (
+                Self::default(),
+                vec![SettingsError::new(
+                    path,
+                    0,
+                    "",
+                    format!("cannot read: {error}"),
+                )],
+            ),
+        }
+    }
+
+    /// Parses settings `text` (`path` names it in errors).
+    pub fn parse(path: &Path, text: &str) -> (Self, Vec<SettingsError>) {
+        let mut settings = Self::default();
+        let mut errors = Vec::new();
+        let table: toml::Table = match text.parse() {
+            Ok(table) => table,
+            Err(error) => {
+                let line = error
+                    .span()
+                    .map_or(0, |span| text[..span.start].lines().count().max(1));
+                let message = error.message().to_string();
+                return (settings, vec![SettingsError::new(path, line, "", message)]);
+            }
+        };
+        let mut reader = EntryReader {
+            path,
+            text,
+            errors: &mut errors,
+        };
+        for (key, value) in &table {
+            match key.as_str() {
+                "option" => reader.read(None, key, value, &mut settings.option),
+                "adaptive_dofs" => {
+                    reader.read(None, key, value, &mut settings.adaptive_dofs);
+                    if !(1..=2).contains(&settings.adaptive_dofs) {
+                        reader.report(None, key, "must be 1 or 2".into());
+                        settings.adaptive_dofs = 2;
+                    }
+                }
+                "auto_switch" => reader.read(None, key, value, &mut settings.auto_switch),
+                "idle_switch_s" => {
+                    reader.read(None, key, value, &mut settings.idle_switch_s);
+                    if !(settings.idle_switch_s.is_finite() && settings.idle_switch_s > 0.0) {
+                        reader.report(None, key, "must be a positive number of seconds".into());
+                        settings.idle_switch_s = 5.0;
+                    }
+                }
+                "policy" => reader.read(None, key, value, &mut settings.policy),
+                "sign_rule" => reader.read(None, key, value, &mut settings.sign_rule),
+                "gamepad" => reader.read(None, key, value, &mut settings.gamepad),
+                "keys" => reader.read_bindings(key, value, &mut settings.keys),
+                "buttons" => reader.read_bindings(key, value, &mut settings.buttons),
+                _ => reader.report(None, key, "unknown setting".into()),
+            }
+        }
+        (settings, errors)
+    }
+}
+
+struct EntryReader<'a> {
+    path: &'a Path,
+    text: &'a str,
+    errors: &'a mut Vec<SettingsError>,
+}
+
+impl EntryReader<'_> {
+    fn report(&mut self, section: Option<&str>, key: &str, message: String) {
+        let line = line_of(self.text, section, key);
+        let field = section.map_or(key.to_string(), |s| format!("{s}.{key}"));
+        self.errors
+            .push(SettingsError::new(self.path, line, &field, message));
+    }
+
+    fn read<T: DeserializeOwned>(
+        &mut self,
+        section: Option<&str>,
+        key: &str,
+        value: &toml::Value,
+        into: &mut T,
+    ) {
+        match value.clone().try_into::<T>() {
+            Ok(parsed) => *into = parsed,
+            Err(error) => self.report(section, key, error.message().to_string()),
+        }
+    }
+
+    fn read_bindings<T: DeserializeOwned>(
+        &mut self,
+        section: &str,
+        value: &toml::Value,
+        into: &mut BTreeMap<ControlAction, Vec<T>>,
+    ) {
+        let Some(entries) = value.as_table() else {
+            self.report(None, section, "must be a table of action = [inputs]".into());
+            return;
+        };
+        for (name, inputs) in entries {
+            let action = toml::Value::String(name.clone()).try_into::<ControlAction>();
+            let Ok(action) = action else {
+                self.report(Some(section), name, "unknown action".into());
+                continue;
+            };
+            let mut parsed: Vec<T> = Vec::new();
+            self.read(Some(section), name, inputs, &mut parsed);
+            if !parsed.is_empty() || inputs.as_array().is_some_and(|a| a.is_empty()) {
+                into.insert(action, parsed);
+            }
+        }
+    }
+}
+
+/// The 1-based line where `key = ...` is set (inside `[section]` if given), 0 if not found.
+fn line_of(text: &str, section: Option<&str>, key: &str) -> usize {
+    let mut current: Option<String> = None;
+    for (index, line) in text.lines().enumerate() {
+        let trimmed = line.trim();
+        if let Some(header) = trimmed.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
+            current = Some(header.trim().to_string());
+            continue;
+        }
+        let in_section = current.as_deref() == section;
+        let sets_key = trimmed
+            .strip_prefix(key)
+            .is_some_and(|rest| rest.trim_start().starts_with('='));
+        if in_section && sets_key {
+            return index + 1;
+        }
+    }
+    0
+}
+
+/// A settings entry that could not be used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettingsError {
+    /// The settings file.
+    pub file: PathBuf,
+    /// 1-based line, 0 if unknown.
+    pub line: usize,
+    /// The field, e.g. `keys.dof1_plus`; empty for the whole file.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl SettingsError {
+    fn new(file: &Path, line: usize, field: &str, message: String) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            line,
+            field: field.to_string(),
+            message,
+        }
+    }
+}
+
+impl fmt::Display for SettingsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if self.line > 0 {
+            write!(f, ":{}", self.line)?;
+        }
+        if !self.field.is_empty() {
+            write!(f, ", {}", self.field)?;
+        }
+        write!(f, ": {} (default kept)", self.message.trim())
+    }
+}

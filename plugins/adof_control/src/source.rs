@@ -1,0 +1,159 @@
+//! Where complete DoF sets come from: the [`DofSource`] trait, the cardinal set, and a
+//! static covariance of recorded commands (a PCA of a data set's labels, computed once and
+//! stored as JSON) that exercises the adaptive options until a learned model is plugged in.
+
+use std::path::Path;
+
+use adof_core::reference_data::ReferenceRow;
+use adof_core::{CompleteDofSet, Covariance, DMatrix, DVector, SignRule};
+use adof_sim::GripperState;
+use bevy::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// A provider of complete DoF sets for one gripper.
+pub trait DofSource: Send + Sync + 'static {
+    /// A short name for the HUD and logs.
+    fn name(&self) -> String;
+    /// Called every step with the gripper's state; returns a new set when one is ready.
+    /// Must not block: a slow source hands work off and returns its result later.
+    fn poll(&mut self, state: &GripperState) -> Option<CompleteDofSet>;
+}
+
+/// The DoF source of a gripper (adaptive options 4 and 5 use it).
+#[derive(Component)]
+pub struct DofSourceSlot(pub Box<dyn DofSource>);
+
+impl Default for DofSourceSlot {
+    fn default() -> Self {
+        Self(Box::new(CardinalSource))
+    }
+}
+
+/// The cardinal set: forward, sideways, rotation, grasp.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct CardinalSource;
+
+impl DofSource for CardinalSource {
+    fn name(&self) -> String {
+        "cardinal".into()
+    }
+
+    fn poll(&mut self, _state: &GripperState) -> Option<CompleteDofSet> {
+        None
+    }
+}
+
+/// One fixed complete set, proposed once.
+#[derive(Debug, Clone)]
+pub struct StaticSource {
+    name: String,
+    set: CompleteDofSet,
+    sent: bool,
+}
+
+impl StaticSource {
+    /// A source that proposes `set` once, under `name`.
+    pub fn new(name: impl Into<String>, set: CompleteDofSet) -> Self {
+        Self {
+            name: name.into(),
+            set,
+            sent: false,
+        }
+    }
+
+    /// The set it proposes.
+    pub fn set(&self) -> &CompleteDofSet {
+        &self.set
+    }
+}
+
+impl DofSource for StaticSource {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn poll(&mut self, _state: &GripperState) -> Option<CompleteDofSet> {
+        (!std::mem::replace(&mut self.sent, true)).then(|| self.set.clone())
+    }
+}
+
+/// The covariance of the unit command vectors of the labelled rows (rows with any input),
+/// plus `1e-7 I`, as the paper's covariance layer builds it. `None` with no labelled rows.
+pub fn label_covariance<'a>(
+    rows: impl IntoIterator<Item = &'a ReferenceRow>,
+) -> Option<Covariance> {
+    let labels: Vec<DVector<f64>> = rows
+        .into_iter()
+        .filter(|row| row.is_labelled())
+        .map(|row| DVector::from_row_slice(&row.command))
+        .collect();
+    Covariance::from_vectors(&labels, 1e-7).ok()
+}
+
+/// A stored complete DoF set (JSON), e.g. the static PCA of a data set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StoredDofSet {
+    /// Where it came from.
+    pub description: String,
+    /// Labelled rows it was computed from.
+    pub rows: usize,
+    /// The DoFs, one array of n numbers each, most important first.
+    pub dofs: Vec<Vec<f64>>,
+    /// One weight (eigenvalue) per DoF.
+    pub eigenvalues: Vec<f64>,
+}
+
+impl StoredDofSet {
+    /// The stored form of `covariance`'s DoF set.
+    pub fn from_covariance(description: String, rows: usize, covariance: &Covariance) -> Self {
+        let set = covariance.dof_set(SignRule::LargestComponentPositive, None);
+        Self {
+            description,
+            rows,
+            dofs: set
+                .matrix()
+                .column_iter()
+                .map(|c| c.iter().copied().collect())
+                .collect(),
+            eigenvalues: set.weights().iter().copied().collect(),
+        }
+    }
+
+    /// Reads and checks a stored set: `n` DoFs of `n` finite numbers, orthonormal within
+    /// 1e-6, with n positive eigenvalues. Errors name the file and what is wrong.
+    pub fn load(path: &Path, n: usize) -> Result<CompleteDofSet, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let stored: StoredDofSet = serde_json::from_str(&text)
+            .map_err(|e| format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))?;
+        stored
+            .to_set(n)
+            .map_err(|message| format!("{}: {message}", path.display()))
+    }
+
+    /// The checked complete set.
+    pub fn to_set(&self, n: usize) -> Result<CompleteDofSet, String> {
+        if self.dofs.len() != n || self.dofs.iter().any(|d| d.len() != n) {
+            return Err(format!("field dofs: expected {n} DoFs of {n} numbers"));
+        }
+        if self.eigenvalues.len() != n
+            || self
+                .eigenvalues
+                .iter()
+                .any(|w| !(w.is_finite() && *w > 0.0))
+        {
+            return Err(format!("field eigenvalues: expected {n} positive numbers"));
+        }
+        let flat: Vec<f64> = self.dofs.iter().flatten().copied().collect();
+        if flat.iter().any(|v| !v.is_finite()) {
+            return Err("field dofs: not finite".into());
+        }
+        let matrix = DMatrix::from_column_slice(n, n, &flat);
+        let gram = matrix.transpose() * &matrix;
+        if (gram - DMatrix::identity(n, n)).amax() > 1e-6 {
+            return Err("field dofs: not orthonormal".into());
+        }
+        CompleteDofSet::from_columns(matrix, DVector::from_vec(self.eigenvalues.clone()))
+            .map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,242 @@
+//! The DoF state machine of the original's adaptive control (and of its standard control,
+//! which ran the same machine over the cardinal pairs): which DoFs of the complete set
+//! the m inputs drive, idle switching, next/first, and how new DoFs are taken in.
+
+use nalgebra::DVector;
+use serde::{Deserialize, Serialize};
+
+use crate::{CompleteDofSet, DofMap, SignRule, apply_sign_rule, track_dofs};
+
+/// How a new complete DoF set from the source replaces the current one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum UpdatePolicy {
+    /// Keep the DoFs frozen while any input is non-zero; apply the newest set at zero
+    /// input (the original's default and the study's setting).
+    #[default]
+    ApplyAtZeroInput,
+    /// Apply at once, reordered so each chosen index keeps following the DoF it best
+    /// matches (either sign).
+    TrackPermutation,
+    /// Apply at once at the same indices.
+    KeepIndex,
+}
+
+/// Settings of a [`DofSelector`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SelectorConfig {
+    /// Number of input DoFs m (1 or 2 buttons pairs in the study).
+    pub input_dofs: usize,
+    /// Seconds without input before the chosen DoFs advance; `None` disables the switch.
+    pub idle_switch_s: Option<f64>,
+    /// How new DoF sets are taken in.
+    pub policy: UpdatePolicy,
+    /// How new DoFs are oriented.
+    pub sign_rule: SignRule,
+}
+
+impl Default for SelectorConfig {
+    fn default() -> Self {
+        Self {
+            input_dofs: 2,
+            idle_switch_s: Some(5.0),
+            policy: UpdatePolicy::default(),
+            sign_rule: SignRule::default(),
+        }
+    }
+}
+
+/// Chooses which m DoFs of the current complete set the inputs drive.
+///
+/// - The chosen indices start at (0, .., m-1).
+/// - After `idle_switch_s` without input each chosen index advances to the next index not
+///   already chosen, cycling through all n: (0, 1) -> (2, 3) -> (0, 1). Any input restarts
+///   the timer. The first idle switch after input returns to the first DoFs instead, unless
+///   they are already chosen (then it advances as usual).
+/// - [`DofSelector::next`] advances at once, [`DofSelector::first`] returns at once.
+/// - Zero input always gives exactly zero motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DofSelector {
+    config: SelectorConfig,
+    set: CompleteDofSet,
+    pending: Option<CompleteDofSet>,
+    chosen: Vec<usize>,
+    idle_s: f64,
+    input_since_switch: bool,
+    mode_switches: u64,
+    idle_total_s: f64,
+    active_total_s: f64,
+}
+
+impl DofSelector {
+    /// A selector over `set` starting at the first DoFs. `input_dofs` is clamped to 1..=n.
+    pub fn new(set: CompleteDofSet, config: SelectorConfig) -> Self {
+        let mut config = config;
+        config.input_dofs = config.input_dofs.clamp(1, set.dim().max(1));
+        Self {
+            chosen: (0..config.input_dofs).collect(),
+            config,
+            set,
+            pending: None,
+            idle_s: 0.0,
+            input_since_switch: false,
+            mode_switches: 0,
+            idle_total_s: 0.0,
+            active_total_s: 0.0,
+        }
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &SelectorConfig {
+        &self.config
+    }
+
+    /// The current complete DoF set.
+    pub fn dof_set(&self) -> &CompleteDofSet {
+        &self.set
+    }
+
+    /// The indices of the DoFs the inputs drive, input axis order.
+    pub fn chosen(&self) -> &[usize] {
+        &self.chosen
+    }
+
+    /// The map D of the chosen DoFs (n x m).
+    pub fn map(&self) -> DofMap {
+        let chosen: Vec<Option<usize>> = self.chosen.iter().copied().map(Some).collect();
+        self.set.map_for(&chosen)
+    }
+
+    /// Idle switches, next and first presses that changed the chosen DoFs.
+    pub fn mode_switches(&self) -> u64 {
+        self.mode_switches
+    }
+
+    /// Seconds spent with zero input, and seconds in all.
+    pub fn idle_and_total_s(&self) -> (f64, f64) {
+        (self.idle_total_s, self.idle_total_s + self.active_total_s)
+    }
+
+    /// Seconds until the next idle switch, if one is due.
+    pub fn time_to_switch_s(&self) -> Option<f64> {
+        self.config
+            .idle_switch_s
+            .map(|limit| (limit - self.idle_s).max(0.0))
+    }
+
+    /// Whether a proposed set waits for zero input.
+    pub fn has_pending(&self) -> bool {
+        self.pending.is_some()
+    }
+
+    /// Offers a new complete set (from a model, say). Sets of another size are ignored.
+    /// Under [`UpdatePolicy::ApplyAtZeroInput`] it waits for the next zero-input step.
+    pub fn propose(&mut self, new: CompleteDofSet) {
+        if new.dim() != self.set.dim() {
+            return;
+        }
+        let oriented = apply_sign_rule(new, self.config.sign_rule, Some(&self.set));
+        match self.config.policy {
+            UpdatePolicy::ApplyAtZeroInput => self.pending = Some(oriented),
+            UpdatePolicy::TrackPermutation => self.set = track_dofs(&self.set, &oriented),
+            UpdatePolicy::KeepIndex => self.set = oriented,
+        }
+    }
+
+    /// Advances the chosen DoFs now (the E key).
+    pub fn next(&mut self) {
+        let next = advance(&self.chosen, self.set.dim());
+        if next == self.chosen {
+            self.idle_s = 0.0;
+        } else {
+            self.chosen = next;
+            self.after_switch();
+        }
+    }
+
+    /// Returns to the first DoFs now (the Q key); no switch is counted if already there.
+    pub fn first(&mut self) {
+        if self.is_first() {
+            self.idle_s = 0.0;
+        } else {
+            self.chosen = (0..self.config.input_dofs).collect();
+            self.after_switch();
+        }
+    }
+
+    fn is_first(&self) -> bool {
+        self.chosen.iter().copied().eq(0..self.config.input_dofs)
+    }
+
+    fn after_switch(&mut self) {
+        self.mode_switches += 1;
+        self.idle_s = 0.0;
+        self.input_since_switch = false;
+    }
+
+    /// One time step of `dt_s` seconds with input `u` (m values; missing ones count as
+    /// zero, extra ones are ignored): returns the motion v = D u (n values).
+    pub fn step(&mut self, u: &[f64], dt_s: f64) -> DVector<f64> {
+        let m = self.config.input_dofs;
+        let input: Vec<f64> = (0..m)
+            .map(|i| u.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0))
+            .collect();
+        let zero_input = input.iter().all(|&v| v == 0.0);
+        if zero_input {
+            if let Some(pending) = self.pending.take() {
+                self.set = pending;
+            }
+            self.idle_s += dt_s;
+            self.idle_total_s += dt_s;
+            if let Some(limit) = self.config.idle_switch_s
+                && self.idle_s >= limit
+            {
+                if self.input_since_switch && !self.is_first() {
+                    self.first();
+                } else {
+                    self.next();
+                }
+            }
+            return DVector::zeros(self.set.dim());
+        }
+        self.idle_s = 0.0;
+        self.input_since_switch = true;
+        self.active_total_s += dt_s;
+        self.map()
+            .apply(&input)
+            .unwrap_or_else(|_| DVector::zeros(self.set.dim()))
+    }
+}
+
+/// Each chosen index moves to the next index (mod n) that is neither chosen now nor
+/// already taken by an earlier axis.
+fn advance(chosen: &[usize], n: usize) -> Vec<usize> {
+    if chosen.len() >= n {
+        return chosen.to_vec();
+    }
+    let mut next: Vec<usize> = Vec::with_capacity(chosen.len());
+    for &index in chosen {
+        let mut candidate = (index + 1) % n;
+        for _ in 0..n {
+            if !chosen.contains(&candidate) && !next.contains(&candidate) {
+                break;
+            }
+            candidate = (candidate + 1) % n;
+        }
+        next.push(candidate);
+    }
+    next
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn advance_cycles_through_all_dofs() {
+        assert_eq!(advance(&[0, 1], 4), [2, 3]);
+        assert_eq!(advance(&[2, 3], 4), [0, 1]);
+        assert_eq!(advance(&[3], 4), [0]);
+        assert_eq!(advance(&[0, 1, 2], 7), [3, 4, 5]);
+        assert_eq!(advance(&[0, 1, 2, 3], 4), [0, 1, 2, 3]);
+    }
+}

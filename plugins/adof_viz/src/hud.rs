@@ -1,0 +1,194 @@
+//! The HUD (toggle with H): control option, offered DoF indices, the complete DoF set with
+//! its weights, time to the next idle switch, FPS, the run's progress and notices; the
+//! keyboard help; and the result of a finished run.
+
+use std::fmt::Write;
+
+use adof_control::{ControlAction, Controller, DofSourceSlot};
+use adof_sim::{InScene, SceneClock, Spikes, TaskProgress};
+use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
+use bevy::prelude::*;
+use leafwing_input_manager::prelude::ActionState;
+
+use crate::Notices;
+
+/// Whether the HUD is shown.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HudVisible(pub bool);
+
+impl Default for HudVisible {
+    fn default() -> Self {
+        Self(true)
+    }
+}
+
+/// The HUD text (top left).
+#[derive(Component, Debug, Clone, Copy)]
+pub struct Hud;
+
+/// The result banner of a finished run (centre).
+#[derive(Component, Debug, Clone, Copy)]
+pub struct ResultBanner;
+
+const HELP: &str = "Option 1: arrows move, J/L turn, I/K close/open.   \
+Options 2 and 4: W/S first DoF, D/A second DoF.\n\
+E next DoFs, Q first DoFs.   Options 3 and 5: gamepad sticks and triggers (or the keys).\n\
+1-5 control option, P spikes, R new run, H HUD.";
+
+pub(crate) fn spawn_hud(mut commands: Commands) {
+    let text = |size: f32| TextFont {
+        font_size: FontSize::Px(size),
+        ..default()
+    };
+    commands.spawn((
+        Name::new("HUD"),
+        Hud,
+        Text::new(""),
+        text(13.0),
+        TextColor(Color::srgb(0.1, 0.1, 0.15)),
+        Node {
+            position_type: PositionType::Absolute,
+            top: Val::Px(6.0),
+            left: Val::Px(8.0),
+            ..default()
+        },
+    ));
+    commands.spawn((
+        Name::new("Help"),
+        Text::new(HELP),
+        text(11.0),
+        TextColor(Color::srgb(0.25, 0.25, 0.3)),
+        Node {
+            position_type: PositionType::Absolute,
+            bottom: Val::Px(6.0),
+            left: Val::Px(8.0),
+            ..default()
+        },
+    ));
+    commands.spawn((
+        Name::new("Result"),
+        ResultBanner,
+        Text::new(""),
+        text(20.0),
+        TextColor(Color::srgb(0.05, 0.4, 0.1)),
+        Node {
+            position_type: PositionType::Absolute,
+            top: Val::Percent(42.0),
+            left: Val::Percent(18.0),
+            ..default()
+        },
+    ));
+}
+
+pub(crate) fn toggle_hud(
+    actions: Query<&ActionState<ControlAction>>,
+    mut visible: ResMut<HudVisible>,
+    mut huds: Query<&mut Visibility, With<Hud>>,
+) {
+    if actions
+        .iter()
+        .any(|a| a.just_pressed(&ControlAction::ToggleHud))
+    {
+        visible.0 = !visible.0;
+    }
+    if visible.is_changed() {
+        for mut visibility in &mut huds {
+            *visibility = if visible.0 {
+                Visibility::Inherited
+            } else {
+                Visibility::Hidden
+            };
+        }
+    }
+}
+
+fn describe(
+    controller: &Controller,
+    source: &DofSourceSlot,
+    spikes: bool,
+    run_s: f64,
+    progress: &TaskProgress,
+    fps: Option<f64>,
+) -> String {
+    let selector = controller.selector();
+    let mut text = String::new();
+    let _ = writeln!(text, "Option {}", controller.option().label());
+    let chosen: Vec<String> = selector
+        .chosen()
+        .iter()
+        .map(|i| (i + 1).to_string())
+        .collect();
+    let _ = write!(text, "Offered DoFs: {}", chosen.join(", "));
+    if let Some(left) = selector.time_to_switch_s() {
+        let _ = write!(text, "   next switch in {left:.1} s");
+    }
+    let _ = writeln!(text, "   switches {}", selector.mode_switches());
+    let _ = writeln!(text, "DoF   forward sideways rotation   grasp   weight");
+    let set = selector.dof_set();
+    for (index, column) in set.matrix().column_iter().enumerate() {
+        let marker = if selector.chosen().contains(&index) {
+            '>'
+        } else {
+            ' '
+        };
+        let _ = write!(text, "{marker}{:<3}", index + 1);
+        for value in column.iter() {
+            let _ = write!(text, " {value:>8.3}");
+        }
+        let _ = writeln!(text, " {:>8.3}", set.weights()[index]);
+    }
+    let _ = writeln!(
+        text,
+        "DoF source: {}   spikes: {}   FPS: {}",
+        source.0.name(),
+        if spikes { "on" } else { "off" },
+        fps.map_or("-".into(), |f| format!("{f:.0}"))
+    );
+    let delivered = progress.delivered.iter().filter(|&&d| d).count();
+    let _ = write!(text, "Run: {run_s:.1} s   boxes delivered: {delivered}/2");
+    if progress.completed_at.is_some() {
+        let _ = write!(text, "   complete");
+    }
+    text
+}
+
+pub(crate) fn update_hud(
+    grippers: Query<(&Controller, &DofSourceSlot, &InScene)>,
+    scenes: Query<(&Spikes, &SceneClock, &TaskProgress)>,
+    fixed: Res<Time<Fixed>>,
+    diagnostics: Option<Res<DiagnosticsStore>>,
+    notices: Res<Notices>,
+    mut hud: Single<&mut Text, (With<Hud>, Without<ResultBanner>)>,
+    mut banner: Single<&mut Text, With<ResultBanner>>,
+) {
+    let Some((controller, source, in_scene)) = grippers.iter().next() else {
+        return;
+    };
+    let Ok((spikes, clock, progress)) = scenes.get(in_scene.0) else {
+        return;
+    };
+    let step_s = fixed.timestep().as_secs_f64();
+    let fps = diagnostics
+        .as_ref()
+        .and_then(|d| d.get(&FrameTimeDiagnosticsPlugin::FPS))
+        .and_then(|fps| fps.smoothed());
+    let run_s = clock.steps as f64 * step_s;
+    let mut text = describe(controller, source, spikes.0, run_s, progress, fps);
+    for notice in &notices.0 {
+        let _ = write!(text, "\n! {notice}");
+    }
+    if hud.0 != text {
+        hud.0 = text;
+    }
+    let result = match progress.completed_at {
+        Some(steps) => format!(
+            "Both boxes delivered in {:.1} s with {} mode switches.\nPress R for the next run.",
+            steps as f64 * step_s,
+            controller.selector().mode_switches()
+        ),
+        None => String::new(),
+    };
+    if banner.0 != result {
+        banner.0 = result;
+    }
+}

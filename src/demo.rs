@@ -1,0 +1,237 @@
+//! The windowed demo: the scene, the five control options, arrows and HUD in an
+//! 800 x 600 window. `--exit-after` and `--screenshot` let scripts capture it; the same
+//! plugins also run without a window (tests).
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use adof_control::{
+    CardinalSource, ControlOption, ControlPlugin, ControlSettings, Controller, DofSource,
+    DofSourceSlot, StaticSource, StoredDofSet,
+};
+use adof_core::CompleteDofSet;
+use adof_sim::SimPlugin;
+use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
+use adof_viz::{Notices, VizPlugin};
+use bevy::app::ScheduleRunnerPlugin;
+use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::settings::{RenderCreation, WgpuSettings};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+
+/// Options of `adof demo` (also the defaults of a bare `adof`).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct DemoOptions {
+    /// Control option 1-5 (default: the settings file's, else 2).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=5))]
+    pub option: Option<u8>,
+    /// Boxes with spikes.
+    #[arg(long)]
+    pub spikes: bool,
+    /// Seed of the first layout.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Settings file (TOML); default `adof.toml` in the current folder if it exists.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// DoF set for the adaptive options (JSON); default the shipped static set of the scene.
+    #[arg(long)]
+    pub dofs: Option<PathBuf>,
+    /// Close the window after this many seconds.
+    #[arg(long)]
+    pub exit_after: Option<f64>,
+    /// Save a screenshot (PNG) just before closing (with --exit-after).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+}
+
+/// The folder of the shipped assets: `$CARGO_MANIFEST_DIR/assets` under cargo, else
+/// `assets` beside the executable, else `./assets`.
+pub fn assets_dir() -> PathBuf {
+    if let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") {
+        return Path::new(&dir).join("assets");
+    }
+    let beside = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(|p| p.join("assets")));
+    beside
+        .filter(|p| p.is_dir())
+        .unwrap_or_else(|| PathBuf::from("assets"))
+}
+
+/// The scene, control, drawing and the demo's own behaviour.
+#[derive(Debug, Clone)]
+pub struct DemoPlugin {
+    /// The command line.
+    pub options: DemoOptions,
+    /// Open a window (else: no window, no GPU, a few frames for tests).
+    pub windowed: bool,
+}
+
+/// The DoF source the demo gives every gripper, and what it said on loading.
+#[derive(Resource, Clone)]
+struct DemoDofSet(Option<(String, CompleteDofSet)>);
+
+/// When to take the screenshot and leave.
+#[derive(Resource, Debug, Clone)]
+struct ExitPlan {
+    after: Duration,
+    screenshot: Option<PathBuf>,
+    stage: ExitStage,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ExitStage {
+    Waiting,
+    Capturing,
+    Captured(u32),
+}
+
+impl DemoPlugin {
+    fn settings(&self, notices: &mut Vec<String>) -> ControlSettings {
+        let path = self.options.settings.clone().or_else(|| {
+            let default = PathBuf::from("adof.toml");
+            default.is_file().then_some(default)
+        });
+        let mut settings = match path {
+            Some(path) => {
+                let (settings, errors) = ControlSettings::load(&path);
+                notices.extend(errors.iter().map(ToString::to_string));
+                settings
+            }
+            None => ControlSettings::default(),
+        };
+        if let Some(option) = self.options.option.and_then(ControlOption::from_number) {
+            settings.option = option;
+        }
+        settings
+    }
+
+    fn dof_set(&self, notices: &mut Vec<String>) -> DemoDofSet {
+        let scene = if self.options.spikes {
+            "spikes"
+        } else {
+            "square"
+        };
+        let path = self.options.dofs.clone().unwrap_or_else(|| {
+            assets_dir()
+                .join("dofs")
+                .join(format!("static-{scene}.json"))
+        });
+        match StoredDofSet::load(&path, 4) {
+            Ok(set) => DemoDofSet(Some((format!("static PCA ({scene})"), set))),
+            Err(error) => {
+                notices.push(format!(
+                    "{error}; adaptive options fall back to cardinal DoFs"
+                ));
+                DemoDofSet(None)
+            }
+        }
+    }
+}
+
+impl Plugin for DemoPlugin {
+    fn build(&self, app: &mut App) {
+        let title = "adof: adaptive DoF mapping".to_string();
+        if self.windowed {
+            app.add_plugins(DefaultPlugins.set(WindowPlugin {
+                primary_window: Some(Window {
+                    title,
+                    resolution: (ARENA_WIDTH as u32, ARENA_HEIGHT as u32).into(),
+                    resizable: false,
+                    ..default()
+                }),
+                ..default()
+            }));
+        } else {
+            app.add_plugins((
+                DefaultPlugins
+                    .set(WindowPlugin {
+                        primary_window: None,
+                        exit_condition: ExitCondition::DontExit,
+                        ..default()
+                    })
+                    .set(RenderPlugin {
+                        render_creation: RenderCreation::Automatic(Box::new(WgpuSettings {
+                            backends: None,
+                            ..default()
+                        })),
+                        ..default()
+                    })
+                    .disable::<WinitPlugin>(),
+                ScheduleRunnerPlugin::default(),
+            ));
+        }
+        let mut notices = Vec::new();
+        let settings = self.settings(&mut notices);
+        let dofs = self.dof_set(&mut notices);
+        for notice in &notices {
+            warn!("{notice}");
+        }
+        app.add_plugins((
+            FrameTimeDiagnosticsPlugin::default(),
+            SimPlugin {
+                seed: self.options.seed,
+                spikes: self.options.spikes,
+                ..default()
+            },
+            ControlPlugin {
+                settings,
+                devices: true,
+            },
+            VizPlugin,
+        ))
+        .insert_resource(Notices(notices))
+        .insert_resource(dofs)
+        .add_observer(give_dof_source);
+        if let Some(seconds) = self.options.exit_after {
+            app.insert_resource(ExitPlan {
+                after: Duration::from_secs_f64(seconds.max(0.0)),
+                screenshot: self.options.screenshot.clone(),
+                stage: ExitStage::Waiting,
+            })
+            .add_systems(Update, exit_when_due);
+        }
+    }
+}
+
+fn give_dof_source(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {
+    let source: Box<dyn DofSource> = match &dofs.0 {
+        Some((name, set)) => Box::new(StaticSource::new(name.clone(), set.clone())),
+        None => Box::new(CardinalSource),
+    };
+    commands.entity(add.entity).insert(DofSourceSlot(source));
+}
+
+fn exit_when_due(
+    time: Res<Time<Real>>,
+    mut plan: ResMut<ExitPlan>,
+    mut commands: Commands,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if time.elapsed() < plan.after {
+        return;
+    }
+    match (plan.stage, plan.screenshot.clone()) {
+        (ExitStage::Waiting, Some(path)) => {
+            plan.stage = ExitStage::Capturing;
+            commands
+                .spawn(Screenshot::primary_window())
+                .observe(save_to_disk(path))
+                .observe(|_: On<ScreenshotCaptured>, mut plan: ResMut<ExitPlan>| {
+                    plan.stage = ExitStage::Captured(0);
+                });
+        }
+        (ExitStage::Capturing, _) => {}
+        // A few frames for the file to be written.
+        (ExitStage::Captured(frames), _) if frames < 3 => {
+            plan.stage = ExitStage::Captured(frames + 1);
+        }
+        _ => {
+            exit.write(AppExit::Success);
+        }
+    }
+}

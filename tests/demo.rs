@@ -1,0 +1,122 @@
+//! The windowed app's plugins build and run a few frames without a window or GPU, and the
+//! arrows trace the motion a DoF would command.
+
+use adof::demo::{DemoOptions, DemoPlugin};
+use adof_control::{Controller, DofSourceSlot};
+use adof_sim::frames::Pose2;
+use adof_sim::{Gripper, SimBox};
+use adof_viz::{ARROW_STEPS, Hud, Notices, dof_arrow_paths, grasp_arrows};
+use bevy::prelude::*;
+
+fn demo_app(options: DemoOptions) -> App {
+    let mut app = App::new();
+    app.add_plugins(DemoPlugin {
+        options,
+        windowed: false,
+    });
+    app.finish();
+    app.cleanup();
+    for _ in 0..5 {
+        app.update();
+    }
+    app
+}
+
+#[test]
+fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_dofs() {
+    let mut app = demo_app(DemoOptions {
+        option: Some(4),
+        ..default()
+    });
+    let world = app.world_mut();
+    assert_eq!(
+        world
+            .query_filtered::<&Sprite, With<SimBox>>()
+            .iter(world)
+            .count(),
+        2
+    );
+    assert_eq!(
+        world
+            .query_filtered::<&Sprite, With<Gripper>>()
+            .iter(world)
+            .count(),
+        1
+    );
+    let hud = world
+        .query_filtered::<&Text, With<Hud>>()
+        .single(world)
+        .unwrap();
+    assert!(hud.0.contains("Option 4"), "{}", hud.0);
+    let (controller, source) = world
+        .query::<(&Controller, &DofSourceSlot)>()
+        .single(world)
+        .unwrap();
+    assert!(
+        source.0.name().contains("static PCA"),
+        "{}",
+        source.0.name()
+    );
+    // The shipped set replaced the cardinal one.
+    assert_ne!(
+        controller.adaptive_set(),
+        &adof_core::cardinal::planar_gripper()
+    );
+    assert!(
+        world.resource::<Notices>().0.is_empty(),
+        "{:?}",
+        world.resource::<Notices>().0
+    );
+}
+
+#[test]
+fn a_missing_dof_file_falls_back_to_cardinal_and_says_so() {
+    let mut app = demo_app(DemoOptions {
+        option: Some(4),
+        dofs: Some("/nonexistent/dofs.json".into()),
+        ..default()
+    });
+    let notices = app.world().resource::<Notices>().0.clone();
+    assert!(
+        notices
+            .iter()
+            .any(|n| n.contains("/nonexistent/dofs.json") && n.contains("cardinal")),
+        "{notices:?}"
+    );
+    let world = app.world_mut();
+    let (controller, source) = world
+        .query::<(&Controller, &DofSourceSlot)>()
+        .single(world)
+        .unwrap();
+    assert_eq!(source.0.name(), "cardinal");
+    assert_eq!(
+        controller.adaptive_set(),
+        &adof_core::cardinal::planar_gripper()
+    );
+    let hud = world
+        .query_filtered::<&Text, With<Hud>>()
+        .single(world)
+        .unwrap();
+    assert!(hud.0.contains("fall back to cardinal"), "{}", hud.0);
+}
+
+#[test]
+fn arrows_follow_the_dof() {
+    let pose = Pose2::new(Vec2::new(10.0, 20.0), 0.0);
+    // Forward: both lines go straight along +x, 2 s at 50 px/s.
+    let [a, b] = dof_arrow_paths(pose, [1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(a.len(), ARROW_STEPS + 1);
+    assert!((a.last().unwrap().x - a[0].x - 100.0).abs() < 1e-3);
+    assert!((b.last().unwrap().y - b[0].y).abs() < 1e-3);
+    // Turning right (positive rotation) is clockwise on screen: the +y end moves to +x.
+    let [top, bottom] = dof_arrow_paths(pose, [0.0, 0.0, 1.0, 0.0]);
+    assert!(top.last().unwrap().x > top[0].x && bottom.last().unwrap().x < bottom[0].x);
+    // Grasp only: no translation, arrows on the fingers pointing inwards.
+    let [still, _] = dof_arrow_paths(pose, [0.0, 0.0, 0.0, 1.0]);
+    assert!(still.iter().all(|p| p.distance(still[0]) < 1e-4));
+    let fingers = grasp_arrows(pose, [0.0, 0.0, 0.0, 1.0]).unwrap();
+    for (start, end) in fingers {
+        assert!((end.y - pose.position.y).abs() < (start.y - pose.position.y).abs());
+    }
+    assert!(grasp_arrows(pose, [1.0, 0.0, 0.0, 0.0]).is_none());
+}

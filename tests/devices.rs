@@ -1,0 +1,128 @@
+//! Real-device paths through leafwing-input-manager, headless: pressed keys and injected
+//! gamepad axes reach `DeviceInput` and the gripper command.
+
+use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
+use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
+use bevy::input::InputPlugin;
+use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
+use bevy::prelude::*;
+use leafwing_input_manager::prelude::*;
+
+use crate::common::*;
+
+fn device_app(option: ControlOption) -> (App, SceneEntities) {
+    let settings = ControlSettings {
+        option,
+        ..default()
+    };
+    let mut app = app((
+        InputPlugin,
+        SimPlugin::default(),
+        ControlPlugin {
+            settings,
+            devices: true,
+        },
+    ));
+    let (_, parts) = first_scene(&mut app);
+    (app, parts)
+}
+
+fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
+    app.world().get::<GripperCommand>(parts.gripper).unwrap().0
+}
+
+#[test]
+fn keys_drive_the_cardinal_pairs_and_e_switches() {
+    let (mut app, parts) = device_app(ControlOption::CardinalPairs);
+    KeyCode::KeyW.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(
+        app.world()
+            .get::<DeviceInput>(parts.gripper)
+            .unwrap()
+            .dof_buttons,
+        [1.0, 0.0]
+    );
+    assert_eq!(command_of(&app, &parts), [1.0, 0.0, 0.0, 0.0]);
+    KeyCode::KeyW.release(app.world_mut());
+    KeyCode::KeyA.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [0.0, -1.0, 0.0, 0.0]);
+    KeyCode::KeyA.release(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [0.0; 4]);
+    // E: the next pair (rotation, grasp); one press is one switch however long it is held.
+    KeyCode::KeyE.press(app.world_mut());
+    step(&mut app, 3);
+    KeyCode::KeyE.release(app.world_mut());
+    KeyCode::KeyD.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [0.0, 0.0, 0.0, 1.0]);
+}
+
+#[test]
+fn eight_cardinal_keys_drive_option_one() {
+    let (mut app, parts) = device_app(ControlOption::CardinalButtons);
+    KeyCode::ArrowUp.press(app.world_mut());
+    KeyCode::KeyL.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [1.0, 0.0, 1.0, 0.0]);
+    // Digit 2 switches to the cardinal pairs: the arrow keys and L no longer move it.
+    KeyCode::Digit2.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [0.0; 4]);
+}
+
+#[test]
+fn continuous_options_also_work_on_the_keyboard() {
+    let (mut app, parts) = device_app(ControlOption::Gamepad);
+    KeyCode::ArrowRight.press(app.world_mut());
+    KeyCode::KeyI.press(app.world_mut());
+    step(&mut app, 1);
+    assert_eq!(command_of(&app, &parts), [0.0, 1.0, 0.0, 1.0]);
+    KeyCode::ArrowRight.release(app.world_mut());
+    KeyCode::KeyI.release(app.world_mut());
+    KeyCode::Digit5.press(app.world_mut());
+    KeyCode::KeyW.press(app.world_mut());
+    step(&mut app, 2);
+    // Option 5 with the cardinal source: DoF 1 is forward.
+    assert_eq!(command_of(&app, &parts), [1.0, 0.0, 0.0, 0.0]);
+}
+
+fn connect_gamepad(app: &mut App) {
+    let gamepad = app.world_mut().spawn_empty().id();
+    app.world_mut()
+        .resource_mut::<Messages<GamepadConnectionEvent>>()
+        .write(GamepadConnectionEvent {
+            gamepad,
+            connection: GamepadConnection::Connected {
+                name: "TestController".into(),
+                vendor_id: None,
+                product_id: None,
+            },
+        });
+    step(app, 2);
+}
+
+#[test]
+fn gamepad_sticks_and_triggers_with_dead_zone_and_snap() {
+    let (mut app, parts) = device_app(ControlOption::Gamepad);
+    connect_gamepad(&mut app);
+    GamepadControlAxis::LEFT_Y.set_value(app.world_mut(), 0.5);
+    GamepadControlAxis::LEFT_X.set_value(app.world_mut(), 0.995);
+    GamepadControlAxis::RIGHT_X.set_value(app.world_mut(), 0.005);
+    step(&mut app, 2);
+    let axes = app.world().get::<DeviceInput>(parts.gripper).unwrap().axes;
+    assert!((axes[0] - 0.5).abs() < 1e-6, "{axes:?}");
+    assert_eq!(axes[1], 1.0, "beyond 0.99 snaps to 1: {axes:?}");
+    assert_eq!(axes[2], 0.0, "inside the dead zone: {axes:?}");
+    let command = command_of(&app, &parts);
+    assert!(
+        (command[0] - 0.5).abs() < 1e-6 && command[1] == 1.0,
+        "{command:?}"
+    );
+    GamepadControlAxis::LEFT_Y.set_value(app.world_mut(), 0.0);
+    GamepadControlAxis::LEFT_X.set_value(app.world_mut(), 0.0);
+    step(&mut app, 2);
+    assert_eq!(command_of(&app, &parts), [0.0; 4]);
+}
