@@ -65,9 +65,12 @@ fn as_command(v: impl IntoIterator<Item = f64>) -> Vec<f32> {
     v.into_iter().map(|x| x as f32).collect()
 }
 
+/// An option, how the test presses its inputs, and the command that must follow.
+type OptionCase = (ControlOption, fn(&mut DeviceInput), [f32; 4]);
+
 #[test]
 fn each_option_commands_the_right_vector_and_zero_input_stops() {
-    let cases: [(ControlOption, fn(&mut DeviceInput), [f32; 4]); 4] = [
+    let cases: [OptionCase; 4] = [
         (
             ControlOption::CardinalButtons,
             |i| i.cardinal_buttons = [0.0, 1.0, 0.0, -1.0],
