@@ -1,4 +1,4 @@
-//! Command-line interface: `adof [demo]`, `adof bench sim`, `adof dofs pca`.
+//! Command-line interface: `adof [demo]`, `adof bench sim`, `adof settings`, `adof dofs pca`.
 
 use std::process::ExitCode;
 
@@ -27,6 +27,12 @@ pub enum Command {
         /// Which benchmark.
         #[command(subcommand)]
         which: BenchCommand,
+    },
+    /// Write the default control settings (TOML) to a file to edit: `adof settings --out adof.toml`.
+    Settings {
+        /// Where to write them.
+        #[arg(long)]
+        out: std::path::PathBuf,
     },
     /// DoF sets from data: `adof dofs pca`.
     Dofs {
@@ -79,6 +85,9 @@ pub fn run() -> ExitCode {
         Some(Command::Bench {
             which: BenchCommand::Sim(options),
         }) => bench::run_sim_bench(&options),
+        Some(Command::Settings { out }) => adof_control::ControlSettings::default()
+            .save(&out)
+            .map_err(|e| format!("{}: {e}", out.display())),
         Some(Command::Dofs {
             which: DofsCommand::Pca(options),
         }) => run_pca(&options),

@@ -14,6 +14,8 @@ fn demo_app(options: DemoOptions) -> App {
         options,
         windowed: false,
     });
+    // One fixed step per frame, whatever the wall clock says.
+    app.insert_resource(bevy::time::TimeUpdateStrategy::FixedTimesteps(1));
     app.finish();
     app.cleanup();
     for _ in 0..5 {

@@ -262,3 +262,48 @@ fn spikes_toggle_the_box_colliders_at_run_time() {
     step(&mut app, 1);
     assert!(!is_compound(&app));
 }
+
+#[test]
+fn gripper_state_uses_the_datasets_frame_and_features() {
+    let mut app = one_scene_app(0);
+    let (scene, parts) = first_scene(&mut app);
+    // Gripper facing world +y; the goal 100 px ahead, the small box 80 px to its right
+    // (world +x, which is the data's +y) and turned 0.3 rad clockwise relative to it.
+    let gripper = Pose2::new(Vec2::new(0.0, -100.0), std::f32::consts::FRAC_PI_2);
+    reset(
+        &mut app,
+        scene,
+        Layout {
+            gripper,
+            boxes: [
+                Pose2::new(Vec2::new(80.0, -100.0), std::f32::consts::FRAC_PI_2 - 0.3),
+                Pose2::new(Vec2::new(-200.0, 200.0), 0.0),
+            ],
+            goal: Vec2::new(0.0, 0.0),
+        },
+    );
+    step(&mut app, 1);
+    let state = *app.world().get::<GripperState>(parts.gripper).unwrap();
+    let row = state.to_row();
+    assert!(
+        (row[4] - 100.0).abs() < 1e-3 && row[5].abs() < 1e-3,
+        "goal {row:?}"
+    );
+    assert!(
+        row[6].abs() < 1e-3 && (row[7] - 80.0).abs() < 1e-3,
+        "box {row:?}"
+    );
+    assert!((row[8] - 0.3).abs() < 1e-4, "box angle {row:?}");
+    let features = state.polar_features();
+    assert!(
+        (features[0] - 0.1).abs() < 1e-5,
+        "10 / 100 px: {features:?}"
+    );
+    assert!(features[1].abs() < 1e-5, "goal dead ahead: {features:?}");
+    assert!(
+        (features[3] - 0.5).abs() < 1e-4,
+        "box at +90 degrees: {features:?}"
+    );
+    assert!((features[6] - 0.3 / std::f32::consts::PI).abs() < 1e-4);
+    assert_eq!(state.to_reference_row().to_array()[4] as f32, row[4]);
+}
