@@ -9,11 +9,13 @@
 //! - [`SignRule`] and [`track_dofs`]: keeping DoFs stable across updates.
 //! - [`DofSelector`]: the mode state machine (idle switching, next/first, update policies).
 //! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
-//! - [`reference_data`]: reader for the recorded demonstrations of the original study.
+//! - [`reference_data`]: reader for the recorded demonstrations of the original study;
+//!   [`dataset`]: labels, sampling and seeded splits for training.
 #![warn(missing_docs)]
 
 pub mod cardinal;
 mod covariance;
+pub mod dataset;
 mod dof_map;
 mod dof_set;
 mod error;
