@@ -12,6 +12,10 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-6;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Covariance {
     matrix: DMatrix<f64>,
+    /// Eigenvectors as columns, sorted by descending eigenvalue, and those eigenvalues:
+    /// computed once by the positive-definiteness check.
+    dofs: DMatrix<f64>,
+    eigenvalues: DVector<f64>,
 }
 
 impl Covariance {
@@ -48,13 +52,26 @@ impl Covariance {
             });
         }
         let symmetric = (&matrix + matrix.transpose()) * 0.5;
-        let smallest_eigenvalue = symmetric.symmetric_eigenvalues().min();
+        let eigen = symmetric.clone().symmetric_eigen();
+        let smallest_eigenvalue = eigen.eigenvalues.min();
         if smallest_eigenvalue.is_nan() || smallest_eigenvalue <= 0.0 {
             return Err(CovarianceError::NotPositiveDefinite {
                 smallest_eigenvalue,
             });
         }
-        Ok(Self { matrix: symmetric })
+        let mut order: Vec<usize> = (0..rows).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+        let mut dofs = DMatrix::<f64>::zeros(rows, rows);
+        let mut eigenvalues = DVector::<f64>::zeros(rows);
+        for (target, &source) in order.iter().enumerate() {
+            dofs.set_column(target, &eigen.eigenvectors.column(source));
+            eigenvalues[target] = eigen.eigenvalues[source];
+        }
+        Ok(Self {
+            matrix: symmetric,
+            dofs,
+            eigenvalues,
+        })
     }
 
     /// The covariance layer of the paper's network: normalise each of the k vectors (each
@@ -108,17 +125,7 @@ impl Covariance {
         sign_rule: SignRule,
         previous: Option<&CompleteDofSet>,
     ) -> CompleteDofSet {
-        let eigen = self.matrix.clone().symmetric_eigen();
-        let n = self.dim();
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
-        let mut dofs = DMatrix::<f64>::zeros(n, n);
-        let mut weights = DVector::<f64>::zeros(n);
-        for (target, &source) in order.iter().enumerate() {
-            dofs.set_column(target, &eigen.eigenvectors.column(source));
-            weights[target] = eigen.eigenvalues[source];
-        }
-        let unsigned = CompleteDofSet::from_parts(dofs, weights);
+        let unsigned = CompleteDofSet::from_parts(self.dofs.clone(), self.eigenvalues.clone());
         apply_sign_rule(unsigned, sign_rule, previous)
     }
 

@@ -8,6 +8,7 @@
 //!   descending eigenvalue are the complete DoF set of the paper.
 //! - [`SignRule`] and [`track_dofs`]: keeping DoFs stable across updates.
 //! - [`DofSelector`]: the mode state machine (idle switching, next/first, update policies).
+//! - [`scene`]: the original 2D scene's geometry and speeds.
 //! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
 //! - [`reference_data`]: reader for the recorded demonstrations of the original study;
 //!   [`dataset`]: labels, sampling and seeded splits for training.
@@ -20,6 +21,7 @@ mod dof_map;
 mod dof_set;
 mod error;
 pub mod reference_data;
+pub mod scene;
 mod selector;
 mod tracking;
 

@@ -5,15 +5,10 @@
 //! resolution, so a 150 x 150 image is the 600 x 600 one at a quarter of the scale.
 
 use adof_core::reference_data::ReferenceRow;
+use adof_core::scene::{BOX_SIZES, GOAL_RADIUS, SPIKE_SIZE};
 
 /// Scene pixels covered by the image's side (the original rendered 600 x 600 at scale 1).
 pub const FIELD_OF_VIEW_PX: f32 = 600.0;
-/// Goal disc radius in scene pixels.
-pub const GOAL_RADIUS_PX: f32 = 10.0;
-/// Side lengths of the small and the large box in scene pixels.
-pub const BOX_SIZES_PX: [f32; 2] = [20.0, 30.0];
-/// Spike length (along the box's +x) and thickness in scene pixels.
-pub const SPIKE_SIZE_PX: [f32; 2] = [30.0, 5.0];
 /// Channel of the goal.
 pub const GOAL_CHANNEL: usize = 0;
 /// Channel of the boxes and spikes.
@@ -113,10 +108,10 @@ impl Rasterizer {
         let f = |v: f64| v as f32;
         let goal = Shape::Disc {
             centre: [f(row.target[0]), f(row.target[1])],
-            radius: GOAL_RADIUS_PX,
+            radius: GOAL_RADIUS,
         };
         self.fill(&mut image, GOAL_CHANNEL, &goal);
-        for (pose, side) in [(row.box1, BOX_SIZES_PX[0]), (row.box2, BOX_SIZES_PX[1])] {
+        for (pose, side) in [(row.box1, BOX_SIZES[0]), (row.box2, BOX_SIZES[1])] {
             let (centre, angle) = ([f(pose[0]), f(pose[1])], f(pose[2]));
             let body = Shape::Rect {
                 centre,
@@ -127,14 +122,14 @@ impl Rasterizer {
             if self.spikes {
                 // Along the box's +x, outside its face. The data's angles turn from +x
                 // towards +y, the same sense as this image's axes.
-                let offset = side / 2.0 + SPIKE_SIZE_PX[0] / 2.0;
+                let offset = side / 2.0 + SPIKE_SIZE[0] / 2.0;
                 let spike = Shape::Rect {
                     centre: [
                         centre[0] + offset * angle.cos(),
                         centre[1] + offset * angle.sin(),
                     ],
                     angle,
-                    half: [SPIKE_SIZE_PX[0] / 2.0, SPIKE_SIZE_PX[1] / 2.0],
+                    half: [SPIKE_SIZE[0] / 2.0, SPIKE_SIZE[1] / 2.0],
                 };
                 self.fill(&mut image, BOX_CHANNEL, &spike);
             }
@@ -196,7 +191,7 @@ mod tests {
         .render(&scene);
         assert_eq!(image.get(GOAL_CHANNEL, 300, 300), 1.0);
         assert_eq!(image.get(GOAL_CHANNEL, 300, 315), 0.0);
-        let area = std::f32::consts::PI * GOAL_RADIUS_PX * GOAL_RADIUS_PX;
+        let area = std::f32::consts::PI * GOAL_RADIUS * GOAL_RADIUS;
         assert!((image.lit(GOAL_CHANNEL) as f32 - area).abs() < 0.05 * area);
         assert_eq!(image.lit(1), 0);
         assert_eq!(image.lit(BOX_CHANNEL), 0);

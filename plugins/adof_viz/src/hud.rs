@@ -35,48 +35,55 @@ Options 2 and 4: W/S first DoF, D/A second DoF.\n\
 E next DoFs, Q first DoFs.   Options 3 and 5: gamepad sticks and triggers (or the keys).\n\
 1-5 control option, P spikes, R new run, H HUD.";
 
+/// A line of overlay text at an absolute place on the screen.
+fn overlay_text(name: &'static str, size: f32, color: Color, node: Node) -> impl Bundle {
+    (
+        Name::new(name),
+        Text::new(""),
+        TextFont {
+            font_size: FontSize::Px(size),
+            ..default()
+        },
+        TextColor(color),
+        Node {
+            position_type: PositionType::Absolute,
+            ..node
+        },
+    )
+}
+
 pub(crate) fn spawn_hud(mut commands: Commands) {
-    let text = |size: f32| TextFont {
-        font_size: FontSize::Px(size),
+    let at = |top: Val, bottom: Val, left: Val| Node {
+        top,
+        bottom,
+        left,
         ..default()
     };
     commands.spawn((
-        Name::new("HUD"),
         Hud,
-        Text::new(""),
-        text(13.0),
-        TextColor(Color::srgb(0.1, 0.1, 0.15)),
-        Node {
-            position_type: PositionType::Absolute,
-            top: Val::Px(6.0),
-            left: Val::Px(8.0),
-            ..default()
-        },
+        overlay_text(
+            "HUD",
+            13.0,
+            Color::srgb(0.1, 0.1, 0.15),
+            at(Val::Px(6.0), Val::Auto, Val::Px(8.0)),
+        ),
     ));
+    commands
+        .spawn(overlay_text(
+            "Help",
+            11.0,
+            Color::srgb(0.25, 0.25, 0.3),
+            at(Val::Auto, Val::Px(6.0), Val::Px(8.0)),
+        ))
+        .insert(Text::new(HELP));
     commands.spawn((
-        Name::new("Help"),
-        Text::new(HELP),
-        text(11.0),
-        TextColor(Color::srgb(0.25, 0.25, 0.3)),
-        Node {
-            position_type: PositionType::Absolute,
-            bottom: Val::Px(6.0),
-            left: Val::Px(8.0),
-            ..default()
-        },
-    ));
-    commands.spawn((
-        Name::new("Result"),
         ResultBanner,
-        Text::new(""),
-        text(20.0),
-        TextColor(Color::srgb(0.05, 0.4, 0.1)),
-        Node {
-            position_type: PositionType::Absolute,
-            top: Val::Percent(42.0),
-            left: Val::Percent(18.0),
-            ..default()
-        },
+        overlay_text(
+            "Result",
+            20.0,
+            Color::srgb(0.05, 0.4, 0.1),
+            at(Val::Percent(42.0), Val::Auto, Val::Percent(18.0)),
+        ),
     ));
 }
 
