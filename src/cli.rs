@@ -1,11 +1,14 @@
-//! Command-line interface: `adof [demo]`, `adof bench sim`, `adof settings`, `adof dofs pca`.
+//! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
+//! `adof dofs pca`, `adof train`, `adof score`.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::bench::{self, SimBenchOptions};
+use crate::bench::{self, InferBenchOptions, SimBenchOptions};
 use crate::dofs::{PcaOptions, run_pca};
+use crate::score::{ScoreOptions, run_score};
+use crate::train::{TrainOptions, run_train};
 
 /// Adaptive DoF mapping for assistive robot control.
 #[derive(Parser, Debug)]
@@ -22,7 +25,11 @@ pub enum Command {
     /// The windowed demo (the default).
     #[cfg(feature = "window")]
     Demo(crate::demo::DemoOptions),
-    /// Measure speed: `adof bench sim`.
+    /// Train a covariance model on recorded demonstrations.
+    Train(TrainOptions),
+    /// L, C1, C2 of a model on CSV files or folders, next to the baselines.
+    Score(ScoreOptions),
+    /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
         #[command(subcommand)]
@@ -48,6 +55,8 @@ pub enum BenchCommand {
     /// Physics steps per second of the full scene under the plugins (headless) against raw
     /// rapier2d stepping the same bodies.
     Sim(SimBenchOptions),
+    /// State-to-DoFs time per call of a trained model, single-threaded.
+    Infer(InferBenchOptions),
 }
 
 /// DoF set computations.
@@ -85,6 +94,11 @@ pub fn run() -> ExitCode {
         Some(Command::Bench {
             which: BenchCommand::Sim(options),
         }) => bench::run_sim_bench(&options),
+        Some(Command::Bench {
+            which: BenchCommand::Infer(options),
+        }) => bench::run_infer_bench(&options),
+        Some(Command::Train(options)) => run_train(&options),
+        Some(Command::Score(options)) => run_score(&options),
         Some(Command::Settings { out }) => adof_control::ControlSettings::default()
             .save(&out)
             .map_err(|e| format!("{}: {e}", out.display())),

@@ -2,7 +2,7 @@
 //! 800 x 600 window. `--exit-after` and `--screenshot` let scripts capture it; the same
 //! plugins also run without a window (tests).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 use adof_control::{
@@ -46,20 +46,6 @@ pub struct DemoOptions {
     /// Save a screenshot (PNG) just before closing (with --exit-after).
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
-}
-
-/// The folder of the shipped assets: `$CARGO_MANIFEST_DIR/assets` under cargo, else
-/// `assets` beside the executable, else `./assets`.
-pub fn assets_dir() -> PathBuf {
-    if let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") {
-        return Path::new(&dir).join("assets");
-    }
-    let beside = std::env::current_exe()
-        .ok()
-        .and_then(|exe| exe.parent().map(|p| p.join("assets")));
-    beside
-        .filter(|p| p.is_dir())
-        .unwrap_or_else(|| PathBuf::from("assets"))
 }
 
 /// The scene, control, drawing and the demo's own behaviour.
@@ -117,7 +103,7 @@ impl DemoPlugin {
             "square"
         };
         let path = self.options.dofs.clone().unwrap_or_else(|| {
-            assets_dir()
+            crate::assets_dir()
                 .join("dofs")
                 .join(format!("static-{scene}.json"))
         });

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use adof_control::{StoredDofSet, label_covariance};
-use adof_core::reference_data::{csv_files, read_file};
+use adof_core::reference_data::read_paths;
 
 /// Options of `adof dofs pca`.
 #[derive(clap::Args, Debug, Clone)]
@@ -19,14 +19,12 @@ pub struct PcaOptions {
 
 /// Reads all rows, builds the label covariance and writes its DoF set.
 pub fn run_pca(options: &PcaOptions) -> Result<(), String> {
-    let mut rows = Vec::new();
-    for path in &options.data {
-        for file in csv_files(path).map_err(|e| e.to_string())? {
-            for sequence in read_file(&file).map_err(|e| e.to_string())? {
-                rows.extend(sequence.rows);
-            }
-        }
-    }
+    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    let rows: Vec<_> = files
+        .into_iter()
+        .flat_map(|file| file.sequences)
+        .flat_map(|sequence| sequence.rows)
+        .collect();
     let labelled = rows.iter().filter(|r| r.is_labelled()).count();
     let covariance =
         label_covariance(&rows).ok_or_else(|| "no labelled rows in the given data".to_string())?;

@@ -1,5 +1,5 @@
 //! The adof application: command line, the windowed demo, benchmarks and data tools,
-//! built on the reusable crates under `plugins/`.
+//! training and scoring models, built on the reusable crates under `plugins/`.
 #![warn(missing_docs)]
 
 pub mod bench;
@@ -7,3 +7,22 @@ pub mod cli;
 #[cfg(feature = "window")]
 pub mod demo;
 pub mod dofs;
+pub mod plot;
+pub mod score;
+pub mod train;
+
+use std::path::{Path, PathBuf};
+
+/// The folder of the shipped assets: `$CARGO_MANIFEST_DIR/assets` under cargo, else
+/// `assets` beside the executable, else `./assets`.
+pub fn assets_dir() -> PathBuf {
+    if let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") {
+        return Path::new(&dir).join("assets");
+    }
+    let beside = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(|p| p.join("assets")));
+    beside
+        .filter(|p| p.is_dir())
+        .unwrap_or_else(|| PathBuf::from("assets"))
+}

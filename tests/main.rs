@@ -7,6 +7,7 @@ mod core_props;
 #[cfg(feature = "window")]
 mod demo;
 mod devices;
+mod learn;
 mod reference_data;
 mod replay;
 mod scene;

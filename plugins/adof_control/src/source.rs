@@ -82,12 +82,7 @@ impl DofSource for StaticSource {
 pub fn label_covariance<'a>(
     rows: impl IntoIterator<Item = &'a ReferenceRow>,
 ) -> Option<Covariance> {
-    let labels: Vec<DVector<f64>> = rows
-        .into_iter()
-        .filter(|row| row.is_labelled())
-        .map(|row| DVector::from_row_slice(&row.command))
-        .collect();
-    Covariance::from_vectors(&labels, 1e-7).ok()
+    adof_core::dataset::label_covariance(rows, &adof_core::dataset::LabelWeighting::UNIT, 1e-7)
 }
 
 /// A stored complete DoF set (JSON), e.g. the static PCA of a data set.

@@ -1,10 +1,14 @@
 //! Training data from recorded sequences: labelled rows, every k-th row, a seeded split by
 //! whole sequences, and the label weighting that turns a command into a unit label.
 
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::Covariance;
 use crate::reference_data::{ReferenceRow, Sequence};
 
 /// Scales each cardinal command component before normalising it to a unit label.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LabelWeighting(pub [f64; 4]);
 
 impl LabelWeighting {
@@ -20,6 +24,39 @@ impl LabelWeighting {
         let norm = weighted.iter().map(|v| v * v).sum::<f64>().sqrt();
         (norm > 0.0 && norm.is_finite()).then(|| weighted.map(|v| v / norm))
     }
+
+    /// `covariance` (a covariance of labels under `self`) as a covariance of labels under
+    /// `target`: S' = T S T with T = diag(target / self), scaled back to the trace of S.
+    /// Converting to [`LabelWeighting::UNIT`] gives the covariance in command space, whose
+    /// eigenvectors are gripper commands. Fails only where a weight is zero or not finite.
+    pub fn convert(
+        &self,
+        covariance: &Covariance,
+        target: &LabelWeighting,
+    ) -> Result<Covariance, crate::CovarianceError> {
+        let scale = DVector::from_iterator(4, (0..4).map(|i| target.0[i] / self.0[i]));
+        let transform = DMatrix::from_diagonal(&scale);
+        let matrix = covariance.matrix();
+        let converted = &transform * matrix * &transform;
+        let factor = matrix.trace() / converted.trace();
+        Covariance::new(converted * factor)
+    }
+}
+
+/// The second moment of the unit labels of `rows` under `weighting` (the mean of their
+/// outer products, + `eps * I`): the static covariance a model without input would learn.
+/// `None` when no row carries a label.
+pub fn label_covariance<'a>(
+    rows: impl IntoIterator<Item = &'a ReferenceRow>,
+    weighting: &LabelWeighting,
+    eps: f64,
+) -> Option<Covariance> {
+    let labels: Vec<DVector<f64>> = rows
+        .into_iter()
+        .filter_map(|row| weighting.label(row.command))
+        .map(|label| DVector::from_row_slice(&label))
+        .collect();
+    Covariance::from_vectors(&labels, eps).ok()
 }
 
 /// Which rows of the recorded sequences become examples.
@@ -90,6 +127,27 @@ pub fn split_by_seed<T>(items: Vec<T>, test_fraction: f64, seed: u64) -> (Vec<T>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn converting_to_command_space_and_back_is_identity() {
+        let rows: Vec<ReferenceRow> = [[1.0, 0.2, 0.0, 0.0], [0.0, 0.5, 0.7, 0.001]]
+            .into_iter()
+            .map(|command| ReferenceRow {
+                command,
+                ..Default::default()
+            })
+            .collect();
+        let original = label_covariance(&rows, &LabelWeighting::ORIGINAL, 1e-3).unwrap();
+        let unit = LabelWeighting::ORIGINAL
+            .convert(&original, &LabelWeighting::UNIT)
+            .unwrap();
+        // In command space the grasp share shrinks by the weight ratio 1 / 5000.
+        assert!(unit.matrix()[(3, 3)] < original.matrix()[(3, 3)] * 1e-3);
+        let back = LabelWeighting::UNIT
+            .convert(&unit, &LabelWeighting::ORIGINAL)
+            .unwrap();
+        assert!((back.matrix() - original.matrix()).abs().max() < 1e-9);
+    }
 
     #[test]
     fn original_weighting_makes_unit_labels() {

@@ -56,6 +56,17 @@ impl ReferenceRow {
         }
     }
 
+    /// The original's 8 features: 10 / distance and bearing / pi of the goal and each box,
+    /// then each box's relative rotation / pi. Distances below 1 px count as 1 px.
+    pub fn polar_features(&self) -> [f64; 8] {
+        use std::f64::consts::PI;
+        let polar = |x: f64, y: f64| [10.0 / x.hypot(y).max(1.0), y.atan2(x) / PI];
+        let [t0, t1] = polar(self.target[0], self.target[1]);
+        let [a0, a1] = polar(self.box1[0], self.box1[1]);
+        let [b0, b1] = polar(self.box2[0], self.box2[1]);
+        [t0, t1, a0, a1, b0, b1, self.box1[2] / PI, self.box2[2] / PI]
+    }
+
     /// Whether the user gave input in this frame (rows without input carry no label).
     pub fn is_labelled(&self) -> bool {
         self.command.iter().any(|&c| c != 0.0)
@@ -109,6 +120,30 @@ pub fn read_file(path: &Path) -> Result<Vec<Sequence>, DataError> {
         message: format!("cannot read: {error}"),
     })?;
     parse(path, &text)
+}
+
+/// One file's sequences, as read by [`read_paths`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataFile {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// Its runs, in order.
+    pub sequences: Vec<Sequence>,
+}
+
+/// Reads every CSV file under each of `paths` (files or folders, recursively), in order.
+pub fn read_paths(paths: &[PathBuf]) -> Result<Vec<DataFile>, DataError> {
+    let mut files = Vec::new();
+    for path in paths {
+        for file in csv_files(path)? {
+            let sequences = read_file(&file)?;
+            files.push(DataFile {
+                path: file,
+                sequences,
+            });
+        }
+    }
+    Ok(files)
 }
 
 /// All `.csv` files under `path` (itself if it is a file), recursively, sorted, as the
@@ -247,6 +282,8 @@ mod tests {
         );
         let nan = parse_str(&format!("{HEADER}\n1,0,0,0,1,2,3,4,NaN,6,7,8\n")).unwrap_err();
         assert_eq!(nan.column, Some("box1Rot"));
+        let inf = parse_str(&format!("{HEADER}\n1,0,0,0,inf,2,3,4,5,6,7,8\n")).unwrap_err();
+        assert_eq!((inf.line, inf.column), (2, Some("targetX")));
         let short = parse_str(&format!("{HEADER}\n1,0,0\n")).unwrap_err();
         assert_eq!((short.line, short.column), (2, None));
         assert!(parse_str("").unwrap_err().message.contains("empty"));

@@ -1,6 +1,18 @@
-//! adof_learn: the learning half of adaptive DoF mapping. So far: the gripper-centric
-//! observation image rendered on the CPU from the relative poses of the data format
-//! ([`observation`]). Models, training and inference in burn follow.
-#![warn(missing_docs)]
+//! Learning the DoFs: gripper-centric observations (CPU rasterizer) and polar features,
+//! covariance networks in burn (CNN and MLP), their training loop, model folders with
+//! cards, inference and the scores L, C1, C2.
 
+pub mod card;
+pub mod data;
+pub mod inference;
+pub mod metrics;
+pub mod model;
 pub mod observation;
+pub mod training;
+
+pub use card::ModelCard;
+pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
+pub use inference::{ModelError, ModelSpec, TrainedModel, resolve_model};
+pub use metrics::{BaselineCovariances, ScoreSum, Scores};
+pub use model::{CovarianceNet, InputKind, ModelConfig};
+pub use training::{EpochRecord, StopReason, TrainingConfig, TrainingObserver, train};

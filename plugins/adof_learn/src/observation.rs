@@ -11,6 +11,8 @@ use adof_core::scene::{BOX_SIZES, GOAL_RADIUS, SPIKE_SIZE};
 pub const FIELD_OF_VIEW_PX: f32 = 600.0;
 /// Channel of the goal.
 pub const GOAL_CHANNEL: usize = 0;
+/// Channels of an observation (the middle one stays empty, as in the original).
+pub const CHANNELS: usize = 3;
 /// Channel of the boxes and spikes.
 pub const BOX_CHANNEL: usize = 2;
 
@@ -103,7 +105,7 @@ impl Rasterizer {
         let size = self.size.max(1);
         let mut image = Observation {
             size,
-            data: vec![0.0; 3 * size * size],
+            data: vec![0.0; CHANNELS * size * size],
         };
         let f = |v: f64| v as f32;
         let goal = Shape::Disc {

@@ -59,21 +59,7 @@ impl GripperState {
     /// The original's 8 features: 10 / distance and bearing / pi of the goal and each box,
     /// then each box's relative rotation / pi. Distances below 1 px count as 1 px.
     pub fn polar_features(&self) -> [f32; 8] {
-        use std::f32::consts::PI;
-        let polar = |p: Vec2| [10.0 / p.length().max(1.0), p.y.atan2(p.x) / PI];
-        let [t0, t1] = polar(self.target);
-        let [a0, a1] = polar(self.boxes[0].position);
-        let [b0, b1] = polar(self.boxes[1].position);
-        [
-            t0,
-            t1,
-            a0,
-            a1,
-            b0,
-            b1,
-            self.boxes[0].angle / PI,
-            self.boxes[1].angle / PI,
-        ]
+        self.to_reference_row().polar_features().map(|v| v as f32)
     }
 }
 

@@ -1,0 +1,92 @@
+//! The model card written next to the weights: data, split, label weighting, architecture,
+//! parameter count, per-epoch losses, held-out figures and baselines, training time.
+
+use std::path::Path;
+
+use adof_core::dataset::LabelWeighting;
+use serde::{Deserialize, Serialize};
+
+use crate::data::SplitOptions;
+use crate::metrics::{BaselineCovariances, Scores};
+use crate::training::{EpochRecord, StopReason, TrainingConfig};
+
+/// Where the examples came from and how many each part holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DataSummary {
+    /// The paths given to `adof train`.
+    pub sources: Vec<String>,
+    /// CSV files read.
+    pub files: usize,
+    /// Files in the training part (train + validation).
+    pub train_files: usize,
+    /// The held-out files (test set).
+    pub test_files: Vec<String>,
+    /// Examples fitted.
+    pub train_examples: usize,
+    /// Examples for early stopping.
+    pub validation_examples: usize,
+    /// Held-out examples.
+    pub test_examples: usize,
+}
+
+/// Figures of the baselines on the same examples.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BaselineScores {
+    /// The best fixed cardinal pair.
+    pub cardinal: Scores,
+    /// The static covariance of the training labels (their second moment).
+    #[serde(rename = "static")]
+    pub static_labels: Scores,
+    /// The L-optimal static covariance (root of the second moment, trace 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_root: Option<Scores>,
+}
+
+/// Everything known about a trained model (`card.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ModelCard {
+    /// The model's name (its folder).
+    pub name: String,
+    /// Data and split sizes.
+    pub data: DataSummary,
+    /// How the split was drawn.
+    pub split: SplitOptions,
+    /// Label weighting before normalising (also in the training config).
+    pub label_weighting: LabelWeighting,
+    /// All training settings, the architecture included.
+    pub training: TrainingConfig,
+    /// Trained parameters.
+    pub parameters: usize,
+    /// burn backend and threads it used.
+    pub backend: String,
+    /// Worker threads of the backend.
+    pub threads: usize,
+    /// One record per epoch.
+    pub epochs: Vec<EpochRecord>,
+    /// The epoch whose weights were kept.
+    pub best_epoch: usize,
+    /// Why training stopped.
+    pub stop_reason: StopReason,
+    /// Wall-clock seconds of training.
+    pub training_seconds: f64,
+    /// L, C1, C2 on the held-out files.
+    pub test: Scores,
+    /// The baselines on the held-out files.
+    pub test_baselines: BaselineScores,
+    /// The baselines' covariances (from the training labels), for `adof score`.
+    pub baseline_covariances: BaselineCovariances,
+}
+
+impl ModelCard {
+    /// Writes the card as pretty JSON.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let json = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
+        std::fs::write(path, json + "\n").map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads a card.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}

@@ -1,0 +1,204 @@
+//! Training data: examples (state + unit label) from the reference files, the split held
+//! out by whole files (test) and whole sequences (validation), and the batcher that turns
+//! examples into input and label tensors.
+
+use std::path::{Path, PathBuf};
+
+use adof_core::dataset::{LabelWeighting, SampleOptions, sample_rows, split_by_seed};
+use adof_core::reference_data::{DataFile, ReferenceRow, Sequence};
+use burn::prelude::*;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::model::{DOFS, InputKind, ModelConfig};
+use crate::observation::Rasterizer;
+
+/// One training example: the state of a frame and its unit label.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Example {
+    /// The frame (its command is the unweighted label).
+    pub row: ReferenceRow,
+    /// The command under the label weighting, normalised to unit length.
+    pub label: [f32; DOFS],
+}
+
+impl Example {
+    /// The example mirrored across the gripper's forward axis (y -> -y): positions and
+    /// angles mirrored, the sideways and rotation parts of command and label negated. The
+    /// task is symmetric under this mirror (spikes included: a spike along a box's +x
+    /// mirrors with the box), so it doubles the training data.
+    pub fn mirrored(&self) -> Self {
+        let row = &self.row;
+        let flip = |p: [f64; 3]| [p[0], -p[1], -p[2]];
+        let [forward, sideways, rotation, grasp] = row.command;
+        let [l0, l1, l2, l3] = self.label;
+        Self {
+            row: ReferenceRow {
+                command: [forward, -sideways, -rotation, grasp],
+                target: [row.target[0], -row.target[1]],
+                box1: flip(row.box1),
+                box2: flip(row.box2),
+            },
+            label: [l0, -l1, -l2, l3],
+        }
+    }
+}
+
+/// The examples of `sequences`: every `step`-th row, unlabelled rows dropped.
+pub fn examples<'a>(
+    sequences: impl IntoIterator<Item = &'a Sequence>,
+    step: usize,
+    weighting: &LabelWeighting,
+) -> Vec<Example> {
+    let options = SampleOptions {
+        step,
+        drop_unlabelled: true,
+    };
+    sequences
+        .into_iter()
+        .flat_map(|sequence| sample_rows(sequence, options))
+        .filter_map(|row| {
+            weighting.label(row.command).map(|label| Example {
+                row,
+                label: label.map(|v| v as f32),
+            })
+        })
+        .collect()
+}
+
+/// How the data are divided.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SplitOptions {
+    /// Share of the files held out as the test set (at least one file of two or more).
+    pub test_fraction: f64,
+    /// Share of the remaining sequences used for early stopping.
+    pub validation_fraction: f64,
+    /// Seed of both shuffles.
+    pub seed: u64,
+    /// Keep every k-th row (the original: 10).
+    pub step: usize,
+}
+
+/// Train, validation and test examples, and which files were held out.
+#[derive(Debug, Clone, Default)]
+pub struct DataSplit {
+    /// Examples to fit.
+    pub train: Vec<Example>,
+    /// Examples for early stopping (whole sequences of the training files).
+    pub validation: Vec<Example>,
+    /// Examples of the held-out files (the figures of the model card).
+    pub test: Vec<Example>,
+    /// The held-out files.
+    pub test_files: Vec<PathBuf>,
+    /// Files in the training part.
+    pub train_files: usize,
+}
+
+impl DataSplit {
+    /// Splits `files`: whole files to the test set, then whole sequences of the rest to
+    /// validation, with the same seed giving the same split.
+    pub fn new(files: Vec<DataFile>, options: &SplitOptions, weighting: &LabelWeighting) -> Self {
+        let (train_files, test_files) = split_by_seed(files, options.test_fraction, options.seed);
+        let sequences: Vec<&Sequence> = train_files.iter().flat_map(|f| &f.sequences).collect();
+        let (train, validation) = split_by_seed(
+            sequences,
+            options.validation_fraction,
+            options.seed.wrapping_add(1),
+        );
+        Self {
+            train: examples(train, options.step, weighting),
+            validation: examples(validation, options.step, weighting),
+            test: examples(
+                test_files.iter().flat_map(|f| &f.sequences),
+                options.step,
+                weighting,
+            ),
+            test_files: test_files.into_iter().map(|f| f.path).collect(),
+            train_files: train_files.len(),
+        }
+    }
+}
+
+/// Whether `file` is one of `held_out` (compared by path suffix, so a card written on one
+/// machine finds its files under another data root).
+pub fn is_held_out(file: &Path, held_out: &[PathBuf]) -> bool {
+    held_out.iter().any(|h| {
+        let mut held = h.components().rev();
+        let mut here = file.components().rev();
+        // The file name and its folder must match.
+        (0..2).all(|_| match (held.next(), here.next()) {
+            (Some(a), Some(b)) => a == b,
+            (None, _) => true,
+            _ => false,
+        })
+    })
+}
+
+/// Turns states into network inputs for one architecture.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InputEncoder {
+    kind: InputKind,
+    rasterizer: Rasterizer,
+}
+
+impl InputEncoder {
+    /// The encoder `config`'s network expects.
+    pub fn new(config: &ModelConfig) -> Self {
+        Self {
+            kind: config.input,
+            rasterizer: Rasterizer {
+                size: config.image_size,
+                spikes: config.spikes,
+            },
+        }
+    }
+
+    /// Values per input.
+    pub fn len(&self) -> usize {
+        match self.kind {
+            InputKind::Cnn => crate::observation::CHANNELS * self.rasterizer.size.pow(2),
+            InputKind::Mlp => 8,
+        }
+    }
+
+    /// Always false: an input has at least 8 values.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The flattened input of one state.
+    pub fn encode(&self, row: &ReferenceRow) -> Vec<f32> {
+        match self.kind {
+            InputKind::Cnn => self.rasterizer.render(row).data,
+            InputKind::Mlp => row.polar_features().map(|v| v as f32).to_vec(),
+        }
+    }
+
+    /// The inputs of `rows` as one tensor `[rows, len]` (encoded in parallel).
+    pub fn encode_batch(&self, rows: &[&ReferenceRow], device: &Device) -> Tensor<2> {
+        let values: Vec<f32> = rows
+            .par_iter()
+            .flat_map_iter(|row| self.encode(row))
+            .collect();
+        Tensor::from_data(TensorData::new(values, [rows.len(), self.len()]), device)
+    }
+}
+
+/// One batch: inputs `[batch, input_len]` and unit labels `[batch, 4]`.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    /// Network inputs.
+    pub inputs: Tensor<2>,
+    /// Unit labels.
+    pub labels: Tensor<2>,
+}
+
+/// Builds a batch of `examples` on `device`.
+pub fn batch(encoder: &InputEncoder, examples: &[&Example], device: &Device) -> Batch {
+    let rows: Vec<&ReferenceRow> = examples.iter().map(|e| &e.row).collect();
+    let labels: Vec<f32> = examples.iter().flat_map(|e| e.label).collect();
+    Batch {
+        inputs: encoder.encode_batch(&rows, device),
+        labels: Tensor::from_data(TensorData::new(labels, [examples.len(), DOFS]), device),
+    }
+}

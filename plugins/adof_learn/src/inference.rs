@@ -1,0 +1,213 @@
+//! A trained model on disk and in use: the files of a model folder, loading with clear
+//! errors (missing, unreadable, mismatched), and prediction of checked covariances.
+
+use std::path::{Path, PathBuf};
+
+use adof_core::dataset::LabelWeighting;
+use adof_core::reference_data::ReferenceRow;
+use adof_core::{Covariance, DMatrix};
+use burn::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::data::InputEncoder;
+use crate::model::{CovarianceNet, DOFS, ModelConfig};
+
+/// The architecture and label space of a model (`model.json`).
+pub const SPEC_FILE: &str = "model.json";
+/// The weights (burnpack).
+pub const WEIGHTS_FILE: &str = "weights.bpk";
+/// The model card (`card.json`).
+pub const CARD_FILE: &str = "card.json";
+/// The loss curves (PNG).
+pub const PLOT_FILE: &str = "loss.png";
+/// Version of the model folder layout.
+pub const FORMAT: u32 = 1;
+
+/// What `model.json` holds: enough to rebuild the network and read its output.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelSpec {
+    /// Folder layout version ([`FORMAT`]).
+    pub format: u32,
+    /// The architecture.
+    pub model: ModelConfig,
+    /// The label space of the output covariance.
+    pub weighting: LabelWeighting,
+}
+
+/// Why a model cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A file of the model folder does not exist.
+    #[error("{}: missing", .0.display())]
+    Missing(PathBuf),
+    /// A file exists but cannot be read or parsed.
+    #[error("{}: {message}", path.display())]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The weights do not fit the architecture (or the architecture is invalid).
+    #[error("{}: does not match {SPEC_FILE}: {message}", path.display())]
+    Mismatch {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The network produced no usable covariance (e.g. non-finite output).
+    #[error("the model's output is not a covariance: {0}")]
+    BadOutput(String),
+}
+
+/// A loaded model: network on the CPU device, its input encoder and label space.
+#[derive(Debug, Clone)]
+pub struct TrainedModel {
+    spec: ModelSpec,
+    network: CovarianceNet,
+    encoder: InputEncoder,
+    device: Device,
+}
+
+/// Resolves `--model`: an existing path, else a shipped model's name under `models_dir`.
+pub fn resolve_model(name_or_path: &str, models_dir: &Path) -> PathBuf {
+    let path = PathBuf::from(name_or_path);
+    if path.exists() {
+        path
+    } else {
+        models_dir.join(name_or_path)
+    }
+}
+
+impl TrainedModel {
+    /// Wraps a trained network (moved to the plain CPU device, validation mode).
+    pub fn new(spec: ModelSpec, network: CovarianceNet) -> Self {
+        let device = Device::flex();
+        Self {
+            encoder: InputEncoder::new(&spec.model),
+            network: network.valid().to_device(&device),
+            spec,
+            device,
+        }
+    }
+
+    /// Loads the model folder `dir` ([`SPEC_FILE`] and [`WEIGHTS_FILE`]).
+    pub fn load(dir: &Path) -> Result<Self, ModelError> {
+        let spec_path = dir.join(SPEC_FILE);
+        if !spec_path.exists() {
+            return Err(ModelError::Missing(spec_path));
+        }
+        let unreadable = |path: &Path, message: String| ModelError::Unreadable {
+            path: path.to_path_buf(),
+            message,
+        };
+        let text = std::fs::read_to_string(&spec_path)
+            .map_err(|e| unreadable(&spec_path, e.to_string()))?;
+        let spec: ModelSpec =
+            serde_json::from_str(&text).map_err(|e| unreadable(&spec_path, e.to_string()))?;
+        if spec.format != FORMAT {
+            return Err(unreadable(
+                &spec_path,
+                format!("format {} (this build reads {FORMAT})", spec.format),
+            ));
+        }
+        spec.model
+            .validate()
+            .map_err(|message| ModelError::Mismatch {
+                path: spec_path.clone(),
+                message,
+            })?;
+        let weights = dir.join(WEIGHTS_FILE);
+        if !weights.exists() {
+            return Err(ModelError::Missing(weights));
+        }
+        let device = Device::flex();
+        let network = spec
+            .model
+            .init(&device)
+            .try_load_file(&weights)
+            .map_err(|e| ModelError::Mismatch {
+                path: weights.clone(),
+                message: e.to_string(),
+            })?;
+        Ok(Self::new(spec, network))
+    }
+
+    /// Writes [`SPEC_FILE`] and [`WEIGHTS_FILE`] into `dir` (created if needed).
+    pub fn save(&self, dir: &Path) -> Result<(), String> {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let spec = serde_json::to_string_pretty(&self.spec).map_err(|e| e.to_string())?;
+        let spec_path = dir.join(SPEC_FILE);
+        std::fs::write(&spec_path, spec + "\n")
+            .map_err(|e| format!("{}: {e}", spec_path.display()))?;
+        let weights = dir.join(WEIGHTS_FILE);
+        self.network
+            .clone()
+            .save_file(&weights)
+            .map_err(|e| format!("{}: {e}", weights.display()))
+    }
+
+    /// The architecture and label space.
+    pub fn spec(&self) -> &ModelSpec {
+        &self.spec
+    }
+
+    /// Number of trained parameters.
+    pub fn parameters(&self) -> usize {
+        self.network.num_params()
+    }
+
+    /// The device the network runs on (inputs must be made there).
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    /// The input encoder of this model.
+    pub fn encoder(&self) -> &InputEncoder {
+        &self.encoder
+    }
+
+    /// Predicted covariances of `rows`' states in the model's label space, in batches.
+    pub fn covariances(&self, rows: &[ReferenceRow]) -> Result<Vec<Covariance>, ModelError> {
+        let mut out = Vec::with_capacity(rows.len());
+        for chunk in rows.chunks(256) {
+            let refs: Vec<&ReferenceRow> = chunk.iter().collect();
+            let inputs = self.encoder.encode_batch(&refs, &self.device);
+            out.extend(self.forward(inputs)?);
+        }
+        Ok(out)
+    }
+
+    /// Runs the network on encoded `inputs` (`[batch, input_len]`) and checks each S.
+    pub fn forward(&self, inputs: Tensor<2>) -> Result<Vec<Covariance>, ModelError> {
+        let [batch, _] = inputs.dims();
+        // [batch, 4, 4]
+        let values: Vec<f32> = self
+            .network
+            .forward(inputs)
+            .into_data()
+            .try_to_vec()
+            .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?;
+        (0..batch)
+            .map(|b| {
+                let at = |i: usize, j: usize| f64::from(values[(b * DOFS + i) * DOFS + j]);
+                Covariance::new(DMatrix::from_fn(DOFS, DOFS, at))
+                    .map_err(|e| ModelError::BadOutput(e.to_string()))
+            })
+            .collect()
+    }
+
+    /// The covariance of one state in command space (its eigenvectors are gripper
+    /// commands: what a DoF source offers).
+    pub fn command_covariance(&self, row: &ReferenceRow) -> Result<Covariance, ModelError> {
+        let covariance = self
+            .covariances(std::slice::from_ref(row))?
+            .pop()
+            .ok_or_else(|| ModelError::BadOutput("no output".into()))?;
+        self.spec
+            .weighting
+            .convert(&covariance, &LabelWeighting::UNIT)
+            .map_err(|e| ModelError::BadOutput(e.to_string()))
+    }
+}

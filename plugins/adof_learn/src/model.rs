@@ -1,0 +1,273 @@
+//! The covariance networks: a CNN on the gripper-centric image or an MLP on the 8 polar
+//! features, both ending in the paper's covariance layer, and the loss v^T S^-1 v.
+
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
+use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d, Relu};
+use burn::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::observation::CHANNELS;
+
+/// Number of cardinal DoFs of the planar gripper (forward, sideways, rotation, grasp).
+pub const DOFS: usize = 4;
+
+/// What the network looks at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InputKind {
+    /// The gripper-centric image ([`crate::observation::Rasterizer`]).
+    Cnn,
+    /// The original's 8 polar features ([`adof_core::reference_data::ReferenceRow::polar_features`]).
+    Mlp,
+}
+
+impl InputKind {
+    /// The name used on the command line and in files (`cnn`, `mlp`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cnn => "cnn",
+            Self::Mlp => "mlp",
+        }
+    }
+}
+
+/// Architecture of a covariance network.
+#[derive(Config, Debug, PartialEq)]
+pub struct ModelConfig {
+    /// Image or features.
+    pub input: InputKind,
+    /// Whether the scene's boxes carry spikes (drawn into the image).
+    #[config(default = false)]
+    pub spikes: bool,
+    /// Side of the input image in pixels (the field of view is always 600 scene pixels).
+    #[config(default = 64)]
+    pub image_size: usize,
+    /// Output channels of each conv block (3x3 conv, batch norm, ReLU, 2x2 max-pool).
+    #[config(default = "vec![8, 16, 16, 32]")]
+    pub conv_channels: Vec<usize>,
+    /// Widths of the dense ReLU layers before the output layer.
+    #[config(default = "vec![64, 64]")]
+    pub hidden: Vec<usize>,
+    /// Number k of output vectors averaged by the covariance layer.
+    #[config(default = 12)]
+    pub vectors: usize,
+    /// The covariance layer's eps (S = (mean of outer products + eps I) / (1 + 4 eps)):
+    /// the share of the uninformed I / 4 mixed into every prediction.
+    #[config(default = 0.05)]
+    pub eps: f64,
+}
+
+impl ModelConfig {
+    /// Length of one flattened input: `[3 * size * size]` for images, `[8]` for features.
+    pub fn input_len(&self) -> usize {
+        match self.input {
+            InputKind::Cnn => CHANNELS * self.image_size * self.image_size,
+            InputKind::Mlp => 8,
+        }
+    }
+
+    /// Width of the flattened conv output feeding the dense layers.
+    fn encoded_len(&self) -> usize {
+        match self.input {
+            InputKind::Cnn => {
+                let side = self.image_size >> self.conv_channels.len();
+                self.conv_channels.last().copied().unwrap_or(CHANNELS) * side * side
+            }
+            InputKind::Mlp => 8,
+        }
+    }
+
+    /// Checks the sizes before any tensor is made.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.vectors == 0 {
+            return Err("vectors must be at least 1".into());
+        }
+        if !(self.eps.is_finite() && self.eps > 0.0) {
+            return Err(format!("eps must be positive, got {}", self.eps));
+        }
+        if self.input == InputKind::Cnn {
+            let blocks = self.conv_channels.len();
+            if self.image_size == 0 || !self.image_size.is_multiple_of(1 << blocks) {
+                return Err(format!(
+                    "image_size {} must be a positive multiple of 2^{blocks} (one halving per conv block)",
+                    self.image_size
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A network with freshly initialised weights on `device`.
+    pub fn init(&self, device: &Device) -> CovarianceNet {
+        let mut blocks = Vec::new();
+        if self.input == InputKind::Cnn {
+            let mut channels = CHANNELS;
+            for &out in &self.conv_channels {
+                blocks.push(ConvBlock {
+                    conv: Conv2dConfig::new([channels, out], [3, 3])
+                        .with_padding(PaddingConfig2d::Same)
+                        .init(device),
+                    norm: BatchNormConfig::new(out).init(device),
+                    pool: MaxPool2dConfig::new([2, 2]).init(),
+                    activation: Relu::new(),
+                });
+                channels = out;
+            }
+        }
+        let mut width = self.encoded_len();
+        let mut dense = Vec::new();
+        for &hidden in &self.hidden {
+            dense.push(LinearConfig::new(width, hidden).init(device));
+            width = hidden;
+        }
+        CovarianceNet {
+            blocks,
+            dense,
+            output: LinearConfig::new(width, self.vectors * DOFS).init(device),
+            activation: Relu::new(),
+            input: self.input,
+            image_size: self.image_size,
+            vectors: self.vectors,
+            eps: self.eps,
+        }
+    }
+}
+
+/// 3x3 conv (same padding), batch norm, ReLU, 2x2 max-pool: halves the image side.
+#[derive(Module, Debug)]
+pub struct ConvBlock {
+    conv: Conv2d,
+    norm: BatchNorm,
+    pool: MaxPool2d,
+    activation: Relu,
+}
+
+impl ConvBlock {
+    /// `[batch, c_in, h, w]` -> `[batch, c_out, h / 2, w / 2]`.
+    fn forward(&self, input: Tensor<4>) -> Tensor<4> {
+        let x = self.conv.forward(input);
+        let x = self.activation.forward(self.norm.forward(x));
+        self.pool.forward(x)
+    }
+}
+
+/// A covariance network: encoder (conv blocks for images), dense ReLU layers, k output
+/// vectors of 4, covariance layer.
+#[derive(Module, Debug)]
+pub struct CovarianceNet {
+    blocks: Vec<ConvBlock>,
+    dense: Vec<Linear>,
+    output: Linear,
+    activation: Relu,
+    #[module(skip)]
+    input: InputKind,
+    #[module(skip)]
+    image_size: usize,
+    #[module(skip)]
+    vectors: usize,
+    #[module(skip)]
+    eps: f64,
+}
+
+impl CovarianceNet {
+    /// The k raw output vectors: `[batch, input_len]` -> `[batch, k, 4]`.
+    pub fn vectors(&self, input: Tensor<2>) -> Tensor<3> {
+        let [batch, _] = input.dims();
+        let mut x = match self.input {
+            InputKind::Cnn => {
+                let size = self.image_size;
+                // [batch, 3, size, size]
+                let mut image = input.reshape([batch, CHANNELS, size, size]);
+                for block in &self.blocks {
+                    image = block.forward(image);
+                }
+                // [batch, c * side * side]
+                image.flatten(1, 3)
+            }
+            InputKind::Mlp => input,
+        };
+        for layer in &self.dense {
+            x = self.activation.forward(layer.forward(x));
+        }
+        // [batch, k * 4] -> [batch, k, 4]
+        self.output.forward(x).reshape([batch, self.vectors, DOFS])
+    }
+
+    /// The predicted covariances: `[batch, input_len]` -> `[batch, 4, 4]`, each symmetric
+    /// positive definite with trace 1.
+    pub fn forward(&self, input: Tensor<2>) -> Tensor<3> {
+        covariance_layer(self.vectors(input), self.eps)
+    }
+}
+
+/// The paper's covariance layer: normalise each vector, average the outer products, add
+/// `eps * I`, then divide by the trace `1 + n eps` (so S has trace 1 whatever eps).
+/// `[batch, k, n]` -> `[batch, n, n]`.
+pub fn covariance_layer(vectors: Tensor<3>, eps: f64) -> Tensor<3> {
+    let [_, k, n] = vectors.dims();
+    let device = vectors.device();
+    // [batch, k, 1]; the small offset keeps the gradient of a zero vector finite.
+    let norms = (vectors.clone().square().sum_dim(2) + 1e-12).sqrt();
+    let unit = vectors / norms;
+    // [batch, n, k] x [batch, k, n] -> [batch, n, n]
+    let mean = unit.clone().swap_dims(1, 2).matmul(unit) / k as f64;
+    let identity: Tensor<3> = Tensor::<2>::eye(n, &device).unsqueeze_dim(0);
+    // Trace 1, so L is comparable across eps: a mix of the prediction and I / n.
+    (mean + identity * eps) / (1.0 + n as f64 * eps)
+}
+
+/// The loss per example, `v^T S^-1 v + log_det_weight * ln|S|`, via an unrolled Cholesky
+/// factorisation S = L L^T (so v^T S^-1 v = |L^-1 v|^2 and ln|S| = 2 sum ln L_ii).
+/// `covariances`: `[batch, n, n]`, `labels`: `[batch, n]` -> `[batch]`.
+pub fn covariance_loss(
+    covariances: Tensor<3>,
+    labels: Tensor<2>,
+    log_det_weight: f64,
+) -> Tensor<1> {
+    let [batch, n, _] = covariances.dims();
+    let entry = |i: usize, j: usize| -> Tensor<1> {
+        covariances
+            .clone()
+            .narrow(1, i, 1)
+            .narrow(2, j, 1)
+            .reshape([batch])
+    };
+    // lower[i][j] for j <= i, each [batch].
+    let mut lower: Vec<Vec<Tensor<1>>> = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut row: Vec<Tensor<1>> = Vec::with_capacity(i + 1);
+        for (j, above) in lower.iter().enumerate() {
+            // L_ij = (S_ij - sum_k<j L_ik L_jk) / L_jj; `row` holds L_ik for k < j.
+            let mut value = entry(i, j);
+            for (a, b) in row.iter().zip(above) {
+                value = value - a.clone() * b.clone();
+            }
+            row.push(value / above[j].clone());
+        }
+        // L_ii = sqrt(S_ii - sum_k<i L_ik^2); S is positive definite by construction, the
+        // floor guards rounding.
+        let mut diagonal = entry(i, i);
+        for a in &row {
+            diagonal = diagonal - a.clone().square();
+        }
+        row.push(diagonal.clamp_min(1e-12).sqrt());
+        lower.push(row);
+    }
+    // Forward substitution L y = v; the loss is |y|^2.
+    let mut solved: Vec<Tensor<1>> = Vec::with_capacity(n);
+    let mut loss = Tensor::<1>::zeros([batch], &covariances.device());
+    for (i, row) in lower.iter().enumerate() {
+        let mut value = labels.clone().narrow(1, i, 1).reshape([batch]);
+        for (l, y) in row.iter().zip(&solved) {
+            value = value - l.clone() * y.clone();
+        }
+        let y = value / row[i].clone();
+        loss = loss + y.clone().square();
+        if log_det_weight != 0.0 {
+            loss = loss + row[i].clone().log() * (2.0 * log_det_weight);
+        }
+        solved.push(y);
+    }
+    loss
+}

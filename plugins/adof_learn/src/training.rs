@@ -1,0 +1,249 @@
+//! The training loop on burn's Adam and autodiff (burn's `train` feature does not build
+//! here): seeded shuffles, the covariance loss, validation after each epoch, the learning
+//! rate halved on a plateau, early stopping, and the best epoch's weights kept.
+
+use std::time::Instant;
+
+use adof_core::dataset::LabelWeighting;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::prelude::*;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::data::{Example, InputEncoder, batch};
+use crate::model::{CovarianceNet, ModelConfig, covariance_loss};
+
+/// Settings of one training run.
+#[derive(Config, Debug)]
+pub struct TrainingConfig {
+    /// The architecture.
+    pub model: ModelConfig,
+    /// Upper bound on epochs.
+    #[config(default = 40)]
+    pub max_epochs: usize,
+    /// Examples per optimiser step.
+    #[config(default = 64)]
+    pub batch_size: usize,
+    /// Adam's initial learning rate.
+    #[config(default = 2e-3)]
+    pub learning_rate: f64,
+    /// Epochs without a better validation loss before stopping (the rate halves after each).
+    #[config(default = 3)]
+    pub patience: usize,
+    /// Weight of ln|S| added to v^T S^-1 v (0: the paper's loss).
+    #[config(default = 0.0)]
+    pub log_det_weight: f64,
+    /// Label weighting before normalising.
+    #[config(default = "LabelWeighting::ORIGINAL")]
+    pub weighting: LabelWeighting,
+    /// Mirror each training example across the gripper's forward axis with probability
+    /// 1/2 ([`Example::mirrored`]).
+    #[config(default = true)]
+    pub mirror: bool,
+    /// Seed of the weight initialisation and the shuffles.
+    #[config(default = 42)]
+    pub seed: u64,
+    /// Wall-clock budget in seconds: no epoch starts after it (0: none).
+    #[config(default = 540.0)]
+    pub time_limit_s: f64,
+}
+
+/// Losses after one epoch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpochRecord {
+    /// 1-based epoch.
+    pub epoch: usize,
+    /// Mean training loss over the epoch's batches.
+    pub train_loss: f64,
+    /// Mean loss on the validation examples.
+    pub validation_loss: f64,
+    /// Learning rate used in the epoch.
+    pub learning_rate: f64,
+    /// Seconds since training started.
+    pub seconds: f64,
+}
+
+/// Why training ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// No better validation loss for `patience` epochs.
+    EarlyStopping,
+    /// `max_epochs` reached.
+    MaxEpochs,
+    /// The time budget ran out.
+    TimeLimit,
+}
+
+/// Progress reports from [`train`] (e.g. a progress bar).
+pub trait TrainingObserver {
+    /// After each optimiser step: `done` of `total` batches of `epoch`, batch loss.
+    fn batch(&mut self, _epoch: usize, _done: usize, _total: usize, _loss: f64) {}
+    /// After each epoch's validation.
+    fn epoch(&mut self, _record: &EpochRecord, _improved: bool) {}
+}
+
+/// An observer that reports nothing.
+impl TrainingObserver for () {}
+
+/// A finished run: the best epoch's network (validation mode, plain device) and its history.
+#[derive(Debug)]
+pub struct TrainingOutcome {
+    /// Weights of the epoch with the lowest validation loss.
+    pub model: CovarianceNet,
+    /// One record per epoch run.
+    pub epochs: Vec<EpochRecord>,
+    /// Epoch whose weights were kept.
+    pub best_epoch: usize,
+    /// Why it stopped.
+    pub stop_reason: StopReason,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// The device training runs on: burn's flex CPU backend, or with the `gpu` feature the
+/// wgpu backend's default adapter. Inference always runs on flex (one state at a time is
+/// faster on the CPU than a round trip to a GPU).
+pub fn training_device() -> Device {
+    #[cfg(feature = "gpu")]
+    let device = Device::wgpu(Default::default());
+    #[cfg(not(feature = "gpu"))]
+    let device = Device::flex();
+    device
+}
+
+/// Mean loss of `model` on `examples`, in batches on the model's device.
+pub fn mean_loss(
+    model: &CovarianceNet,
+    encoder: &InputEncoder,
+    examples: &[Example],
+    batch_size: usize,
+    log_det_weight: f64,
+    device: &Device,
+) -> f64 {
+    let mut total = 0.0;
+    for chunk in examples.chunks(batch_size.max(1)) {
+        let refs: Vec<&Example> = chunk.iter().collect();
+        let batch = batch(encoder, &refs, device);
+        let loss = covariance_loss(model.forward(batch.inputs), batch.labels, log_det_weight);
+        total += f64::from(loss.sum().into_scalar::<f32>());
+    }
+    total / examples.len().max(1) as f64
+}
+
+/// Trains a network on `train`, stopping early on `validation`, on [`training_device`]
+/// (the CPU's threads by default); the same seed and data give the same run.
+pub fn train(
+    config: &TrainingConfig,
+    train: &[Example],
+    validation: &[Example],
+    observer: &mut dyn TrainingObserver,
+) -> Result<TrainingOutcome, String> {
+    config.model.validate()?;
+    if train.len() < 2 || validation.is_empty() {
+        return Err(format!(
+            "too few examples: {} to train, {} to validate",
+            train.len(),
+            validation.len()
+        ));
+    }
+    let start = Instant::now();
+    let plain = training_device();
+    let device = plain.clone().autodiff();
+    device.seed(config.seed);
+    let encoder = InputEncoder::new(&config.model);
+    let mut model = config.model.init(&device);
+    let mut optimizer = AdamConfig::new().init();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut order: Vec<usize> = (0..train.len()).collect();
+    let batch_size = config.batch_size.max(2);
+    let mut learning_rate = config.learning_rate;
+    let mut best: Option<(f64, CovarianceNet, usize)> = None;
+    let mut epochs = Vec::new();
+    let mut stale = 0;
+    let mut stop_reason = StopReason::MaxEpochs;
+    for epoch in 1..=config.max_epochs {
+        if config.time_limit_s > 0.0 && start.elapsed().as_secs_f64() > config.time_limit_s {
+            stop_reason = StopReason::TimeLimit;
+            break;
+        }
+        order.shuffle(&mut rng);
+        // Batch norm needs two examples: a last batch of one is dropped.
+        let batches: Vec<&[usize]> = order.chunks(batch_size).filter(|c| c.len() > 1).collect();
+        let (mut sum, mut count) = (0.0, 0);
+        for (index, chunk) in batches.iter().enumerate() {
+            let owned: Vec<Example> = chunk
+                .iter()
+                .map(|&i| {
+                    let mirror = config.mirror && rng.random_bool(0.5);
+                    if mirror {
+                        train[i].mirrored()
+                    } else {
+                        train[i]
+                    }
+                })
+                .collect();
+            let examples: Vec<&Example> = owned.iter().collect();
+            let batch = batch(&encoder, &examples, &device);
+            let loss = covariance_loss(
+                model.forward(batch.inputs),
+                batch.labels,
+                config.log_det_weight,
+            )
+            .mean();
+            let value = f64::from(loss.clone().into_scalar::<f32>());
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optimizer.step(learning_rate, model, grads);
+            sum += value * chunk.len() as f64;
+            count += chunk.len();
+            observer.batch(epoch, index + 1, batches.len(), value);
+        }
+        let snapshot = model.valid();
+        let validation_loss = mean_loss(
+            &snapshot,
+            &encoder,
+            validation,
+            256,
+            config.log_det_weight,
+            &plain,
+        );
+        if !validation_loss.is_finite() {
+            return Err(format!(
+                "validation loss became {validation_loss} in epoch {epoch}"
+            ));
+        }
+        let record = EpochRecord {
+            epoch,
+            train_loss: sum / count.max(1) as f64,
+            validation_loss,
+            learning_rate,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        epochs.push(record);
+        let improved = best
+            .as_ref()
+            .is_none_or(|(loss, _, _)| validation_loss < *loss);
+        observer.epoch(&record, improved);
+        if improved {
+            best = Some((validation_loss, snapshot, epoch));
+            stale = 0;
+        } else {
+            stale += 1;
+            learning_rate *= 0.5;
+            if stale >= config.patience {
+                stop_reason = StopReason::EarlyStopping;
+                break;
+            }
+        }
+    }
+    let (_, model, best_epoch) = best.ok_or("no epoch ran (time limit 0 s?)")?;
+    Ok(TrainingOutcome {
+        model,
+        epochs,
+        best_epoch,
+        stop_reason,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,147 @@
+//! `adof bench infer`: time from a state to its DoFs per call (rasterize or compute the
+//! features, network forward on one input, covariance check and eigen-decomposition),
+//! single-threaded, median and p99.
+
+use std::time::Instant;
+
+use adof_core::SignRule;
+use adof_core::reference_data::ReferenceRow;
+use adof_learn::{TrainedModel, resolve_model};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// Options of `adof bench infer`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct InferBenchOptions {
+    /// A model folder or a shipped model's name.
+    #[arg(long, default_value = "square-cnn")]
+    pub model: String,
+    /// Timed calls (after 20 untimed ones).
+    #[arg(long, default_value_t = 500)]
+    pub calls: usize,
+    /// Seed of the random states.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The figures, in milliseconds per call.
+#[derive(Debug, Clone, Serialize)]
+pub struct InferBenchReport {
+    /// The model folder.
+    pub model: String,
+    /// Timed calls.
+    pub calls: usize,
+    /// Threads the backend ran on.
+    pub threads: usize,
+    /// Median of the whole call.
+    pub median_ms: f64,
+    /// 99th percentile of the whole call.
+    pub p99_ms: f64,
+    /// Median of the encoding (rasterizer or features) alone.
+    pub encode_median_ms: f64,
+    /// Median of the network forward alone.
+    pub forward_median_ms: f64,
+    /// Median of the covariance check + eigen-decomposition + sign rule alone.
+    pub eigen_median_ms: f64,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let index = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted.get(index).copied().unwrap_or(f64::NAN)
+}
+
+fn random_row(rng: &mut ChaCha8Rng) -> ReferenceRow {
+    let mut pose = || {
+        [
+            rng.random_range(-400.0..400.0),
+            rng.random_range(-300.0..300.0),
+            rng.random_range(-3.1..3.1),
+        ]
+    };
+    let (target, box1, box2) = (pose(), pose(), pose());
+    ReferenceRow {
+        command: [0.0; 4],
+        target: [target[0], target[1]],
+        box1,
+        box2,
+    }
+}
+
+/// Times `options.calls` calls on one thread.
+pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, String> {
+    let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
+    let model = TrainedModel::load(&dir).map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let rows: Vec<ReferenceRow> = (0..options.calls + 20)
+        .map(|_| random_row(&mut rng))
+        .collect();
+    let stages = pool.install(|| -> Result<Vec<[f64; 3]>, String> {
+        let mut stages = Vec::with_capacity(rows.len());
+        for row in &rows {
+            let start = Instant::now();
+            let inputs = model.encoder().encode_batch(&[row], model.device());
+            let encoded = Instant::now();
+            let mut covariances = model.forward(inputs).map_err(|e| e.to_string())?;
+            let forwarded = Instant::now();
+            let covariance = covariances.pop().ok_or("no output")?;
+            let set = covariance.dof_set(SignRule::default(), None);
+            std::hint::black_box(set);
+            let done = Instant::now();
+            let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+            stages.push([
+                ms(start, encoded),
+                ms(encoded, forwarded),
+                ms(forwarded, done),
+            ]);
+        }
+        Ok(stages)
+    })?;
+    let timed = &stages[20..];
+    let sorted = |f: &dyn Fn(&[f64; 3]) -> f64| {
+        let mut v: Vec<f64> = timed.iter().map(f).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let total = sorted(&|s| s.iter().sum());
+    Ok(InferBenchReport {
+        model: dir.display().to_string(),
+        calls: timed.len(),
+        threads: 1,
+        median_ms: percentile(&total, 0.5),
+        p99_ms: percentile(&total, 0.99),
+        encode_median_ms: percentile(&sorted(&|s| s[0]), 0.5),
+        forward_median_ms: percentile(&sorted(&|s| s[1]), 0.5),
+        eigen_median_ms: percentile(&sorted(&|s| s[2]), 0.5),
+    })
+}
+
+/// Runs `adof bench infer` and prints the figures.
+pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
+    let report = measure_infer(options)?;
+    if options.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+    } else {
+        println!(
+            "{}: {} calls on 1 thread: median {:.3} ms, p99 {:.3} ms (encode {:.3}, forward {:.3}, eigen {:.3} ms median)",
+            report.model,
+            report.calls,
+            report.median_ms,
+            report.p99_ms,
+            report.encode_median_ms,
+            report.forward_median_ms,
+            report.eigen_median_ms
+        );
+    }
+    Ok(())
+}

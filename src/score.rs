@@ -1,0 +1,162 @@
+//! `adof score`: L, C1 and C2 of a model on given CSV files or folders, next to the same
+//! figures for the best fixed cardinal pair and the static covariance of its training
+//! labels (from its card), all under the original label weighting.
+
+use std::path::PathBuf;
+
+use adof_core::dataset::LabelWeighting;
+use adof_core::reference_data::{ReferenceRow, read_paths};
+use adof_learn::card::BaselineScores;
+use adof_learn::data::is_held_out;
+use adof_learn::inference::CARD_FILE;
+use adof_learn::metrics::score_fixed;
+use adof_learn::{Example, ModelCard, ScoreSum, Scores, TrainedModel, resolve_model};
+use serde::Serialize;
+
+/// Options of `adof score`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScoreOptions {
+    /// A model folder, or the name of a shipped model (`square-cnn`, `spikes-mlp`, ...).
+    #[arg(long)]
+    pub model: String,
+    /// CSV files or folders (read recursively) in the reference format.
+    #[arg(long = "data", required = true, num_args = 1..)]
+    pub data: Vec<PathBuf>,
+    /// Only the files the model's card lists as held out from training.
+    #[arg(long)]
+    pub held_out: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `adof score --json` prints.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScoreReport {
+    /// The model folder.
+    pub model: String,
+    /// Files scored.
+    pub files: usize,
+    /// Labelled rows scored.
+    pub rows: usize,
+    /// Mean v^T S^-1 v.
+    #[serde(rename = "L")]
+    pub loss: f64,
+    /// Share of the label along the first DoF.
+    #[serde(rename = "C1")]
+    pub c1: f64,
+    /// Share of the label in the first two DoFs.
+    #[serde(rename = "C2")]
+    pub c2: f64,
+    /// The baselines on the same rows (absent without a model card).
+    pub baselines: Option<BaselineScores>,
+}
+
+/// Scores `model` on `rows` under the original weighting (the model's output is
+/// converted into that label space first).
+pub fn score_rows(model: &TrainedModel, rows: &[ReferenceRow]) -> Result<Scores, String> {
+    let labelled: Vec<ReferenceRow> = rows.iter().filter(|r| r.is_labelled()).copied().collect();
+    let covariances = model.covariances(&labelled).map_err(|e| e.to_string())?;
+    let weighting = model.spec().weighting;
+    let mut sum = ScoreSum::default();
+    for (row, covariance) in labelled.iter().zip(&covariances) {
+        let covariance = weighting
+            .convert(covariance, &LabelWeighting::ORIGINAL)
+            .map_err(|e| e.to_string())?;
+        if let Some(label) = LabelWeighting::ORIGINAL.label(row.command) {
+            sum.add(&covariance, &label);
+        }
+    }
+    Ok(sum.scores())
+}
+
+/// [`score_rows`] on examples' rows.
+pub fn score_examples(model: &TrainedModel, examples: &[Example]) -> Result<Scores, String> {
+    let rows: Vec<ReferenceRow> = examples.iter().map(|e| e.row).collect();
+    score_rows(model, &rows)
+}
+
+/// The card's baselines scored on `rows` under the original weighting.
+fn baseline_scores(card: &ModelCard, rows: &[ReferenceRow]) -> Result<BaselineScores, String> {
+    let convert = |c: adof_core::Covariance| {
+        card.label_weighting
+            .convert(&c, &LabelWeighting::ORIGINAL)
+            .map_err(|e| e.to_string())
+    };
+    let baselines = &card.baseline_covariances;
+    let score = |c| score_fixed(&c, rows, &LabelWeighting::ORIGINAL);
+    Ok(BaselineScores {
+        cardinal: score(convert(baselines.cardinal_covariance()?)?),
+        static_labels: score(convert(baselines.static_covariance()?)?),
+        static_root: Some(score(convert(baselines.static_root_covariance()?)?)),
+    })
+}
+
+/// Runs `adof score`.
+pub fn run_score(options: &ScoreOptions) -> Result<(), String> {
+    let report = score_report(options)?;
+    if options.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| e.to_string())?
+        );
+        return Ok(());
+    }
+    println!(
+        "{} on {} files, {} labelled rows:",
+        report.model, report.files, report.rows
+    );
+    let line = |name: &str, l: f64, c1: f64, c2: f64| {
+        println!("  {name:<12} L {l:.3}  C1 {c1:.3}  C2 {c2:.3}");
+    };
+    line("model", report.loss, report.c1, report.c2);
+    if let Some(b) = &report.baselines {
+        let mut rows = vec![("cardinal", b.cardinal), ("static", b.static_labels)];
+        rows.extend(b.static_root.map(|s| ("static root", s)));
+        for (name, s) in rows {
+            line(name, s.loss, s.c1, s.c2);
+        }
+    }
+    Ok(())
+}
+
+/// Computes what `adof score` prints.
+pub fn score_report(options: &ScoreOptions) -> Result<ScoreReport, String> {
+    let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
+    let model = TrainedModel::load(&dir).map_err(|e| e.to_string())?;
+    let card_path = dir.join(CARD_FILE);
+    let card = card_path
+        .exists()
+        .then(|| ModelCard::load(&card_path))
+        .transpose()?;
+    let mut files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    if options.held_out {
+        let card = card
+            .as_ref()
+            .ok_or_else(|| format!("{}: missing (needed by --held-out)", card_path.display()))?;
+        let held: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
+        files.retain(|f| is_held_out(&f.path, &held));
+        if files.is_empty() {
+            return Err("none of the given files is held out by the model's card".into());
+        }
+    }
+    let rows: Vec<ReferenceRow> = files
+        .iter()
+        .flat_map(|f| &f.sequences)
+        .flat_map(|s| s.rows.iter().copied())
+        .collect();
+    let scores = score_rows(&model, &rows)?;
+    let baselines = card
+        .as_ref()
+        .map(|c| baseline_scores(c, &rows))
+        .transpose()?;
+    Ok(ScoreReport {
+        model: dir.display().to_string(),
+        files: files.len(),
+        rows: scores.rows,
+        loss: scores.loss,
+        c1: scores.c1,
+        c2: scores.c2,
+        baselines,
+    })
+}

@@ -1,0 +1,301 @@
+//! `adof train`: reads the demonstrations, splits them by whole files, trains a covariance
+//! network with a progress bar, and writes the model folder (weights, `model.json`, model
+//! card, loss plot).
+
+use std::path::PathBuf;
+
+use adof_core::dataset::LabelWeighting;
+use adof_core::reference_data::read_paths;
+use adof_learn::card::{BaselineScores, DataSummary};
+use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
+use adof_learn::metrics::score_fixed;
+use adof_learn::{
+    BaselineCovariances, DataSplit, EpochRecord, InputKind, ModelCard, ModelConfig, ModelSpec,
+    SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, train,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use plotters::style::RGBColor;
+
+use crate::plot::{LinePlot, Series};
+use crate::score::score_examples;
+
+/// Options of `adof train`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct TrainOptions {
+    /// CSV files or folders (read recursively) in the reference format.
+    #[arg(long = "data", required = true, num_args = 1..)]
+    pub data: Vec<PathBuf>,
+    /// Network input: `cnn` (gripper-centric image) or `mlp` (8 polar features).
+    #[arg(long, value_parser = parse_input)]
+    pub input: InputKind,
+    /// The model folder to write, e.g. `assets/models/square-cnn`.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The boxes carry spikes (drawn into the image).
+    #[arg(long)]
+    pub spikes: bool,
+    /// Upper bound on epochs (early stopping usually ends sooner).
+    #[arg(long, default_value_t = 40)]
+    pub epochs: usize,
+    /// Examples per step.
+    #[arg(long, default_value_t = 64)]
+    pub batch_size: usize,
+    /// Adam's initial learning rate.
+    #[arg(long, default_value_t = 2e-3)]
+    pub learning_rate: f64,
+    /// Epochs without improvement before stopping.
+    #[arg(long, default_value_t = 3)]
+    pub patience: usize,
+    /// Keep every k-th row (the original: 10).
+    #[arg(long, default_value_t = 5)]
+    pub step: usize,
+    /// Share of the files held out for testing.
+    #[arg(long, default_value_t = 0.1)]
+    pub test_fraction: f64,
+    /// Share of the training sequences used for early stopping.
+    #[arg(long, default_value_t = 0.1)]
+    pub validation_fraction: f64,
+    /// Seed of the split, the initial weights and the shuffles.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Side of the input image in pixels (CNN).
+    #[arg(long, default_value_t = 64)]
+    pub image_size: usize,
+    /// Output vectors k of the covariance layer.
+    #[arg(long, default_value_t = 12)]
+    pub vectors: usize,
+    /// The covariance layer's eps: the share of I / 4 mixed into each predicted S.
+    #[arg(long, default_value_t = 0.05)]
+    pub eps: f64,
+    /// Widths of the dense layers, e.g. `64,64`.
+    #[arg(long, value_delimiter = ',', default_value = "64,64")]
+    pub hidden: Vec<usize>,
+    /// Output channels of the conv blocks (CNN), e.g. `8,16,16,32`.
+    #[arg(long, value_delimiter = ',', default_value = "8,16,16,32")]
+    pub conv_channels: Vec<usize>,
+    /// Weight of ln|S| in the loss (0: the paper's loss).
+    #[arg(long, default_value_t = 0.0)]
+    pub log_det_weight: f64,
+    /// Label weighting: `original` (1, 1, 50/70, 5000) or `unit`.
+    #[arg(long, default_value = "original", value_parser = parse_weighting)]
+    pub weighting: LabelWeighting,
+    /// Do not mirror training examples across the gripper's forward axis.
+    #[arg(long)]
+    pub no_mirror: bool,
+    /// Stop starting epochs after this many seconds (0: no limit).
+    #[arg(long, default_value_t = 540.0)]
+    pub time_limit: f64,
+}
+
+fn parse_input(text: &str) -> Result<InputKind, String> {
+    match text {
+        "cnn" => Ok(InputKind::Cnn),
+        "mlp" => Ok(InputKind::Mlp),
+        other => Err(format!("unknown input `{other}` (cnn or mlp)")),
+    }
+}
+
+/// Parses `original` or `unit`.
+pub fn parse_weighting(text: &str) -> Result<LabelWeighting, String> {
+    match text {
+        "original" => Ok(LabelWeighting::ORIGINAL),
+        "unit" => Ok(LabelWeighting::UNIT),
+        other => Err(format!("unknown weighting `{other}` (original or unit)")),
+    }
+}
+
+impl TrainOptions {
+    fn training_config(&self) -> TrainingConfig {
+        let model = ModelConfig::new(self.input)
+            .with_spikes(self.spikes)
+            .with_image_size(self.image_size)
+            .with_vectors(self.vectors)
+            .with_eps(self.eps)
+            .with_hidden(self.hidden.clone())
+            .with_conv_channels(self.conv_channels.clone());
+        TrainingConfig::new(model)
+            .with_max_epochs(self.epochs)
+            .with_batch_size(self.batch_size)
+            .with_learning_rate(self.learning_rate)
+            .with_patience(self.patience)
+            .with_log_det_weight(self.log_det_weight)
+            .with_weighting(self.weighting)
+            .with_mirror(!self.no_mirror)
+            .with_seed(self.seed)
+            .with_time_limit_s(self.time_limit)
+    }
+}
+
+/// A progress bar per epoch, with the running and validation losses.
+struct EpochBars {
+    bar: Option<ProgressBar>,
+}
+
+impl TrainingObserver for EpochBars {
+    fn batch(&mut self, epoch: usize, done: usize, total: usize, loss: f64) {
+        let bar = self.bar.get_or_insert_with(|| {
+            let bar = ProgressBar::new(total as u64);
+            bar.set_style(
+                ProgressStyle::with_template("epoch {prefix:>3} [{bar:30}] {pos}/{len} {msg}")
+                    .expect("a valid template")
+                    .progress_chars("=> "),
+            );
+            bar.set_prefix(epoch.to_string());
+            bar
+        });
+        bar.set_position(done as u64);
+        if done.is_multiple_of(20) || done == total {
+            bar.set_message(format!("batch loss {loss:.3}"));
+        }
+    }
+
+    fn epoch(&mut self, record: &EpochRecord, improved: bool) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+        println!(
+            "epoch {:>3}: train {:.4}  validation {:.4}{}  lr {:.1e}  {:.0} s",
+            record.epoch,
+            record.train_loss,
+            record.validation_loss,
+            if improved { " *" } else { "  " },
+            record.learning_rate,
+            record.seconds
+        );
+    }
+}
+
+/// Runs `adof train`.
+pub fn run_train(options: &TrainOptions) -> Result<(), String> {
+    let config = options.training_config();
+    config.model.validate()?;
+    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    let file_count = files.len();
+    let split_options = SplitOptions {
+        test_fraction: options.test_fraction,
+        validation_fraction: options.validation_fraction,
+        seed: options.seed,
+        step: options.step,
+    };
+    let split = DataSplit::new(files, &split_options, &config.weighting);
+    println!(
+        "{file_count} files: {} train / {} validation / {} test examples ({} test files), every {} row",
+        split.train.len(),
+        split.validation.len(),
+        split.test.len(),
+        split.test_files.len(),
+        options.step
+    );
+    let train_rows: Vec<_> = split.train.iter().map(|e| e.row).collect();
+    let baselines = BaselineCovariances::from_rows(&train_rows, &config.weighting)
+        .ok_or("no labelled training rows")?;
+    let outcome = train(
+        &config,
+        &split.train,
+        &split.validation,
+        &mut EpochBars { bar: None },
+    )?;
+    let spec = ModelSpec {
+        format: FORMAT,
+        model: config.model.clone(),
+        weighting: config.weighting,
+    };
+    let model = TrainedModel::new(spec, outcome.model);
+    model.save(&options.out)?;
+    let test = score_examples(&model, &split.test)?;
+    let test_rows: Vec<_> = split.test.iter().map(|e| e.row).collect();
+    let score = |c| score_fixed(&c, &test_rows, &config.weighting);
+    let test_baselines = BaselineScores {
+        cardinal: score(baselines.cardinal_covariance()?),
+        static_labels: score(baselines.static_covariance()?),
+        static_root: Some(score(baselines.static_root_covariance()?)),
+    };
+    let name = options
+        .out
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let card = ModelCard {
+        name: name.clone(),
+        data: DataSummary {
+            sources: options
+                .data
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect(),
+            files: file_count,
+            train_files: split.train_files,
+            test_files: split
+                .test_files
+                .iter()
+                .map(|file| relative_to_sources(file, &options.data))
+                .collect(),
+            train_examples: split.train.len(),
+            validation_examples: split.validation.len(),
+            test_examples: split.test.len(),
+        },
+        split: split_options,
+        label_weighting: config.weighting,
+        parameters: model.parameters(),
+        backend: "burn 0.22 flex (CPU)".into(),
+        threads: rayon::current_num_threads(),
+        epochs: outcome.epochs.clone(),
+        best_epoch: outcome.best_epoch,
+        stop_reason: outcome.stop_reason,
+        training_seconds: outcome.seconds,
+        test,
+        test_baselines,
+        baseline_covariances: baselines,
+        training: config,
+    };
+    card.save(&options.out.join(CARD_FILE))?;
+    loss_plot(&name, &outcome.epochs).save(&options.out.join(PLOT_FILE))?;
+    println!(
+        "{}: {} parameters, best epoch {} of {} ({:?}), {:.0} s",
+        options.out.display(),
+        card.parameters,
+        card.best_epoch,
+        card.epochs.len(),
+        card.stop_reason,
+        card.training_seconds
+    );
+    println!(
+        "held out ({} rows): L {:.3}  C1 {:.3}  C2 {:.3}   cardinal C1 {:.3} C2 {:.3}   static root L {:.3}",
+        test.rows,
+        test.loss,
+        test.c1,
+        test.c2,
+        test_baselines.cardinal.c1,
+        test_baselines.cardinal.c2,
+        test_baselines.static_root.map_or(f64::NAN, |s| s.loss)
+    );
+    Ok(())
+}
+
+/// `file` relative to the source folder it was found under (cards name held-out files
+/// independently of where the data lie).
+fn relative_to_sources(file: &std::path::Path, sources: &[PathBuf]) -> String {
+    sources
+        .iter()
+        .find_map(|source| file.strip_prefix(source).ok())
+        .filter(|relative| !relative.as_os_str().is_empty())
+        .unwrap_or(file)
+        .display()
+        .to_string()
+}
+
+fn loss_plot(name: &str, epochs: &[EpochRecord]) -> LinePlot {
+    let line = |name: &str, colour, value: fn(&EpochRecord) -> f64| Series {
+        name: name.into(),
+        points: epochs.iter().map(|e| (e.epoch as f64, value(e))).collect(),
+        colour,
+    };
+    LinePlot {
+        title: format!("{name}: loss v^T S^-1 v per epoch"),
+        x_label: "epoch".into(),
+        y_label: "mean loss".into(),
+        series: vec![
+            line("train", RGBColor(31, 119, 180), |e| e.train_loss),
+            line("validation", RGBColor(214, 39, 40), |e| e.validation_loss),
+        ],
+    }
+}

@@ -1,0 +1,347 @@
+//! The learning crate: covariance layer and loss against the maths core, training on the
+//! fixture (loss falls, same seed same run), model folders (round trip and every failure
+//! mode), the split, and the shipped models.
+
+use std::path::{Path, PathBuf};
+
+use adof_core::dataset::LabelWeighting;
+use adof_core::reference_data::{ReferenceRow, read_paths};
+use adof_core::{Covariance, DVector};
+use adof_learn::data::{DataSplit, SplitOptions, examples, is_held_out};
+use adof_learn::inference::{SPEC_FILE, WEIGHTS_FILE};
+use adof_learn::model::{covariance_layer, covariance_loss};
+use adof_learn::{
+    InputKind, ModelConfig, ModelError, ModelSpec, TrainedModel, TrainingConfig, train,
+};
+use burn::prelude::*;
+use proptest::prelude::*;
+
+use crate::common::fixture;
+
+fn fixture_rows(relative: &str) -> Vec<ReferenceRow> {
+    read_paths(&[fixture(relative)])
+        .unwrap()
+        .into_iter()
+        .flat_map(|f| f.sequences)
+        .flat_map(|s| s.rows)
+        .collect()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("adof-learn-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The burn layer and loss agree with the f64 maths core on random vectors and labels.
+    #[test]
+    fn covariance_layer_and_loss_match_the_core(
+        values in prop::collection::vec(-1.0f32..1.0, 12),
+        label in prop::collection::vec(-1.0f64..1.0, 4),
+    ) {
+        let vectors: Vec<DVector<f64>> = values
+            .chunks(4)
+            .map(|c| DVector::from_iterator(4, c.iter().map(|&v| f64::from(v))))
+            .collect();
+        prop_assume!(vectors.iter().all(|v| v.norm() > 0.1));
+        let norm = label.iter().map(|v| v * v).sum::<f64>().sqrt();
+        prop_assume!(norm > 0.1);
+        let label: Vec<f64> = label.iter().map(|v| v / norm).collect();
+        let eps = 1e-2;
+        let raw = Covariance::from_vectors(&vectors, eps).unwrap();
+        let expected = Covariance::new(raw.matrix() / raw.matrix().trace()).unwrap();
+        let device = Device::flex();
+        let input = Tensor::<3>::from_data(TensorData::new(values.clone(), [1, 3, 4]), &device);
+        let s = covariance_layer(input, eps);
+        let got: Vec<f32> = s.clone().into_data().try_to_vec().unwrap();
+        for i in 0..4 {
+            for j in 0..4 {
+                prop_assert!((f64::from(got[i * 4 + j]) - expected.matrix()[(i, j)]).abs() < 1e-5);
+            }
+        }
+        let v = DVector::from_vec(label.clone());
+        let inverse = expected.matrix().clone().try_inverse().unwrap();
+        let quadratic = (v.transpose() * inverse * &v)[(0, 0)];
+        let log_det = expected.matrix().determinant().ln();
+        let labels = Tensor::<2>::from_data(
+            TensorData::new(label.iter().map(|&x| x as f32).collect::<Vec<_>>(), [1, 4]),
+            &device,
+        );
+        let loss: f32 = covariance_loss(s, labels, 0.5).into_scalar();
+        let want = quadratic + 0.5 * log_det;
+        prop_assert!((f64::from(loss) - want).abs() < 1e-3 * want.abs().max(1.0), "{loss} vs {want}");
+    }
+}
+
+/// burn's random initialisation draws from one seeded generator per process: tests that
+/// train take turns so a parallel test cannot draw between another's seed and init.
+static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn quick_config(input: InputKind) -> TrainingConfig {
+    let model = ModelConfig::new(input)
+        .with_image_size(32)
+        .with_conv_channels(vec![4, 8])
+        .with_hidden(vec![16]);
+    TrainingConfig::new(model)
+        .with_max_epochs(3)
+        .with_batch_size(32)
+        .with_seed(5)
+        .with_time_limit_s(0.0)
+}
+
+fn fixture_split(step: usize) -> DataSplit {
+    let files = read_paths(&[fixture("square")]).unwrap();
+    let options = SplitOptions {
+        test_fraction: 0.5,
+        validation_fraction: 0.2,
+        seed: 3,
+        step,
+    };
+    DataSplit::new(files, &options, &LabelWeighting::ORIGINAL)
+}
+
+#[test]
+fn split_holds_out_whole_files_and_is_seeded() {
+    let split = fixture_split(10);
+    assert_eq!(split.test_files.len(), 1);
+    assert_eq!(split.train_files, 1);
+    let held = &split.test_files[0];
+    assert!(is_held_out(held, &split.test_files));
+    let other = read_paths(&[fixture("square")])
+        .unwrap()
+        .into_iter()
+        .find(|f| &f.path != held)
+        .unwrap();
+    assert!(!is_held_out(&other.path, &split.test_files));
+    // Test examples are exactly the held-out file's labelled rows, every 10th.
+    let held_file = read_paths(std::slice::from_ref(held)).unwrap();
+    let expected = examples(&held_file[0].sequences, 10, &LabelWeighting::ORIGINAL);
+    assert_eq!(split.test, expected);
+    assert_eq!(fixture_split(10).train, split.train);
+    assert!(split.train.iter().all(|e| {
+        let n: f32 = e.label.iter().map(|v| v * v).sum();
+        (n - 1.0).abs() < 1e-5
+    }));
+}
+
+#[test]
+fn mlp_training_lowers_the_loss_and_is_deterministic() {
+    let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
+    let split = fixture_split(2);
+    let config = quick_config(InputKind::Mlp).with_max_epochs(4);
+    // The fixture's training file is one sequence: its held-out file validates.
+    let first = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    let second = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    let losses = |o: &adof_learn::training::TrainingOutcome| -> Vec<f64> {
+        o.epochs.iter().map(|e| e.validation_loss).collect()
+    };
+    assert_eq!(losses(&first), losses(&second), "same seed, same run");
+    let epochs = &first.epochs;
+    assert!(
+        epochs.last().unwrap().train_loss < epochs[0].train_loss,
+        "{epochs:?}"
+    );
+    assert!(epochs.iter().all(|e| e.validation_loss.is_finite()));
+}
+
+#[test]
+fn cnn_model_folder_round_trips_and_failures_are_named() {
+    let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
+    let split = fixture_split(20);
+    let config = quick_config(InputKind::Cnn).with_max_epochs(1);
+    let outcome = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    let spec = ModelSpec {
+        format: adof_learn::inference::FORMAT,
+        model: config.model.clone(),
+        weighting: LabelWeighting::ORIGINAL,
+    };
+    let model = TrainedModel::new(spec.clone(), outcome.model);
+    let dir = scratch("roundtrip");
+    model.save(&dir).unwrap();
+    let loaded = TrainedModel::load(&dir).unwrap();
+    let rows: Vec<ReferenceRow> = split.test.iter().take(5).map(|e| e.row).collect();
+    let (a, b) = (
+        model.covariances(&rows).unwrap(),
+        loaded.covariances(&rows).unwrap(),
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x.matrix() - y.matrix()).abs().max() < 1e-6);
+    }
+
+    // Missing folder or weights.
+    let missing = TrainedModel::load(&dir.join("nothing")).unwrap_err();
+    assert!(matches!(missing, ModelError::Missing(ref p) if p.ends_with(SPEC_FILE)));
+    let no_weights = scratch("no-weights");
+    std::fs::create_dir_all(&no_weights).unwrap();
+    std::fs::copy(dir.join(SPEC_FILE), no_weights.join(SPEC_FILE)).unwrap();
+    let error = TrainedModel::load(&no_weights).unwrap_err();
+    assert!(matches!(error, ModelError::Missing(ref p) if p.ends_with(WEIGHTS_FILE)));
+    // Unreadable spec.
+    std::fs::write(no_weights.join(SPEC_FILE), "{ not json").unwrap();
+    let error = TrainedModel::load(&no_weights).unwrap_err();
+    assert!(matches!(error, ModelError::Unreadable { .. }), "{error}");
+    assert!(error.to_string().contains(SPEC_FILE));
+    // Weights of another architecture.
+    let other = ModelSpec {
+        model: spec.model.clone().with_hidden(vec![24]),
+        ..spec
+    };
+    std::fs::write(
+        no_weights.join(SPEC_FILE),
+        serde_json::to_string(&other).unwrap(),
+    )
+    .unwrap();
+    std::fs::copy(dir.join(WEIGHTS_FILE), no_weights.join(WEIGHTS_FILE)).unwrap();
+    let error = TrainedModel::load(&no_weights).unwrap_err();
+    assert!(matches!(error, ModelError::Mismatch { .. }), "{error}");
+    // Corrupt weights.
+    std::fs::write(no_weights.join(WEIGHTS_FILE), b"garbage").unwrap();
+    std::fs::write(
+        no_weights.join(SPEC_FILE),
+        serde_json::to_string(&model.spec()).unwrap(),
+    )
+    .unwrap();
+    assert!(TrainedModel::load(&no_weights).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&no_weights);
+}
+
+fn shipped(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/models")
+        .join(name)
+}
+
+#[test]
+fn shipped_models_decode_and_give_unit_trace_covariances() {
+    for (name, fixture_dir, spikes) in [
+        ("square-cnn", "square", false),
+        ("square-mlp", "square", false),
+        ("spikes-cnn", "spikes", true),
+        ("spikes-mlp", "spikes", true),
+    ] {
+        let model = TrainedModel::load(&shipped(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        if model.spec().model.input == InputKind::Cnn {
+            assert_eq!(model.spec().model.spikes, spikes, "{name}");
+        }
+        let rows = fixture_rows(fixture_dir);
+        let state = rows.iter().find(|r| r.is_labelled()).unwrap();
+        let covariances = model.covariances(std::slice::from_ref(state)).unwrap();
+        let s = covariances[0].matrix();
+        assert!(
+            (s.trace() - 1.0).abs() < 1e-4,
+            "{name}: trace {}",
+            s.trace()
+        );
+        assert!((s - s.transpose()).abs().max() < 1e-6, "{name}: symmetric");
+        assert!(s.clone().cholesky().is_some(), "{name}: positive definite");
+        let command = model.command_covariance(state).unwrap();
+        assert!((command.matrix().trace() - s.trace()).abs() < 1e-6);
+        let card = adof_learn::ModelCard::load(&shipped(name).join("card.json")).unwrap();
+        assert_eq!(card.parameters, model.parameters(), "{name}");
+    }
+}
+
+#[test]
+fn shipped_models_beat_the_uninformed_covariance_on_the_fixture() {
+    for (name, fixture_dir) in [("square-mlp", "square"), ("spikes-cnn", "spikes")] {
+        let model = TrainedModel::load(&shipped(name)).unwrap();
+        let rows = fixture_rows(fixture_dir);
+        let scores = adof::score::score_rows(&model, &rows).unwrap();
+        assert!(scores.rows > 1000, "{name}: {scores:?}");
+        assert!(
+            scores.loss < 4.0 && scores.c1 > 0.25 && scores.c2 > 0.5,
+            "{name}: {scores:?}"
+        );
+    }
+}
+
+#[test]
+fn score_report_has_the_documented_keys() {
+    let options = adof::score::ScoreOptions {
+        model: "square-cnn".into(),
+        data: vec![fixture("square/sDJRPFA_100-72.csv")],
+        held_out: false,
+        json: true,
+    };
+    let report = adof::score::score_report(&options).unwrap();
+    let json: serde_json::Value = serde_json::to_value(&report).unwrap();
+    for key in ["rows", "L", "C1", "C2"] {
+        assert!(json[key].is_number(), "{key} in {json}");
+    }
+    for baseline in ["cardinal", "static"] {
+        assert!(json["baselines"][baseline]["C2"].is_number(), "{json}");
+    }
+    // The model offers more of the label than the best fixed cardinal pair.
+    let baselines = report.baselines.unwrap();
+    assert!(report.c2 > baselines.cardinal.c2, "{json}");
+    // --held-out keeps only the files the card lists as held out.
+    let card = adof_learn::ModelCard::load(&shipped("square-cnn").join("card.json")).unwrap();
+    let listed: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
+    let is_listed = is_held_out(&options.data[0], &listed);
+    let held_out = adof::score::ScoreOptions {
+        held_out: true,
+        ..options
+    };
+    assert_eq!(adof::score::score_report(&held_out).is_ok(), is_listed);
+}
+
+#[test]
+fn bench_infer_times_every_stage() {
+    let options = adof::bench::InferBenchOptions {
+        model: "square-mlp".into(),
+        calls: 30,
+        seed: 2,
+        json: true,
+    };
+    let report = adof::bench::measure_infer(&options).unwrap();
+    assert_eq!(report.calls, 30);
+    assert!(
+        report.median_ms > 0.0 && report.p99_ms >= report.median_ms,
+        "{report:?}"
+    );
+    assert!(report.forward_median_ms > 0.0 && report.eigen_median_ms > 0.0);
+}
+
+#[test]
+fn mirrored_example_is_the_flipped_image_and_label() {
+    let rows = fixture_rows("spikes");
+    let weighting = LabelWeighting::ORIGINAL;
+    let row = *rows
+        .iter()
+        .find(|r| r.command[1] != 0.0 && r.command[2] != 0.0)
+        .unwrap();
+    let label = weighting.label(row.command).unwrap().map(|v| v as f32);
+    let example = adof_learn::Example { row, label };
+    let mirrored = example.mirrored();
+    // The label is the mirrored command's label, and mirroring twice is the identity.
+    let expected = weighting.label(mirrored.row.command).unwrap();
+    for (a, b) in mirrored.label.iter().zip(expected) {
+        assert!((f64::from(*a) - b).abs() < 1e-6);
+    }
+    assert_eq!(mirrored.mirrored(), example);
+    // The image is flipped top to bottom (up to pixels on the centre line's rounding).
+    let rasterizer = adof_learn::observation::Rasterizer {
+        size: 64,
+        spikes: true,
+    };
+    let (a, b) = (rasterizer.render(&row), rasterizer.render(&mirrored.row));
+    let mut differing = 0;
+    for c in 0..3 {
+        for r in 0..64 {
+            for col in 0..64 {
+                if a.get(c, r, col) != b.get(c, 63 - r, col) {
+                    differing += 1;
+                }
+            }
+        }
+    }
+    let lit = a.lit(0) + a.lit(2);
+    assert!(
+        lit > 0 && differing * 20 <= lit,
+        "{differing} of {lit} lit pixels differ"
+    );
+}
