@@ -37,17 +37,9 @@ pub struct ScoreReport {
     pub model: String,
     /// Files scored.
     pub files: usize,
-    /// Labelled rows scored.
-    pub rows: usize,
-    /// Mean v^T S^-1 v.
-    #[serde(rename = "L")]
-    pub loss: f64,
-    /// Share of the label along the first DoF.
-    #[serde(rename = "C1")]
-    pub c1: f64,
-    /// Share of the label in the first two DoFs.
-    #[serde(rename = "C2")]
-    pub c2: f64,
+    /// rows, L, C1, C2 of the model.
+    #[serde(flatten)]
+    pub scores: Scores,
     /// The baselines on the same rows (absent without a model card).
     pub baselines: Option<BaselineScores>,
 }
@@ -104,12 +96,13 @@ pub fn run_score(options: &ScoreOptions) -> Result<(), String> {
     }
     println!(
         "{} on {} files, {} labelled rows:",
-        report.model, report.files, report.rows
+        report.model, report.files, report.scores.rows
     );
     let line = |name: &str, l: f64, c1: f64, c2: f64| {
         println!("  {name:<12} L {l:.3}  C1 {c1:.3}  C2 {c2:.3}");
     };
-    line("model", report.loss, report.c1, report.c2);
+    let own = report.scores;
+    line("model", own.loss, own.c1, own.c2);
     if let Some(b) = &report.baselines {
         let mut rows = vec![("cardinal", b.cardinal), ("static", b.static_labels)];
         rows.extend(b.static_root.map(|s| ("static root", s)));
@@ -153,10 +146,7 @@ pub fn score_report(options: &ScoreOptions) -> Result<ScoreReport, String> {
     Ok(ScoreReport {
         model: dir.display().to_string(),
         files: files.len(),
-        rows: scores.rows,
-        loss: scores.loss,
-        c1: scores.c1,
-        c2: scores.c2,
+        scores,
         baselines,
     })
 }

@@ -277,7 +277,7 @@ fn score_report_has_the_documented_keys() {
     }
     // The model offers more of the label than the best fixed cardinal pair.
     let baselines = report.baselines.unwrap();
-    assert!(report.c2 > baselines.cardinal.c2, "{json}");
+    assert!(report.scores.c2 > baselines.cardinal.c2, "{json}");
     // --held-out keeps only the files the card lists as held out.
     let card = adof_learn::ModelCard::load(&shipped("square-cnn").join("card.json")).unwrap();
     let listed: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
