@@ -26,3 +26,10 @@ pub fn assets_dir() -> PathBuf {
         .filter(|p| p.is_dir())
         .unwrap_or_else(|| PathBuf::from("assets"))
 }
+
+/// Prints `value` as one line of JSON (what every `--json` flag prints).
+pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
+    let json = serde_json::to_string(value).map_err(|e| e.to_string())?;
+    println!("{json}");
+    Ok(())
+}

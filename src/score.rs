@@ -88,11 +88,7 @@ fn baseline_scores(card: &ModelCard, rows: &[ReferenceRow]) -> Result<BaselineSc
 pub fn run_score(options: &ScoreOptions) -> Result<(), String> {
     let report = score_report(options)?;
     if options.json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
-        return Ok(());
+        return crate::print_json(&report);
     }
     println!(
         "{} on {} files, {} labelled rows:",

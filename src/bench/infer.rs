@@ -127,10 +127,7 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
 pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
     let report = measure_infer(options)?;
     if options.json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
+        crate::print_json(&report)?;
     } else {
         println!(
             "{}: {} calls on 1 thread: median {:.3} ms, p99 {:.3} ms (encode {:.3}, forward {:.3}, eigen {:.3} ms median)",

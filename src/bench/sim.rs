@@ -138,8 +138,7 @@ pub fn run_sim_bench(options: &SimBenchOptions) -> Result<(), String> {
     }
     let report = measure_sim(options);
     if options.json {
-        let json = serde_json::to_string(&report).map_err(|e| e.to_string())?;
-        println!("{json}");
+        crate::print_json(&report)?;
     } else {
         println!(
             "scene steps per second, {} scenes per app, {} fixed steps per update, one thread",
