@@ -139,6 +139,7 @@ pub fn is_held_out(file: &Path, held_out: &[PathBuf]) -> bool {
 pub struct InputEncoder {
     kind: InputKind,
     rasterizer: Rasterizer,
+    input_len: usize,
 }
 
 impl InputEncoder {
@@ -150,20 +151,8 @@ impl InputEncoder {
                 size: config.image_size,
                 spikes: config.spikes,
             },
+            input_len: config.input_len(),
         }
-    }
-
-    /// Values per input.
-    pub fn len(&self) -> usize {
-        match self.kind {
-            InputKind::Cnn => crate::observation::CHANNELS * self.rasterizer.size.pow(2),
-            InputKind::Mlp => 8,
-        }
-    }
-
-    /// Always false: an input has at least 8 values.
-    pub fn is_empty(&self) -> bool {
-        false
     }
 
     /// The flattened input of one state.
@@ -174,13 +163,16 @@ impl InputEncoder {
         }
     }
 
-    /// The inputs of `rows` as one tensor `[rows, len]` (encoded in parallel).
+    /// The inputs of `rows` as one tensor `[rows, input_len]` (encoded in parallel).
     pub fn encode_batch(&self, rows: &[&ReferenceRow], device: &Device) -> Tensor<2> {
         let values: Vec<f32> = rows
             .par_iter()
             .flat_map_iter(|row| self.encode(row))
             .collect();
-        Tensor::from_data(TensorData::new(values, [rows.len(), self.len()]), device)
+        Tensor::from_data(
+            TensorData::new(values, [rows.len(), self.input_len]),
+            device,
+        )
     }
 }
 

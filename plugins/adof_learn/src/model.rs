@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::observation::CHANNELS;
 
+/// Number of polar features of the MLP's input.
+pub const POLAR_FEATURES: usize = 8;
+
 /// Number of cardinal DoFs of the planar gripper (forward, sideways, rotation, grasp).
 pub const DOFS: usize = 4;
 
@@ -59,11 +62,11 @@ pub struct ModelConfig {
 }
 
 impl ModelConfig {
-    /// Length of one flattened input: `[3 * size * size]` for images, `[8]` for features.
+    /// Length of one flattened input: `[3 * size * size]` for images, `[POLAR_FEATURES]` for features.
     pub fn input_len(&self) -> usize {
         match self.input {
             InputKind::Cnn => CHANNELS * self.image_size * self.image_size,
-            InputKind::Mlp => 8,
+            InputKind::Mlp => POLAR_FEATURES,
         }
     }
 
@@ -74,7 +77,7 @@ impl ModelConfig {
                 let side = self.image_size >> self.conv_channels.len();
                 self.conv_channels.last().copied().unwrap_or(CHANNELS) * side * side
             }
-            InputKind::Mlp => 8,
+            InputKind::Mlp => POLAR_FEATURES,
         }
     }
 
