@@ -10,8 +10,11 @@ use adof_control::{
     DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
+use adof_infer::{InferPlugin, SceneModelPaths};
+use adof_learn::resolve_model;
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
+use adof_sim::{ObservationSettings, ObservationSource};
 use adof_viz::{Notices, VizPlugin};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
@@ -37,9 +40,17 @@ pub struct DemoOptions {
     /// Settings file (TOML); default `adof.toml` in the current folder if it exists.
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// DoF set for the adaptive options (JSON); default the shipped static set of the scene.
+    /// Model for the adaptive options (a shipped name or a folder), for both scenes;
+    /// default the scene's CNN (`square-cnn` or `spikes-cnn`), switched with the spikes.
+    #[arg(long, conflicts_with = "dofs")]
+    pub model: Option<String>,
+    /// A fixed DoF set (JSON) for the adaptive options instead of a model, e.g.
+    /// `assets/dofs/static-square.json` (the static PCA of the demonstrations).
     #[arg(long)]
     pub dofs: Option<PathBuf>,
+    /// Who draws the model's observation: `rasterizer` (CPU) or `camera` (render to texture).
+    #[arg(long, value_parser = parse_observation, default_value = "rasterizer")]
+    pub observation: ObservationSource,
     /// Close the window after this many seconds.
     #[arg(long)]
     pub exit_after: Option<f64>,
@@ -57,9 +68,20 @@ pub struct DemoPlugin {
     pub windowed: bool,
 }
 
-/// The DoF source the demo gives every gripper, and what it said on loading.
+/// A fixed DoF set the demo gives every gripper (`--dofs`), and its name; `None` when it
+/// could not be read.
 #[derive(Resource, Clone)]
 struct DemoDofSet(Option<(String, CompleteDofSet)>);
+
+fn parse_observation(text: &str) -> Result<ObservationSource, String> {
+    match text {
+        "rasterizer" => Ok(ObservationSource::Rasterizer),
+        "camera" => Ok(ObservationSource::Camera),
+        other => Err(format!(
+            "unknown observation `{other}` (rasterizer or camera)"
+        )),
+    }
+}
 
 /// When to take the screenshot and leave.
 #[derive(Resource, Debug, Clone)]
@@ -96,25 +118,28 @@ impl DemoPlugin {
         settings
     }
 
-    fn dof_set(&self, notices: &mut Vec<String>) -> DemoDofSet {
-        let scene = if self.options.spikes {
-            "spikes"
-        } else {
-            "square"
-        };
-        let path = self.options.dofs.clone().unwrap_or_else(|| {
-            crate::assets_dir()
-                .join("dofs")
-                .join(format!("static-{scene}.json"))
-        });
-        match StoredDofSet::load(&path, 4) {
-            Ok(set) => DemoDofSet(Some((format!("static PCA ({scene})"), set))),
+    /// The fixed set of `--dofs`, if given.
+    fn fixed_dofs(&self, notices: &mut Vec<String>) -> Option<DemoDofSet> {
+        let path = self.options.dofs.clone()?;
+        Some(match StoredDofSet::load(&path, 4) {
+            Ok(set) => DemoDofSet(Some((format!("fixed set {}", path.display()), set))),
             Err(error) => {
                 notices.push(format!(
                     "{error}; adaptive options fall back to cardinal DoFs"
                 ));
                 DemoDofSet(None)
             }
+        })
+    }
+
+    /// The model folders of both scenes.
+    fn model_paths(&self) -> SceneModelPaths {
+        let models = crate::assets_dir().join("models");
+        let resolve =
+            |name: &str| resolve_model(self.options.model.as_deref().unwrap_or(name), &models);
+        SceneModelPaths {
+            square: resolve("square-cnn"),
+            spikes: resolve("spikes-cnn"),
         }
     }
 }
@@ -153,7 +178,7 @@ impl Plugin for DemoPlugin {
         }
         let mut notices = Vec::new();
         let settings = self.settings(&mut notices);
-        let dofs = self.dof_set(&mut notices);
+        let fixed = self.fixed_dofs(&mut notices);
         for notice in &notices {
             warn!("{notice}");
         }
@@ -170,9 +195,23 @@ impl Plugin for DemoPlugin {
             },
             VizPlugin,
         ))
-        .insert_resource(Notices(notices))
-        .insert_resource(dofs)
-        .add_observer(give_dof_source);
+        .insert_resource(Notices(notices));
+        let observation = ObservationSettings {
+            source: self.options.observation,
+            ..default()
+        };
+        match fixed {
+            Some(dofs) => {
+                app.insert_resource(dofs).add_observer(give_fixed_dofs);
+            }
+            None => {
+                app.add_plugins(InferPlugin {
+                    models: self.model_paths(),
+                    observation,
+                    attach_to_grippers: true,
+                });
+            }
+        }
         if let Some(seconds) = self.options.exit_after {
             app.insert_resource(ExitPlan {
                 after: Duration::from_secs_f64(seconds.max(0.0)),
@@ -184,7 +223,7 @@ impl Plugin for DemoPlugin {
     }
 }
 
-fn give_dof_source(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {
+fn give_fixed_dofs(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {
     let source: Box<dyn DofSource> = match &dofs.0 {
         Some((name, set)) => Box::new(StaticSource::new(name.clone(), set.clone())),
         None => Box::new(CardinalSource),

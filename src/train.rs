@@ -10,8 +10,8 @@ use adof_learn::card::{BaselineScores, DataSummary};
 use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
 use adof_learn::metrics::score_fixed;
 use adof_learn::{
-    BaselineCovariances, DataSplit, EpochRecord, InputKind, ModelCard, ModelConfig, ModelSpec,
-    SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, train,
+    BaselineCovariances, DataSplit, EpochRecord, InputKind, MemberRun, ModelCard, ModelConfig,
+    ModelSpec, SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, train,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
@@ -82,6 +82,9 @@ pub struct TrainOptions {
     /// Do not mirror training examples across the gripper's forward axis.
     #[arg(long)]
     pub no_mirror: bool,
+    /// Train this many members (seeds `seed`, `seed + 1`, ...) and average their S.
+    #[arg(long, default_value_t = 1)]
+    pub members: usize,
     /// Stop starting epochs after this many seconds (0: no limit).
     #[arg(long, default_value_t = 540.0)]
     pub time_limit: f64,
@@ -112,7 +115,8 @@ impl TrainOptions {
             .with_vectors(self.vectors)
             .with_eps(self.eps)
             .with_hidden(self.hidden.clone())
-            .with_conv_channels(self.conv_channels.clone());
+            .with_conv_channels(self.conv_channels.clone())
+            .with_members(self.members);
         TrainingConfig::new(model)
             .with_max_epochs(self.epochs)
             .with_batch_size(self.batch_size)
@@ -129,6 +133,8 @@ impl TrainOptions {
 /// A progress bar per epoch, with the running and validation losses.
 struct EpochBars {
     bar: Option<ProgressBar>,
+    /// Whether an ensemble is trained (lines name the member).
+    several: bool,
 }
 
 impl TrainingObserver for EpochBars {
@@ -153,8 +159,13 @@ impl TrainingObserver for EpochBars {
         if let Some(bar) = self.bar.take() {
             bar.finish_and_clear();
         }
+        let member = if self.several {
+            format!("member {} ", record.member)
+        } else {
+            String::new()
+        };
         println!(
-            "epoch {:>3}: train {:.4}  validation {:.4}{}  lr {:.1e}  {:.0} s",
+            "{member}epoch {:>3}: train {:.4}  validation {:.4}{}  lr {:.1e}  {:.0} s",
             record.epoch,
             record.train_loss,
             record.validation_loss,
@@ -193,7 +204,10 @@ pub fn run_train(options: &TrainOptions) -> Result<(), String> {
         &config,
         &split.train,
         &split.validation,
-        &mut EpochBars { bar: None },
+        &mut EpochBars {
+            bar: None,
+            several: config.model.members > 1,
+        },
     )?;
     let spec = ModelSpec {
         format: FORMAT,
@@ -238,9 +252,7 @@ pub fn run_train(options: &TrainOptions) -> Result<(), String> {
         parameters: model.parameters(),
         backend: "burn 0.22 flex (CPU)".into(),
         threads: rayon::current_num_threads(),
-        epochs: outcome.epochs.clone(),
-        best_epoch: outcome.best_epoch,
-        stop_reason: outcome.stop_reason,
+        members: outcome.members.clone(),
         training_seconds: outcome.seconds,
         test,
         test_baselines,
@@ -248,14 +260,24 @@ pub fn run_train(options: &TrainOptions) -> Result<(), String> {
         training: config,
     };
     card.save(&options.out.join(CARD_FILE))?;
-    loss_plot(&name, &outcome.epochs).save(&options.out.join(PLOT_FILE))?;
+    loss_plot(&name, &outcome.members).save(&options.out.join(PLOT_FILE))?;
+    let histories: Vec<String> = card
+        .members
+        .iter()
+        .map(|m| {
+            format!(
+                "best epoch {} of {} ({:?})",
+                m.best_epoch,
+                m.epochs.len(),
+                m.stop_reason
+            )
+        })
+        .collect();
     println!(
-        "{}: {} parameters, best epoch {} of {} ({:?}), {:.0} s",
+        "{}: {} parameters, {}, {:.0} s",
         options.out.display(),
         card.parameters,
-        card.best_epoch,
-        card.epochs.len(),
-        card.stop_reason,
+        histories.join("; "),
         card.training_seconds
     );
     println!(
@@ -283,19 +305,32 @@ fn relative_to_sources(file: &std::path::Path, sources: &[PathBuf]) -> String {
         .to_string()
 }
 
-fn loss_plot(name: &str, epochs: &[EpochRecord]) -> LinePlot {
-    let line = |name: &str, colour, value: fn(&EpochRecord) -> f64| Series {
-        name: name.into(),
-        points: epochs.iter().map(|e| (e.epoch as f64, value(e))).collect(),
-        colour,
-    };
+fn loss_plot(name: &str, members: &[MemberRun]) -> LinePlot {
+    let train_colour = RGBColor(31, 119, 180);
+    let validation_colour = RGBColor(214, 39, 40);
+    let several = members.len() > 1;
+    let mut series = Vec::new();
+    for (index, run) in members.iter().enumerate() {
+        let line = |kind: &str, colour, value: fn(&EpochRecord) -> f64| Series {
+            name: if several {
+                format!("{kind} {index}")
+            } else {
+                kind.into()
+            },
+            points: run
+                .epochs
+                .iter()
+                .map(|e| (e.epoch as f64, value(e)))
+                .collect(),
+            colour,
+        };
+        series.push(line("train", train_colour, |e| e.train_loss));
+        series.push(line("validation", validation_colour, |e| e.validation_loss));
+    }
     LinePlot {
         title: format!("{name}: loss v^T S^-1 v per epoch"),
         x_label: "epoch".into(),
         y_label: "mean loss".into(),
-        series: vec![
-            line("train", RGBColor(31, 119, 180), |e| e.train_loss),
-            line("validation", RGBColor(214, 39, 40), |e| e.validation_loss),
-        ],
+        series,
     }
 }

@@ -86,3 +86,13 @@ pub fn step_collecting<M: bevy::ecs::message::Message + Clone>(
     }
     seen
 }
+
+/// Tests that run work on Bevy's async compute pool take turns: the pool is one per
+/// process with a single thread on two cores, and a test that holds it on purpose (a
+/// model that waits for a gate) would starve the others.
+pub static ASYNC_POOL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Takes this test's turn on the async compute pool.
+pub fn async_pool_turn() -> std::sync::MutexGuard<'static, ()> {
+    ASYNC_POOL.lock().unwrap_or_else(|e| e.into_inner())
+}

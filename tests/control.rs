@@ -9,7 +9,7 @@ use adof_control::{
     DofSourceSlot, StaticSource,
 };
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, UpdatePolicy};
-use adof_sim::{GripperCommand, GripperState, SceneEntities, SimPlugin};
+use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
 use bevy::prelude::*;
 
 use crate::common::*;
@@ -219,7 +219,7 @@ impl DofSource for ManualSource {
     fn name(&self) -> String {
         "manual".into()
     }
-    fn poll(&mut self, _state: &GripperState) -> Option<CompleteDofSet> {
+    fn poll(&mut self, _input: &adof_control::SourceInput) -> Option<CompleteDofSet> {
         self.0.lock().unwrap().take()
     }
 }

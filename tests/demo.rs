@@ -24,8 +24,28 @@ fn demo_app(options: DemoOptions) -> App {
     app
 }
 
+/// Runs frames (a little real time each, for the inference worker) until `done`, for at
+/// most 30 s of wall clock (generous: a hang fails instead of blocking the run).
+fn run_until(app: &mut App, done: impl Fn(&mut World) -> bool) {
+    let start = std::time::Instant::now();
+    while !done(app.world_mut()) {
+        assert!(start.elapsed().as_secs() < 30, "not reached in 30 s");
+        app.update();
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
+fn the_gripper(world: &mut World) -> (Controller, String) {
+    let (controller, source) = world
+        .query::<(&Controller, &DofSourceSlot)>()
+        .single(world)
+        .unwrap();
+    (controller.clone(), source.0.name())
+}
+
 #[test]
-fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_dofs() {
+fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_model() {
+    let _turn = crate::common::async_pool_turn();
     let mut app = demo_app(DemoOptions {
         option: Some(4),
         ..default()
@@ -50,20 +70,12 @@ fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_dofs() {
         .single(world)
         .unwrap();
     assert!(hud.0.contains("Option 4"), "{}", hud.0);
-    let (controller, source) = world
-        .query::<(&Controller, &DofSourceSlot)>()
-        .single(world)
-        .unwrap();
-    assert!(
-        source.0.name().contains("static PCA"),
-        "{}",
-        source.0.name()
-    );
-    // The shipped set replaced the cardinal one.
-    assert_ne!(
-        controller.adaptive_set(),
-        &adof_core::cardinal::planar_gripper()
-    );
+    assert_eq!(the_gripper(world).1, "model square-cnn");
+    // The model's DoFs replace the cardinal ones.
+    run_until(&mut app, |world| {
+        the_gripper(world).0.adaptive_set() != &adof_core::cardinal::planar_gripper()
+    });
+    let world = app.world_mut();
     assert!(
         world.resource::<Notices>().0.is_empty(),
         "{:?}",
@@ -73,6 +85,7 @@ fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_dofs() {
 
 #[test]
 fn a_missing_dof_file_falls_back_to_cardinal_and_says_so() {
+    let _turn = crate::common::async_pool_turn();
     let mut app = demo_app(DemoOptions {
         option: Some(4),
         dofs: Some("/nonexistent/dofs.json".into()),
@@ -86,11 +99,8 @@ fn a_missing_dof_file_falls_back_to_cardinal_and_says_so() {
         "{notices:?}"
     );
     let world = app.world_mut();
-    let (controller, source) = world
-        .query::<(&Controller, &DofSourceSlot)>()
-        .single(world)
-        .unwrap();
-    assert_eq!(source.0.name(), "cardinal");
+    let (controller, source) = the_gripper(world);
+    assert_eq!(source, "cardinal");
     assert_eq!(
         controller.adaptive_set(),
         &adof_core::cardinal::planar_gripper()
@@ -100,6 +110,34 @@ fn a_missing_dof_file_falls_back_to_cardinal_and_says_so() {
         .single(world)
         .unwrap();
     assert!(hud.0.contains("fall back to cardinal"), "{}", hud.0);
+}
+
+#[test]
+fn a_missing_model_falls_back_to_cardinal_and_says_so_on_screen() {
+    let _turn = crate::common::async_pool_turn();
+    let mut app = demo_app(DemoOptions {
+        option: Some(5),
+        model: Some("/nonexistent/model".into()),
+        ..default()
+    });
+    run_until(&mut app, |world| {
+        world.resource::<Notices>().0.iter().any(|n| {
+            n.contains("/nonexistent/model") && n.contains("falling back to cardinal DoFs")
+        })
+    });
+    app.update();
+    let world = app.world_mut();
+    let (controller, source) = the_gripper(world);
+    assert_eq!(source, "cardinal (no model)");
+    assert_eq!(
+        controller.adaptive_set(),
+        &adof_core::cardinal::planar_gripper()
+    );
+    let hud = world
+        .query_filtered::<&Text, With<Hud>>()
+        .single(world)
+        .unwrap();
+    assert!(hud.0.contains("/nonexistent/model"), "{}", hud.0);
 }
 
 #[test]

@@ -11,7 +11,7 @@ use adof_learn::data::{DataSplit, SplitOptions, examples, is_held_out};
 use adof_learn::inference::{SPEC_FILE, WEIGHTS_FILE};
 use adof_learn::model::{covariance_layer, covariance_loss};
 use adof_learn::{
-    InputKind, ModelConfig, ModelError, ModelSpec, TrainedModel, TrainingConfig, train,
+    InputKind, ModelConfig, ModelError, ModelSpec, ScoreSum, TrainedModel, TrainingConfig, train,
 };
 use burn::prelude::*;
 use proptest::prelude::*;
@@ -135,16 +135,63 @@ fn mlp_training_lowers_the_loss_and_is_deterministic() {
     // The fixture's training file is one sequence: its held-out file validates.
     let first = train(&config, &split.train, &split.test, &mut ()).unwrap();
     let second = train(&config, &split.train, &split.test, &mut ()).unwrap();
-    let losses = |o: &adof_learn::training::TrainingOutcome| -> Vec<f64> {
-        o.epochs.iter().map(|e| e.validation_loss).collect()
+    let losses = |o: &adof_learn::TrainingOutcome| -> Vec<f64> {
+        o.epochs().map(|e| e.validation_loss).collect()
     };
     assert_eq!(losses(&first), losses(&second), "same seed, same run");
-    let epochs = &first.epochs;
+    let epochs = &first.members[0].epochs;
     assert!(
         epochs.last().unwrap().train_loss < epochs[0].train_loss,
         "{epochs:?}"
     );
     assert!(epochs.iter().all(|e| e.validation_loss.is_finite()));
+}
+
+#[test]
+fn an_ensemble_averages_its_separately_trained_members() {
+    let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
+    let split = fixture_split(4);
+    let base = quick_config(InputKind::Mlp).with_max_epochs(2);
+    let mut config = base.clone();
+    config.model = config.model.with_members(2);
+    let ensemble = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    assert_eq!(ensemble.members.len(), 2);
+    assert_eq!(ensemble.model.member_count(), 2);
+    assert_eq!(ensemble.members[1].seed, base.seed + 1);
+    let single = |seed| {
+        let config = base.clone().with_seed(seed);
+        let outcome = train(&config, &split.train, &split.test, &mut ()).unwrap();
+        spec_model(&config, outcome.model)
+    };
+    let (first, second) = (single(base.seed), single(base.seed + 1));
+    let joined = spec_model(&config, ensemble.model);
+    let rows: Vec<ReferenceRow> = split.test.iter().map(|e| e.row).collect();
+    let (a, b, mean) = (
+        first.covariances(&rows).unwrap(),
+        second.covariances(&rows).unwrap(),
+        joined.covariances(&rows).unwrap(),
+    );
+    let weighting = LabelWeighting::ORIGINAL;
+    let (mut members_loss, mut ensemble_loss) = (ScoreSum::default(), ScoreSum::default());
+    for (((x, y), m), row) in a.iter().zip(&b).zip(&mean).zip(&rows) {
+        let expected = (x.matrix() + y.matrix()) / 2.0;
+        assert!((m.matrix() - expected).abs().max() < 1e-5);
+        let label = weighting.label(row.command).unwrap();
+        members_loss.add(x, &label);
+        members_loss.add(y, &label);
+        ensemble_loss.add(m, &label);
+    }
+    // The inverse is operator convex: the mean S never scores worse than its members.
+    assert!(ensemble_loss.scores().loss <= members_loss.scores().loss + 1e-9);
+}
+
+fn spec_model(config: &TrainingConfig, network: adof_learn::CovarianceNet) -> TrainedModel {
+    let spec = ModelSpec {
+        format: adof_learn::inference::FORMAT,
+        model: config.model.clone(),
+        weighting: config.weighting,
+    };
+    TrainedModel::new(spec, network)
 }
 
 #[test]

@@ -7,7 +7,10 @@ mod core_props;
 #[cfg(feature = "window")]
 mod demo;
 mod devices;
+mod infer;
 mod learn;
 mod reference_data;
 mod replay;
 mod scene;
+#[cfg(feature = "window")]
+mod vision;

@@ -3,13 +3,15 @@
 //! device input into the gripper command v = D u of the selected option.
 
 use adof_core::{CompleteDofSet, DofMap, DofSelector, cardinal};
-use adof_sim::{GripperCommand, GripperState, InScene, Layout, ResetScene, SimScene, Spikes};
+use adof_sim::{
+    GripperCommand, GripperObservation, GripperState, InScene, Layout, ResetScene, SimScene, Spikes,
+};
 use bevy::prelude::*;
 
 use crate::device::DeviceInput;
 use crate::option::ControlOption;
 use crate::settings::ControlSettings;
-use crate::source::DofSourceSlot;
+use crate::source::{DofSourceNotice, DofSourceSlot, SourceInput};
 
 /// The control state of one gripper: option, DoF state machine, latest adaptive DoFs.
 #[derive(Component, Debug, Clone)]
@@ -158,11 +160,24 @@ pub(crate) fn apply_settings(
 }
 
 pub(crate) fn poll_sources(
-    mut grippers: Query<(&mut DofSourceSlot, &GripperState, &mut Controller)>,
+    mut grippers: Query<(
+        Entity,
+        &mut DofSourceSlot,
+        &GripperState,
+        Option<&GripperObservation>,
+        &mut Controller,
+    )>,
+    mut notices: MessageWriter<DofSourceNotice>,
 ) {
-    for (mut source, state, mut controller) in &mut grippers {
-        if let Some(set) = source.0.poll(state) {
+    for (gripper, mut source, state, observation, mut controller) in &mut grippers {
+        let input = SourceInput { state, observation };
+        if let Some(set) = source.0.poll(&input) {
             controller.propose(set);
+        }
+        while let Some(notice) = source.0.take_notice() {
+            let message = format!("DoF source {}: {notice}", source.0.name());
+            warn!("{message}");
+            notices.write(DofSourceNotice { gripper, message });
         }
     }
 }

@@ -22,7 +22,8 @@ pub use device::{ControlAction, DeviceInput, shape_axis};
 pub use option::ControlOption;
 pub use settings::{ControlSettings, GamepadSettings, SettingsError};
 pub use source::{
-    CardinalSource, DofSource, DofSourceSlot, StaticSource, StoredDofSet, label_covariance,
+    CardinalSource, DofSource, DofSourceNotice, DofSourceSlot, SourceInput, StaticSource,
+    StoredDofSet, label_covariance,
 };
 
 /// Ordering of the control plugin's systems.
@@ -70,6 +71,7 @@ impl ControlPlugin {
 impl Plugin for ControlPlugin {
     fn build(&self, app: &mut App) {
         app.insert_resource(self.settings.clone())
+            .add_message::<DofSourceNotice>()
             .add_observer(controller::attach_controller)
             .configure_sets(
                 FixedUpdate,

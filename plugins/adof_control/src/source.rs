@@ -6,17 +6,40 @@ use std::path::Path;
 
 use adof_core::reference_data::ReferenceRow;
 use adof_core::{CompleteDofSet, Covariance, DMatrix, DVector, SignRule};
-use adof_sim::GripperState;
+use adof_sim::{GripperObservation, GripperState};
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
+
+/// What a DoF source may look at in a step.
+#[derive(Debug, Clone, Copy)]
+pub struct SourceInput<'a> {
+    /// The gripper-relative state after the last physics step.
+    pub state: &'a GripperState,
+    /// The gripper's latest observation image, where a producer writes one.
+    pub observation: Option<&'a GripperObservation>,
+}
 
 /// A provider of complete DoF sets for one gripper.
 pub trait DofSource: Send + Sync + 'static {
     /// A short name for the HUD and logs.
     fn name(&self) -> String;
-    /// Called every step with the gripper's state; returns a new set when one is ready.
-    /// Must not block: a slow source hands work off and returns its result later.
-    fn poll(&mut self, state: &GripperState) -> Option<CompleteDofSet>;
+    /// Called every step; returns a new set when one is ready. Must not block: a slow
+    /// source hands work off and returns its result later.
+    fn poll(&mut self, input: &SourceInput) -> Option<CompleteDofSet>;
+    /// Something the user must be told (a failure and the fallback taken), handed out once;
+    /// the control plugin logs it and sends it as a [`DofSourceNotice`].
+    fn take_notice(&mut self) -> Option<String> {
+        None
+    }
+}
+
+/// A DoF source's notice for the user (shown on screen by the windowed app).
+#[derive(Message, Debug, Clone, PartialEq)]
+pub struct DofSourceNotice {
+    /// The gripper whose source spoke.
+    pub gripper: Entity,
+    /// The source's name and what it said.
+    pub message: String,
 }
 
 /// The DoF source of a gripper (adaptive options 4 and 5 use it).
@@ -38,7 +61,7 @@ impl DofSource for CardinalSource {
         "cardinal".into()
     }
 
-    fn poll(&mut self, _state: &GripperState) -> Option<CompleteDofSet> {
+    fn poll(&mut self, _input: &SourceInput) -> Option<CompleteDofSet> {
         None
     }
 }
@@ -72,7 +95,7 @@ impl DofSource for StaticSource {
         self.name.clone()
     }
 
-    fn poll(&mut self, _state: &GripperState) -> Option<CompleteDofSet> {
+    fn poll(&mut self, _input: &SourceInput) -> Option<CompleteDofSet> {
         (!std::mem::replace(&mut self.sent, true)).then(|| self.set.clone())
     }
 }

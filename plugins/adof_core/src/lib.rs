@@ -10,6 +10,7 @@
 //! - [`DofSelector`]: the mode state machine (idle switching, next/first, update policies).
 //! - [`scene`]: the original 2D scene's geometry and speeds.
 //! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
+//! - [`observation`]: the gripper-centric image the networks look at.
 //! - [`reference_data`]: reader for the recorded demonstrations of the original study;
 //!   [`dataset`]: labels, sampling and seeded splits for training.
 #![warn(missing_docs)]
@@ -20,6 +21,7 @@ pub mod dataset;
 mod dof_map;
 mod dof_set;
 mod error;
+pub mod observation;
 pub mod reference_data;
 pub mod scene;
 mod selector;

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::SplitOptions;
 use crate::metrics::{BaselineCovariances, Scores};
-use crate::training::{EpochRecord, StopReason, TrainingConfig};
+use crate::training::{MemberRun, TrainingConfig};
 
 /// Where the examples came from and how many each part holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,12 +61,8 @@ pub struct ModelCard {
     pub backend: String,
     /// Worker threads of the backend.
     pub threads: usize,
-    /// One record per epoch.
-    pub epochs: Vec<EpochRecord>,
-    /// The epoch whose weights were kept.
-    pub best_epoch: usize,
-    /// Why training stopped.
-    pub stop_reason: StopReason,
+    /// Each ensemble member's epochs, best epoch and stop reason.
+    pub members: Vec<MemberRun>,
     /// Wall-clock seconds of training.
     pub training_seconds: f64,
     /// L, C1, C2 on the held-out files.

@@ -10,7 +10,8 @@ use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::data::InputEncoder;
-use crate::model::{CovarianceNet, DOFS, ModelConfig};
+use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
+use crate::observation::Observation;
 
 /// The architecture and label space of a model (`model.json`).
 pub const SPEC_FILE: &str = "model.json";
@@ -59,6 +60,19 @@ pub enum ModelError {
     /// The network produced no usable covariance (e.g. non-finite output).
     #[error("the model's output is not a covariance: {0}")]
     BadOutput(String),
+    /// The input does not fit the model (e.g. an image of another size).
+    #[error("the input does not fit the model: {0}")]
+    BadInput(String),
+}
+
+/// What a model predicts from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelInput {
+    /// A gripper-relative state: the model encodes it itself (rasterized image or polar
+    /// features).
+    State(ReferenceRow),
+    /// A ready gripper-centric image (e.g. a camera's readback), for image models.
+    Image(Observation),
 }
 
 /// A loaded model: network on the CPU device, its input encoder and label space.
@@ -201,8 +215,36 @@ impl TrainedModel {
     /// The covariance of one state in command space (its eigenvectors are gripper
     /// commands: what a DoF source offers).
     pub fn command_covariance(&self, row: &ReferenceRow) -> Result<Covariance, ModelError> {
+        self.predict(&ModelInput::State(*row))
+    }
+
+    /// The covariance of one input in command space. An image must come with an image
+    /// model of its size.
+    pub fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
+        let config = &self.spec.model;
+        let values = match input {
+            ModelInput::State(row) => self.encoder.encode(row),
+            ModelInput::Image(image) => {
+                if config.input != InputKind::Cnn {
+                    return Err(ModelError::BadInput(
+                        "an MLP model reads the state, not an image".into(),
+                    ));
+                }
+                if image.size != config.image_size || image.data.len() != config.input_len() {
+                    return Err(ModelError::BadInput(format!(
+                        "the model takes {0} x {0} images, the observation is {1} x {1}",
+                        config.image_size, image.size
+                    )));
+                }
+                image.data.clone()
+            }
+        };
+        let inputs = Tensor::from_data(
+            TensorData::new(values, [1, config.input_len()]),
+            &self.device,
+        );
         let covariance = self
-            .covariances(std::slice::from_ref(row))?
+            .forward(inputs)?
             .pop()
             .ok_or_else(|| ModelError::BadOutput("no output".into()))?;
         self.spec

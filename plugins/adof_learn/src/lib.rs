@@ -12,7 +12,9 @@ pub mod training;
 
 pub use card::ModelCard;
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
-pub use inference::{ModelError, ModelSpec, TrainedModel, resolve_model};
+pub use inference::{ModelError, ModelInput, ModelSpec, TrainedModel, resolve_model};
 pub use metrics::{BaselineCovariances, ScoreSum, Scores};
 pub use model::{CovarianceNet, InputKind, ModelConfig};
-pub use training::{EpochRecord, StopReason, TrainingConfig, TrainingObserver, train};
+pub use training::{
+    EpochRecord, MemberRun, StopReason, TrainingConfig, TrainingObserver, TrainingOutcome, train,
+};

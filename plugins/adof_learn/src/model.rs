@@ -59,6 +59,10 @@ pub struct ModelConfig {
     /// the share of the uninformed I / 4 mixed into every prediction.
     #[config(default = 0.05)]
     pub eps: f64,
+    /// Independently trained members whose covariances are averaged (an ensemble; each
+    /// member has its own encoder, dense layers and k vectors).
+    #[config(default = 1)]
+    pub members: usize,
 }
 
 impl ModelConfig {
@@ -86,6 +90,9 @@ impl ModelConfig {
         if self.vectors == 0 {
             return Err("vectors must be at least 1".into());
         }
+        if self.members == 0 {
+            return Err("members must be at least 1".into());
+        }
         if !(self.eps.is_finite() && self.eps > 0.0) {
             return Err(format!("eps must be positive, got {}", self.eps));
         }
@@ -101,8 +108,21 @@ impl ModelConfig {
         Ok(())
     }
 
-    /// A network with freshly initialised weights on `device`.
+    /// A network with freshly initialised weights on `device` (all its members).
     pub fn init(&self, device: &Device) -> CovarianceNet {
+        CovarianceNet {
+            members: (0..self.members)
+                .map(|_| self.init_member(device))
+                .collect(),
+            input: self.input,
+            image_size: self.image_size,
+            vectors: self.vectors,
+            eps: self.eps,
+        }
+    }
+
+    /// One member's layers, freshly initialised.
+    fn init_member(&self, device: &Device) -> Member {
         let mut blocks = Vec::new();
         if self.input == InputKind::Cnn {
             let mut channels = CHANNELS;
@@ -124,15 +144,11 @@ impl ModelConfig {
             dense.push(LinearConfig::new(width, hidden).init(device));
             width = hidden;
         }
-        CovarianceNet {
+        Member {
             blocks,
             dense,
             output: LinearConfig::new(width, self.vectors * DOFS).init(device),
             activation: Relu::new(),
-            input: self.input,
-            image_size: self.image_size,
-            vectors: self.vectors,
-            eps: self.eps,
         }
     }
 }
@@ -155,14 +171,21 @@ impl ConvBlock {
     }
 }
 
-/// A covariance network: encoder (conv blocks for images), dense ReLU layers, k output
-/// vectors of 4, covariance layer.
+/// One member of a covariance network: encoder (conv blocks for images), dense ReLU
+/// layers and the output layer of k vectors of 4.
 #[derive(Module, Debug)]
-pub struct CovarianceNet {
+pub struct Member {
     blocks: Vec<ConvBlock>,
     dense: Vec<Linear>,
     output: Linear,
     activation: Relu,
+}
+
+/// A covariance network: one or more [`Member`]s whose output vectors all enter the
+/// covariance layer (with M members of k vectors, S is the mean of the members' S).
+#[derive(Module, Debug)]
+pub struct CovarianceNet {
+    members: Vec<Member>,
     #[module(skip)]
     input: InputKind,
     #[module(skip)]
@@ -174,15 +197,41 @@ pub struct CovarianceNet {
 }
 
 impl CovarianceNet {
-    /// The k raw output vectors: `[batch, input_len]` -> `[batch, k, 4]`.
+    /// Joins separately trained networks of one architecture into an ensemble whose S is
+    /// the mean of theirs. `None` when `nets` is empty.
+    pub fn ensemble(nets: Vec<CovarianceNet>) -> Option<Self> {
+        let mut nets = nets.into_iter();
+        let mut joined = nets.next()?;
+        for net in nets {
+            joined.members.extend(net.members);
+        }
+        Some(joined)
+    }
+
+    /// Number of members.
+    pub fn member_count(&self) -> usize {
+        self.members.len()
+    }
+
+    /// The raw output vectors of every member: `[batch, input_len]` -> `[batch, M * k, 4]`.
     pub fn vectors(&self, input: Tensor<2>) -> Tensor<3> {
+        let outputs: Vec<Tensor<3>> = self
+            .members
+            .iter()
+            .map(|member| self.member_vectors(member, input.clone()))
+            .collect();
+        Tensor::cat(outputs, 1)
+    }
+
+    /// One member's k vectors: `[batch, input_len]` -> `[batch, k, 4]`.
+    fn member_vectors(&self, member: &Member, input: Tensor<2>) -> Tensor<3> {
         let [batch, _] = input.dims();
         let mut x = match self.input {
             InputKind::Cnn => {
                 let size = self.image_size;
                 // [batch, 3, size, size]
                 let mut image = input.reshape([batch, CHANNELS, size, size]);
-                for block in &self.blocks {
+                for block in &member.blocks {
                     image = block.forward(image);
                 }
                 // [batch, c * side * side]
@@ -190,11 +239,14 @@ impl CovarianceNet {
             }
             InputKind::Mlp => input,
         };
-        for layer in &self.dense {
-            x = self.activation.forward(layer.forward(x));
+        for layer in &member.dense {
+            x = member.activation.forward(layer.forward(x));
         }
         // [batch, k * 4] -> [batch, k, 4]
-        self.output.forward(x).reshape([batch, self.vectors, DOFS])
+        member
+            .output
+            .forward(x)
+            .reshape([batch, self.vectors, DOFS])
     }
 
     /// The predicted covariances: `[batch, input_len]` -> `[batch, 4, 4]`, each symmetric

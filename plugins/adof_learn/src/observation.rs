@@ -7,40 +7,9 @@
 use adof_core::reference_data::ReferenceRow;
 use adof_core::scene::{BOX_SIZES, GOAL_RADIUS, SPIKE_SIZE};
 
-/// Scene pixels covered by the image's side (the original rendered 600 x 600 at scale 1).
-pub const FIELD_OF_VIEW_PX: f32 = 600.0;
-/// Channel of the goal.
-pub const GOAL_CHANNEL: usize = 0;
-/// Channels of an observation (the middle one stays empty, as in the original).
-pub const CHANNELS: usize = 3;
-/// Channel of the boxes and spikes.
-pub const BOX_CHANNEL: usize = 2;
-
-/// A 3-channel float image, channels first: `data[(c * size + row) * size + col]`, each
-/// value 0 or 1. Shape `[3, size, size]`, the layout burn's convolutions take.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Observation {
-    /// Side length in pixels.
-    pub size: usize,
-    /// `3 * size * size` values.
-    pub data: Vec<f32>,
-}
-
-impl Observation {
-    /// The value at channel `c`, `row`, `col`.
-    pub fn get(&self, c: usize, row: usize, col: usize) -> f32 {
-        self.data[(c * self.size + row) * self.size + col]
-    }
-
-    /// Number of lit pixels in channel `c`.
-    pub fn lit(&self, c: usize) -> usize {
-        let plane = self.size * self.size;
-        self.data[c * plane..(c + 1) * plane]
-            .iter()
-            .filter(|&&v| v > 0.0)
-            .count()
-    }
-}
+pub use adof_core::observation::{
+    BOX_CHANNEL, CHANNELS, FIELD_OF_VIEW_PX, GOAL_CHANNEL, Observation,
+};
 
 /// Renders observations of one resolution.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -53,6 +53,9 @@ pub struct TrainingConfig {
 /// Losses after one epoch.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EpochRecord {
+    /// 0-based ensemble member.
+    #[serde(default)]
+    pub member: usize,
     /// 1-based epoch.
     pub epoch: usize,
     /// Mean training loss over the epoch's batches.
@@ -88,19 +91,38 @@ pub trait TrainingObserver {
 /// An observer that reports nothing.
 impl TrainingObserver for () {}
 
-/// A finished run: the best epoch's network (validation mode, plain device) and its history.
-#[derive(Debug)]
-pub struct TrainingOutcome {
-    /// Weights of the epoch with the lowest validation loss.
-    pub model: CovarianceNet,
+/// The history of one member's training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberRun {
+    /// Seed of its initialisation and shuffles (the config's seed + member index).
+    pub seed: u64,
     /// One record per epoch run.
     pub epochs: Vec<EpochRecord>,
     /// Epoch whose weights were kept.
     pub best_epoch: usize,
     /// Why it stopped.
     pub stop_reason: StopReason,
-    /// Wall-clock seconds.
+    /// Wall-clock seconds of this member.
     pub seconds: f64,
+}
+
+/// A finished run: each member's best epoch joined into one network (validation mode,
+/// plain device), and the members' histories.
+#[derive(Debug)]
+pub struct TrainingOutcome {
+    /// The ensemble of the members' best weights.
+    pub model: CovarianceNet,
+    /// One history per member, in member order.
+    pub members: Vec<MemberRun>,
+    /// Wall-clock seconds in all.
+    pub seconds: f64,
+}
+
+impl TrainingOutcome {
+    /// Every member's epochs, in order.
+    pub fn epochs(&self) -> impl Iterator<Item = &EpochRecord> {
+        self.members.iter().flat_map(|m| m.epochs.iter())
+    }
 }
 
 /// The device training runs on: burn's flex CPU backend, or with the `gpu` feature the
@@ -134,7 +156,9 @@ pub fn mean_loss(
 }
 
 /// Trains a network on `train`, stopping early on `validation`, on [`training_device`]
-/// (the CPU's threads by default); the same seed and data give the same run.
+/// (the CPU's threads by default): each of the config's members separately, with seeds
+/// `seed`, `seed + 1`, ..., then joined ([`CovarianceNet::ensemble`]). The same seed and
+/// data give the same run; the time budget covers all members.
 pub fn train(
     config: &TrainingConfig,
     train: &[Example],
@@ -150,13 +174,40 @@ pub fn train(
         ));
     }
     let start = Instant::now();
+    let mut nets = Vec::new();
+    let mut members = Vec::new();
+    for member in 0..config.model.members {
+        let (net, run) = train_member(config, member, start, train, validation, observer)?;
+        nets.push(net);
+        members.push(run);
+    }
+    Ok(TrainingOutcome {
+        model: CovarianceNet::ensemble(nets).ok_or("no member trained")?,
+        members,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Trains member `member` of `config`'s architecture as a one-member network, from
+/// seed `config.seed + member`; no epoch starts after the budget counted from `start`.
+fn train_member(
+    config: &TrainingConfig,
+    member: usize,
+    start: Instant,
+    train: &[Example],
+    validation: &[Example],
+    observer: &mut dyn TrainingObserver,
+) -> Result<(CovarianceNet, MemberRun), String> {
+    let member_start = Instant::now();
+    let architecture = &config.model.clone().with_members(1);
+    let seed = config.seed.wrapping_add(member as u64);
     let plain = training_device();
     let device = plain.clone().autodiff();
-    device.seed(config.seed);
-    let encoder = InputEncoder::new(&config.model);
-    let mut model = config.model.init(&device);
+    device.seed(seed);
+    let encoder = InputEncoder::new(architecture);
+    let mut model = architecture.init(&device);
     let mut optimizer = AdamConfig::new().init();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut order: Vec<usize> = (0..train.len()).collect();
     let batch_size = config.batch_size.max(2);
     let mut learning_rate = config.learning_rate;
@@ -215,6 +266,7 @@ pub fn train(
             ));
         }
         let record = EpochRecord {
+            member,
             epoch,
             train_loss: sum / count.max(1) as f64,
             validation_loss,
@@ -239,11 +291,12 @@ pub fn train(
         }
     }
     let (_, model, best_epoch) = best.ok_or("no epoch ran (time limit 0 s?)")?;
-    Ok(TrainingOutcome {
-        model,
+    let run = MemberRun {
+        seed,
         epochs,
         best_epoch,
         stop_reason,
-        seconds: start.elapsed().as_secs_f64(),
-    })
+        seconds: member_start.elapsed().as_secs_f64(),
+    };
+    Ok((model, run))
 }

@@ -15,6 +15,7 @@ pub mod frames;
 mod hash;
 pub mod headless;
 mod layout;
+mod observation;
 pub mod random_commands;
 mod scene;
 mod state;
@@ -27,6 +28,9 @@ use bevy_rapier2d::prelude::*;
 pub use arena::ARENA_LIMIT;
 pub use hash::{hash_floats, scene_hash, scene_poses};
 pub use layout::{Layout, ResetScene};
+pub use observation::{
+    GripperObservation, ObservationRequest, ObservationSettings, ObservationSource,
+};
 pub use scene::{
     Finger, FloorFriction, Goal, Gripper, GripperCommand, InScene, KeptInArena, SceneClock,
     SceneEntities, SceneParts, SimBox, SimScene, Spikes, Wall, box_collider, finger_pose,

@@ -47,6 +47,7 @@ impl Plugin for VizPlugin {
             .add_observer(sprites::dress_goal)
             .add_systems(Startup, (sprites::spawn_camera, hud::spawn_hud))
             .add_systems(Update, sprites::show_spikes.in_set(VizSystems::Sprites))
+            .add_systems(Update, collect_source_notices.before(VizSystems::Hud))
             .add_systems(Update, arrows::draw_dof_arrows.in_set(VizSystems::Gizmos))
             .add_systems(
                 Update,
@@ -54,5 +55,17 @@ impl Plugin for VizPlugin {
                     .chain()
                     .in_set(VizSystems::Hud),
             );
+    }
+}
+
+/// DoF sources' notices (a model that failed and the fallback taken) join the HUD's.
+fn collect_source_notices(
+    mut messages: MessageReader<adof_control::DofSourceNotice>,
+    mut notices: ResMut<Notices>,
+) {
+    for notice in messages.read() {
+        if !notices.0.contains(&notice.message) {
+            notices.0.push(notice.message.clone());
+        }
     }
 }

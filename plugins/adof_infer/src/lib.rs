@@ -1,0 +1,79 @@
+//! adof_infer: adaptive DoFs from a trained covariance model in a running scene.
+//!
+//! [`InferPlugin`] loads the models of both scenes, gives each gripper marked
+//! [`SceneModelSource`] a [`ModelSource`] for its scene (and swaps it when spikes are
+//! switched), and, with the rasterizer as observation source, draws each gripper's
+//! [`adof_sim::GripperObservation`]. The model runs on the async compute pool; the frame
+//! never waits for it. A missing or broken model, a failed task or a bad output fall back
+//! to cardinal DoFs with a notice.
+#![warn(missing_docs)]
+
+mod models;
+mod observe;
+mod source;
+
+use adof_control::{ControlSystems, Controller};
+use adof_sim::{ObservationRequest, ObservationSettings, SimSystems};
+use bevy::prelude::*;
+
+pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load_slot};
+pub use observe::RasterizerClock;
+pub use source::{
+    FallbackSource, ModelSource, NamedModel, Predictor, SourceStatistics, SourceStats,
+};
+
+/// Ordering of the plugin's systems (`FixedUpdate`, inside `SimSystems::Input`, before
+/// the DoF sources are polled).
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InferSystems {
+    /// Grippers get their scene's model.
+    SelectModel,
+    /// The rasterizer draws observations.
+    Observe,
+}
+
+/// Model-backed DoF sources for the grippers of a scene.
+#[derive(Debug, Clone)]
+pub struct InferPlugin {
+    /// The model folders of both scenes.
+    pub models: SceneModelPaths,
+    /// Who draws observations, and how often.
+    pub observation: ObservationSettings,
+    /// Mark every new gripper [`SceneModelSource`] (else the app marks the ones it wants).
+    pub attach_to_grippers: bool,
+}
+
+impl Plugin for InferPlugin {
+    fn build(&self, app: &mut App) {
+        let models = SceneModels::load(&self.models);
+        for slot in [&models.square, &models.spikes] {
+            if let Err(reason) = slot {
+                warn!("{reason}");
+            }
+        }
+        app.insert_resource(models)
+            .insert_resource(self.observation)
+            .register_required_components::<ObservationRequest, RasterizerClock>()
+            .configure_sets(
+                FixedUpdate,
+                (InferSystems::SelectModel, InferSystems::Observe)
+                    .chain()
+                    .in_set(SimSystems::Input)
+                    .before(ControlSystems::Sources),
+            )
+            .add_systems(
+                FixedUpdate,
+                (
+                    models::select_scene_models.in_set(InferSystems::SelectModel),
+                    observe::rasterize_observations.in_set(InferSystems::Observe),
+                ),
+            );
+        if self.attach_to_grippers {
+            app.add_observer(|add: On<Add, Controller>, mut commands: Commands| {
+                commands
+                    .entity(add.entity)
+                    .insert(SceneModelSource::default());
+            });
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The models of the two scenes, loaded once, and the system that gives each gripper
+//! marked [`SceneModelSource`] the model of its scene (square boxes or spikes), again
+//! whenever the scene's spikes are switched. A model that failed to load gives a
+//! [`FallbackSource`] that says why.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use adof_control::DofSourceSlot;
+use adof_learn::TrainedModel;
+use adof_sim::{InScene, ObservationRequest, Spikes};
+use bevy::prelude::*;
+
+use crate::source::{FallbackSource, ModelSource, NamedModel, Predictor};
+
+/// Model folders for the scene without and with spikes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneModelPaths {
+    /// Boxes without spikes.
+    pub square: PathBuf,
+    /// Boxes with a spike.
+    pub spikes: PathBuf,
+}
+
+/// A model ready to use, or why there is none.
+pub type ModelSlot = Result<Arc<dyn Predictor>, String>;
+
+/// The loaded models of both scenes.
+#[derive(Resource, Clone)]
+pub struct SceneModels {
+    /// Boxes without spikes.
+    pub square: ModelSlot,
+    /// Boxes with a spike.
+    pub spikes: ModelSlot,
+}
+
+impl SceneModels {
+    /// Loads both model folders; a failure is kept as its message.
+    pub fn load(paths: &SceneModelPaths) -> Self {
+        Self {
+            square: load_slot(&paths.square),
+            spikes: load_slot(&paths.spikes),
+        }
+    }
+
+    /// The slot of a scene with or without spikes.
+    pub fn for_scene(&self, spikes: bool) -> &ModelSlot {
+        if spikes { &self.spikes } else { &self.square }
+    }
+}
+
+/// Loads one model folder as a named predictor.
+pub fn load_slot(path: &std::path::Path) -> ModelSlot {
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    TrainedModel::load(path)
+        .map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
+        .map_err(|e| format!("model {}: {e}", path.display()))
+}
+
+/// Marks a gripper whose DoF source is its scene's model; remembers which it has.
+#[derive(Component, Debug, Clone, Default, PartialEq)]
+pub struct SceneModelSource {
+    /// The spikes setting the current source was chosen for.
+    pub chosen_for: Option<bool>,
+}
+
+pub(crate) fn select_scene_models(
+    models: Res<SceneModels>,
+    scenes: Query<&Spikes>,
+    mut grippers: Query<(Entity, &InScene, &mut SceneModelSource, &mut DofSourceSlot)>,
+    mut commands: Commands,
+) {
+    for (gripper, in_scene, mut marker, mut slot) in &mut grippers {
+        let Ok(spikes) = scenes.get(in_scene.0) else {
+            continue;
+        };
+        if marker.chosen_for == Some(spikes.0) {
+            continue;
+        }
+        marker.chosen_for = Some(spikes.0);
+        match models.for_scene(spikes.0) {
+            Ok(predictor) => {
+                match predictor.image_size() {
+                    Some(size) => commands.entity(gripper).insert(ObservationRequest { size }),
+                    None => commands.entity(gripper).remove::<ObservationRequest>(),
+                };
+                slot.0 = Box::new(ModelSource::new(predictor.clone()));
+            }
+            Err(reason) => {
+                commands.entity(gripper).remove::<ObservationRequest>();
+                slot.0 = Box::new(FallbackSource::new(reason.clone()));
+            }
+        }
+    }
+}

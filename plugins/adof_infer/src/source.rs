@@ -1,0 +1,275 @@
+//! [`ModelSource`]: a [`DofSource`] backed by a covariance model. When its input has
+//! changed and no request is in flight it starts one on the `AsyncComputeTaskPool`; each
+//! step it polls the task without waiting and hands a finished prediction on as a complete
+//! DoF set. Any failure (a bad output, a failed task, an input that does not fit) makes
+//! it fall back to cardinal DoFs for good, with a notice.
+
+use std::collections::VecDeque;
+use std::panic::AssertUnwindSafe;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use adof_control::{DofSource, SourceInput};
+use adof_core::{CompleteDofSet, Covariance, SignRule, cardinal};
+use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
+use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
+
+/// Something that predicts the command-space covariance of an input (a trained model, or a
+/// stand-in in tests).
+pub trait Predictor: Send + Sync + 'static {
+    /// A short name (the model's folder).
+    fn name(&self) -> String;
+    /// The side of the images it reads, or `None` when it reads the state.
+    fn image_size(&self) -> Option<usize>;
+    /// The covariance in command space (eigenvectors are gripper commands).
+    fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError>;
+}
+
+/// A loaded model with the name it is shown under.
+#[derive(Debug, Clone)]
+pub struct NamedModel {
+    /// The name (e.g. `square-cnn`).
+    pub name: String,
+    /// The model.
+    pub model: TrainedModel,
+}
+
+impl Predictor for NamedModel {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn image_size(&self) -> Option<usize> {
+        let config = &self.model.spec().model;
+        (config.input == InputKind::Cnn).then_some(config.image_size)
+    }
+
+    fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
+        self.model.predict(input)
+    }
+}
+
+/// Figures of a model source, shared with whoever holds a [`SourceStats`] handle.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SourceStatistics {
+    /// Requests started.
+    pub requests: u64,
+    /// Predictions handed on as DoF sets.
+    pub updates: u64,
+    /// For each update: time from the observation's capture (or the state's poll) to the
+    /// step that handed the DoFs on.
+    pub latencies: Vec<Duration>,
+    /// For each update: steps (polls) from the request to the hand-over.
+    pub steps_waited: Vec<u32>,
+    /// The latest eigenvalues (weights of the DoFs, largest first).
+    pub eigenvalues: Vec<f64>,
+}
+
+/// A shared handle on a source's [`SourceStatistics`].
+pub type SourceStats = Arc<Mutex<SourceStatistics>>;
+
+/// What a finished task hands back.
+struct Prediction {
+    result: Result<Covariance, String>,
+}
+
+/// A request in flight.
+struct Request {
+    task: Task<Prediction>,
+    captured: Instant,
+    polls: u32,
+}
+
+/// A DoF source that runs a [`Predictor`] off the main thread.
+pub struct ModelSource {
+    predictor: Arc<dyn Predictor>,
+    request: Option<Request>,
+    last_input: Option<ModelInput>,
+    last_revision: u64,
+    failure: Option<String>,
+    notices: VecDeque<String>,
+    stats: SourceStats,
+}
+
+impl ModelSource {
+    /// A source for `predictor`.
+    pub fn new(predictor: Arc<dyn Predictor>) -> Self {
+        Self {
+            predictor,
+            request: None,
+            last_input: None,
+            last_revision: 0,
+            failure: None,
+            notices: VecDeque::new(),
+            stats: SourceStats::default(),
+        }
+    }
+
+    /// A handle on its figures (keep it before boxing the source).
+    pub fn stats(&self) -> SourceStats {
+        self.stats.clone()
+    }
+
+    /// Why it fell back to cardinal DoFs, if it did.
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
+    }
+
+    /// Whether a request is in flight.
+    pub fn is_busy(&self) -> bool {
+        self.request.is_some()
+    }
+
+    /// The model's input for this step, when it differs from the last one sent.
+    fn next_input(&mut self, input: &SourceInput) -> Result<Option<ModelInput>, String> {
+        let next = match self.predictor.image_size() {
+            Some(size) => {
+                let Some(observation) = input.observation else {
+                    return Err("the model reads images, but the gripper has no observation".into());
+                };
+                if observation.revision == 0 || observation.revision == self.last_revision {
+                    return Ok(None);
+                }
+                if observation.image.size != size {
+                    return Err(format!(
+                        "the model takes {size} x {size} images, the {} draws {1} x {1}",
+                        observation.source.name(),
+                        observation.image.size
+                    ));
+                }
+                self.last_revision = observation.revision;
+                ModelInput::Image(observation.image.clone())
+            }
+            None => {
+                // The command does not enter the features: a state differs by its poses.
+                let mut row = input.state.to_reference_row();
+                row.command = [0.0; 4];
+                ModelInput::State(row)
+            }
+        };
+        Ok((self.last_input.as_ref() != Some(&next)).then_some(next))
+    }
+
+    fn start(&mut self, input: ModelInput, captured: Instant) {
+        let predictor = self.predictor.clone();
+        let sent = input.clone();
+        let pool = AsyncComputeTaskPool::get_or_init(TaskPool::default);
+        let task = pool.spawn(async move {
+            let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict(&sent)));
+            Prediction {
+                result: match run {
+                    Ok(result) => result.map_err(|e| e.to_string()),
+                    Err(_) => Err("the inference task panicked".into()),
+                },
+            }
+        });
+        self.last_input = Some(input);
+        self.request = Some(Request {
+            task,
+            captured,
+            polls: 0,
+        });
+        self.lock().requests += 1;
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, SourceStatistics> {
+        self.stats.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Falls back to cardinal DoFs for good and says why.
+    fn fail(&mut self, reason: String) -> Option<CompleteDofSet> {
+        self.notices
+            .push_back(format!("{reason}; falling back to cardinal DoFs"));
+        self.failure = Some(reason);
+        self.request = None;
+        Some(cardinal::planar_gripper())
+    }
+
+    /// The finished request's DoF set, if one finished (never waits).
+    fn collect(&mut self) -> Option<Result<CompleteDofSet, String>> {
+        let request = self.request.as_mut()?;
+        request.polls += 1;
+        let prediction = block_on(poll_once(&mut request.task))?;
+        let request = self.request.take()?;
+        Some(prediction.result.map(|covariance| {
+            let set = covariance.dof_set(SignRule::default(), None);
+            let mut stats = self.lock();
+            stats.updates += 1;
+            stats.latencies.push(request.captured.elapsed());
+            stats.steps_waited.push(request.polls);
+            stats.eigenvalues = set.weights().iter().copied().collect();
+            set
+        }))
+    }
+}
+
+impl DofSource for ModelSource {
+    fn name(&self) -> String {
+        match &self.failure {
+            Some(_) => format!("cardinal (model {} failed)", self.predictor.name()),
+            None => format!("model {}", self.predictor.name()),
+        }
+    }
+
+    fn poll(&mut self, input: &SourceInput) -> Option<CompleteDofSet> {
+        if self.failure.is_some() {
+            return None;
+        }
+        let finished = match self.collect() {
+            Some(Ok(set)) => Some(set),
+            Some(Err(reason)) => return self.fail(reason),
+            None => None,
+        };
+        if self.request.is_none() {
+            match self.next_input(input) {
+                Ok(Some(next)) => {
+                    let captured = input
+                        .observation
+                        .filter(|_| self.predictor.image_size().is_some());
+                    self.start(next, captured.map_or_else(Instant::now, |o| o.captured));
+                }
+                Ok(None) => {}
+                Err(reason) => return self.fail(reason),
+            }
+        }
+        finished
+    }
+
+    fn take_notice(&mut self) -> Option<String> {
+        self.notices.pop_front()
+    }
+}
+
+/// A source that could not be made (e.g. a missing model): cardinal DoFs and one notice.
+#[derive(Debug, Clone)]
+pub struct FallbackSource {
+    reason: String,
+    told: bool,
+    sent: bool,
+}
+
+impl FallbackSource {
+    /// A fallback because of `reason`.
+    pub fn new(reason: impl Into<String>) -> Self {
+        Self {
+            reason: reason.into(),
+            told: false,
+            sent: false,
+        }
+    }
+}
+
+impl DofSource for FallbackSource {
+    fn name(&self) -> String {
+        "cardinal (no model)".into()
+    }
+
+    fn poll(&mut self, _input: &SourceInput) -> Option<CompleteDofSet> {
+        (!std::mem::replace(&mut self.sent, true)).then(cardinal::planar_gripper)
+    }
+
+    fn take_notice(&mut self) -> Option<String> {
+        (!std::mem::replace(&mut self.told, true))
+            .then(|| format!("{}; falling back to cardinal DoFs", self.reason))
+    }
+}

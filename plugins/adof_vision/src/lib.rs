@@ -1,0 +1,80 @@
+//! adof_vision: the gripper-centric observation rendered by Bevy, the way a robot's
+//! camera would see the scene.
+//!
+//! With [`adof_sim::ObservationSettings::source`] set to the camera, [`VisionPlugin`] gives
+//! each gripper that asks for an image ([`adof_sim::ObservationRequest`]) a 2D camera riding
+//! on it, which renders flat-colour proxies of the goal and boxes (their own render layer)
+//! into a texture; the texture is read back from the GPU into the gripper's
+//! [`adof_sim::GripperObservation`], the same picture adof_learn's CPU rasterizer draws.
+//! It needs a wgpu adapter (a software Vulkan driver will do): see [`find_adapter`].
+#![warn(missing_docs)]
+
+mod camera;
+mod proxies;
+
+use bevy::prelude::*;
+
+pub use camera::{HasObservationCamera, ObservationCamera, decode_rgba};
+pub use proxies::{BOX_PROXY_COLOR, GOAL_PROXY_COLOR, ObservationLayer, SpikeProxy};
+
+/// Ordering of the plugin's systems (`PostUpdate`).
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VisionSystems {
+    /// Cameras are made for new requests and follow their grippers, before transforms
+    /// propagate.
+    Cameras,
+}
+
+/// Render-to-texture observations. Needs Bevy's render stack (`DefaultPlugins`).
+#[derive(Debug, Clone)]
+pub struct VisionPlugin {
+    /// The render layer of the proxies (keep it clear of the app's own layers).
+    pub layer: usize,
+}
+
+impl Default for VisionPlugin {
+    fn default() -> Self {
+        Self { layer: 7 }
+    }
+}
+
+impl Plugin for VisionPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(proxies::ObservationLayer(self.layer))
+            .init_resource::<adof_sim::ObservationSettings>()
+            .add_observer(proxies::add_goal_proxy)
+            .add_observer(proxies::add_box_proxy)
+            .configure_sets(
+                PostUpdate,
+                VisionSystems::Cameras.before(bevy::transform::TransformSystems::Propagate),
+            )
+            .add_systems(
+                PostUpdate,
+                (
+                    camera::spawn_cameras,
+                    camera::follow_grippers,
+                    proxies::show_spike_proxies,
+                )
+                    .chain()
+                    .in_set(VisionSystems::Cameras),
+            );
+    }
+}
+
+/// The name of the wgpu adapter the renderer would get (hardware or software), or `None`
+/// when there is none (then camera observations cannot work; use the rasterizer).
+pub fn find_adapter() -> Option<String> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = bevy::tasks::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        force_fallback_adapter: false,
+        compatible_surface: None,
+    }))
+    .ok()?;
+    Some(format!(
+        "{} ({:?})",
+        adapter.get_info().name,
+        adapter.get_info().backend
+    ))
+}

@@ -1,0 +1,347 @@
+//! Model-backed DoF sources in a headless scene: the shipped models drive option 4, the
+//! scene's model follows the spikes, the frame never waits for inference, and every
+//! failure falls back to cardinal DoFs with a notice while zero input stays zero motion.
+
+use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use adof_control::{
+    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSourceNotice,
+    DofSourceSlot,
+};
+use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
+use adof_infer::{InferPlugin, ModelSource, Predictor, SceneModelPaths, SourceStats};
+use adof_learn::{ModelError, ModelInput};
+use adof_sim::{
+    GripperCommand, GripperObservation, ObservationRequest, ObservationSettings, SceneEntities,
+    SimPlugin,
+};
+use bevy::prelude::*;
+
+use crate::common::*;
+
+fn shipped(name: &str) -> PathBuf {
+    adof::assets_dir().join("models").join(name)
+}
+
+fn infer_app(models: SceneModelPaths, attach: bool) -> (App, SceneEntities) {
+    let settings = ControlSettings {
+        option: ControlOption::AdaptiveButtons,
+        ..default()
+    };
+    let mut app = app((
+        SimPlugin::default(),
+        ControlPlugin::headless(settings),
+        InferPlugin {
+            models,
+            observation: ObservationSettings::default(),
+            attach_to_grippers: attach,
+        },
+    ));
+    let (_, parts) = first_scene(&mut app);
+    (app, parts)
+}
+
+fn cnn_models() -> SceneModelPaths {
+    SceneModelPaths {
+        square: shipped("square-cnn"),
+        spikes: shipped("spikes-cnn"),
+    }
+}
+
+fn source_name(app: &App, parts: &SceneEntities) -> String {
+    app.world()
+        .get::<DofSourceSlot>(parts.gripper)
+        .unwrap()
+        .0
+        .name()
+}
+
+fn adaptive_set(app: &App, parts: &SceneEntities) -> CompleteDofSet {
+    app.world()
+        .get::<Controller>(parts.gripper)
+        .unwrap()
+        .adaptive_set()
+        .clone()
+}
+
+fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
+    app.world().get::<GripperCommand>(parts.gripper).unwrap().0
+}
+
+/// One step, a little real time for worker threads, and no motion (no input is given).
+fn step_still(app: &mut App, parts: &SceneEntities) {
+    app.update();
+    assert_eq!(command_of(app, parts), [0.0; 4], "zero input, zero motion");
+    std::thread::sleep(Duration::from_millis(2));
+}
+
+/// Generous wall-clock bound on waiting for a worker thread (a loaded machine may take
+/// seconds; a hang fails instead of blocking the run).
+const PATIENCE: Duration = Duration::from_secs(30);
+
+/// Steps through [`step_still`] until `done` holds (at most [`PATIENCE`]).
+fn step_until(app: &mut App, parts: &SceneEntities, done: impl Fn(&App) -> bool) {
+    let start = std::time::Instant::now();
+    while !done(app) {
+        assert!(
+            start.elapsed() < PATIENCE,
+            "not reached within {PATIENCE:?}"
+        );
+        step_still(app, parts);
+    }
+}
+
+fn same_dofs(a: &CompleteDofSet, b: &CompleteDofSet) -> bool {
+    (a.matrix() - b.matrix()).abs().max() < 1e-9
+}
+
+#[test]
+fn shipped_models_drive_option_4_and_follow_the_spikes() {
+    let _turn = async_pool_turn();
+    let (mut app, parts) = infer_app(cnn_models(), true);
+    let cardinal = cardinal::planar_gripper();
+    step_until(&mut app, &parts, |app| {
+        !same_dofs(&adaptive_set(app, &parts), &cardinal)
+    });
+    assert_eq!(source_name(&app, &parts), "model square-cnn");
+    let observation = app
+        .world()
+        .get::<GripperObservation>(parts.gripper)
+        .unwrap();
+    assert_eq!(observation.image.size, 64);
+    assert!(observation.revision > 0);
+    let state = app
+        .world()
+        .get::<adof_sim::GripperState>(parts.gripper)
+        .unwrap();
+    let drawn = adof_learn::observation::Rasterizer {
+        size: 64,
+        spikes: false,
+    }
+    .render(&state.to_reference_row());
+    assert_eq!(
+        observation.image, drawn,
+        "the observation is the rasterizer's picture"
+    );
+    let before = adaptive_set(&app, &parts);
+    app.world_mut()
+        .get_mut::<DeviceInput>(parts.gripper)
+        .unwrap()
+        .toggle_spikes = true;
+    step_until(&mut app, &parts, |app| {
+        source_name(app, &parts) == "model spikes-cnn"
+            && !same_dofs(&adaptive_set(app, &parts), &before)
+    });
+}
+
+/// A predictor that answers only when the test opens its gate (or fails after 20 s).
+struct GatedPredictor {
+    gate: Mutex<Receiver<()>>,
+    answer: Covariance,
+}
+
+impl Predictor for GatedPredictor {
+    fn name(&self) -> String {
+        "gated".into()
+    }
+    fn image_size(&self) -> Option<usize> {
+        None
+    }
+    fn predict(&self, _input: &ModelInput) -> Result<Covariance, ModelError> {
+        let gate = self.gate.lock().unwrap();
+        gate.recv_timeout(Duration::from_secs(20))
+            .map_err(|_| ModelError::BadOutput("the gate never opened".into()))?;
+        Ok(self.answer.clone())
+    }
+}
+
+fn skewed() -> Covariance {
+    Covariance::new(DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            4.0, 1.0, 0.5, 0.0, 1.0, 3.0, 0.2, 0.1, 0.5, 0.2, 2.0, 0.3, 0.0, 0.1, 0.3, 1.0,
+        ],
+    ))
+    .unwrap()
+}
+
+fn install(app: &mut App, parts: &SceneEntities, predictor: Arc<dyn Predictor>) -> SourceStats {
+    let source = ModelSource::new(predictor);
+    let stats = source.stats();
+    app.world_mut()
+        .entity_mut(parts.gripper)
+        .insert(DofSourceSlot(Box::new(source)));
+    stats
+}
+
+#[test]
+fn the_frame_never_waits_for_the_model() {
+    let _turn = async_pool_turn();
+    let (mut app, parts) = infer_app(cnn_models(), false);
+    let (open, gate): (Sender<()>, Receiver<()>) = channel();
+    let answer = skewed();
+    let stats = install(
+        &mut app,
+        &parts,
+        Arc::new(GatedPredictor {
+            gate: Mutex::new(gate),
+            answer: answer.clone(),
+        }),
+    );
+    // The model is stuck: steps go on, one request stays in flight, DoFs stay cardinal.
+    for _ in 0..30 {
+        step_still(&mut app, &parts);
+    }
+    let held = stats.lock().unwrap().clone();
+    assert_eq!((held.requests, held.updates), (1, 0));
+    assert!(same_dofs(
+        &adaptive_set(&app, &parts),
+        &cardinal::planar_gripper()
+    ));
+    open.send(()).unwrap();
+    step_until(&mut app, &parts, |_| stats.lock().unwrap().updates == 1);
+    let expected = answer.dof_set(SignRule::default(), None);
+    // The controller applies its sign rule: compare up to the sign of each DoF.
+    let got = adaptive_set(&app, &parts);
+    for (a, b) in got
+        .matrix()
+        .column_iter()
+        .zip(expected.matrix().column_iter())
+    {
+        assert!((a.dot(&b).abs() - 1.0).abs() < 1e-9);
+    }
+    assert_eq!(stats.lock().unwrap().eigenvalues.len(), 4);
+}
+
+/// A predictor that fails in a chosen way.
+struct BrokenPredictor {
+    image_size: Option<usize>,
+    panics: bool,
+}
+
+impl Predictor for BrokenPredictor {
+    fn name(&self) -> String {
+        "broken".into()
+    }
+    fn image_size(&self) -> Option<usize> {
+        self.image_size
+    }
+    fn predict(&self, _input: &ModelInput) -> Result<Covariance, ModelError> {
+        if self.panics {
+            panic!("inference blew up");
+        }
+        Err(ModelError::BadOutput("not finite".into()))
+    }
+}
+
+/// Steps until the source has fallen back; returns the notices sent meanwhile.
+fn fallback_notices(app: &mut App, parts: &SceneEntities) -> Vec<String> {
+    let mut notices = Vec::new();
+    let start = std::time::Instant::now();
+    while start.elapsed() < PATIENCE {
+        notices.extend(
+            step_collecting::<DofSourceNotice>(app, 1)
+                .into_iter()
+                .map(|n| n.message),
+        );
+        assert_eq!(command_of(app, parts), [0.0; 4], "zero input, zero motion");
+        if !notices.is_empty() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert!(!notices.is_empty(), "no notice within {PATIENCE:?}");
+    step_still(app, parts);
+    assert!(same_dofs(
+        &adaptive_set(app, parts),
+        &cardinal::planar_gripper()
+    ));
+    assert!(
+        source_name(app, parts).starts_with("cardinal"),
+        "{}",
+        source_name(app, parts)
+    );
+    notices
+}
+
+#[test]
+fn a_bad_output_a_failed_task_or_a_misfit_image_fall_back_with_a_notice() {
+    let _turn = async_pool_turn();
+    let cases: [(BrokenPredictor, Option<usize>, &str); 3] = [
+        (
+            BrokenPredictor {
+                image_size: None,
+                panics: false,
+            },
+            None,
+            "not finite",
+        ),
+        (
+            BrokenPredictor {
+                image_size: None,
+                panics: true,
+            },
+            None,
+            "panicked",
+        ),
+        (
+            BrokenPredictor {
+                image_size: Some(32),
+                panics: false,
+            },
+            Some(16),
+            "32 x 32",
+        ),
+    ];
+    for (predictor, request, expected) in cases {
+        let (mut app, parts) = infer_app(cnn_models(), false);
+        // Adaptive DoFs first, so that the fallback visibly returns to cardinal ones.
+        let skew = skewed().dof_set(SignRule::default(), None);
+        app.world_mut()
+            .get_mut::<Controller>(parts.gripper)
+            .unwrap()
+            .propose(skew);
+        if let Some(size) = request {
+            app.world_mut()
+                .entity_mut(parts.gripper)
+                .insert(ObservationRequest { size });
+        }
+        install(&mut app, &parts, Arc::new(predictor));
+        let notices = fallback_notices(&mut app, &parts);
+        assert_eq!(notices.len(), 1, "{notices:?}");
+        assert!(notices[0].contains(expected), "{notices:?}");
+        assert!(notices[0].contains("falling back to cardinal DoFs"));
+    }
+}
+
+#[test]
+fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
+    let _turn = async_pool_turn();
+    let broken = std::env::temp_dir().join(format!("adof-infer-{}-broken", std::process::id()));
+    let _ = std::fs::remove_dir_all(&broken);
+    std::fs::create_dir_all(&broken).unwrap();
+    std::fs::write(broken.join(adof_learn::inference::SPEC_FILE), "{ not json").unwrap();
+    let missing = broken.join("nowhere");
+    let (mut app, parts) = infer_app(
+        SceneModelPaths {
+            square: missing.clone(),
+            spikes: broken.clone(),
+        },
+        true,
+    );
+    let notices = fallback_notices(&mut app, &parts);
+    assert!(
+        notices[0].contains(&missing.display().to_string()),
+        "{notices:?}"
+    );
+    app.world_mut()
+        .get_mut::<DeviceInput>(parts.gripper)
+        .unwrap()
+        .toggle_spikes = true;
+    let notices = fallback_notices(&mut app, &parts);
+    assert!(notices[0].contains("model.json"), "{notices:?}");
+}
