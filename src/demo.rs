@@ -15,6 +15,7 @@ use adof_learn::resolve_model;
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
+use adof_vision::VisionPlugin;
 use adof_viz::{Notices, VizPlugin};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
@@ -49,7 +50,7 @@ pub struct DemoOptions {
     #[arg(long)]
     pub dofs: Option<PathBuf>,
     /// Who draws the model's observation: `rasterizer` (CPU) or `camera` (render to texture).
-    #[arg(long, value_parser = parse_observation, default_value = "rasterizer")]
+    #[arg(long, value_parser = crate::parse_observation, default_value = "rasterizer")]
     pub observation: ObservationSource,
     /// Close the window after this many seconds.
     #[arg(long)]
@@ -72,16 +73,6 @@ pub struct DemoPlugin {
 /// could not be read.
 #[derive(Resource, Clone)]
 struct DemoDofSet(Option<(String, CompleteDofSet)>);
-
-fn parse_observation(text: &str) -> Result<ObservationSource, String> {
-    match text {
-        "rasterizer" => Ok(ObservationSource::Rasterizer),
-        "camera" => Ok(ObservationSource::Camera),
-        other => Err(format!(
-            "unknown observation `{other}` (rasterizer or camera)"
-        )),
-    }
-}
 
 /// When to take the screenshot and leave.
 #[derive(Resource, Debug, Clone)]
@@ -132,6 +123,20 @@ impl DemoPlugin {
         })
     }
 
+    /// The observation source: the camera needs the renderer (a window here), else the
+    /// rasterizer draws, with a notice.
+    fn observation_settings(&self, notices: &mut Vec<String>) -> ObservationSettings {
+        let mut source = self.options.observation;
+        if source == ObservationSource::Camera && !self.windowed {
+            notices.push("camera observations need the renderer; the rasterizer draws them".into());
+            source = ObservationSource::Rasterizer;
+        }
+        ObservationSettings {
+            source,
+            ..default()
+        }
+    }
+
     /// The model folders of both scenes.
     fn model_paths(&self) -> SceneModelPaths {
         let models = crate::assets_dir().join("models");
@@ -179,6 +184,10 @@ impl Plugin for DemoPlugin {
         let mut notices = Vec::new();
         let settings = self.settings(&mut notices);
         let fixed = self.fixed_dofs(&mut notices);
+        let observation = self.observation_settings(&mut notices);
+        if observation.source == ObservationSource::Camera {
+            app.add_plugins(VisionPlugin::default());
+        }
         for notice in &notices {
             warn!("{notice}");
         }
@@ -196,10 +205,6 @@ impl Plugin for DemoPlugin {
             VizPlugin,
         ))
         .insert_resource(Notices(notices));
-        let observation = ObservationSettings {
-            source: self.options.observation,
-            ..default()
-        };
         match fixed {
             Some(dofs) => {
                 app.insert_resource(dofs).add_observer(give_fixed_dofs);

@@ -33,3 +33,14 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
     println!("{json}");
     Ok(())
 }
+
+/// Parses `--observation`: `rasterizer` or `camera`.
+pub fn parse_observation(text: &str) -> Result<adof_sim::ObservationSource, String> {
+    match text {
+        "rasterizer" => Ok(adof_sim::ObservationSource::Rasterizer),
+        "camera" => Ok(adof_sim::ObservationSource::Camera),
+        other => Err(format!(
+            "unknown observation `{other}` (rasterizer or camera)"
+        )),
+    }
+}

@@ -337,11 +337,14 @@ fn score_report_has_the_documented_keys() {
 }
 
 #[test]
-fn bench_infer_times_every_stage() {
+fn bench_infer_times_every_stage_and_the_live_path() {
+    let _turn = crate::common::async_pool_turn();
     let options = adof::bench::InferBenchOptions {
         model: "square-mlp".into(),
         calls: 30,
         seed: 2,
+        live_frames: 20,
+        observation: adof_sim::ObservationSource::Rasterizer,
         json: true,
     };
     let report = adof::bench::measure_infer(&options).unwrap();
@@ -351,6 +354,11 @@ fn bench_infer_times_every_stage() {
         "{report:?}"
     );
     assert!(report.forward_median_ms > 0.0 && report.eigen_median_ms > 0.0);
+    // The gripper drives in a circle: every frame a new state, so the model runs.
+    let live = report.live.unwrap();
+    assert!(live.updates > 0, "{live:?}");
+    assert!(live.latency_median_ms > 0.0 && live.latency_p99_ms >= live.latency_median_ms);
+    assert!(live.frame_ms_with_model[0] > 0.0 && live.frame_ms_without_model[0] > 0.0);
 }
 
 #[test]

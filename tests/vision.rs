@@ -11,9 +11,6 @@ use adof_sim::{
 };
 use adof_vision::VisionPlugin;
 use bevy::prelude::*;
-use bevy::render::RenderPlugin;
-use bevy::window::ExitCondition;
-use bevy::winit::WinitPlugin;
 
 use crate::common::{first_scene, reset};
 
@@ -36,17 +33,7 @@ fn iou(a: &Observation, b: &Observation, channel: usize) -> f64 {
 fn camera_app() -> App {
     let mut app = App::new();
     app.add_plugins((
-        DefaultPlugins
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                ..default()
-            })
-            .set(RenderPlugin {
-                synchronous_pipeline_compilation: true,
-                ..default()
-            })
-            .disable::<WinitPlugin>(),
+        adof_vision::headless_render_plugins(),
         SimPlugin::default(),
         VisionPlugin::default(),
     ))

@@ -1,15 +1,19 @@
 //! `adof bench infer`: time from a state to its DoFs per call (rasterize or compute the
 //! features, network forward on one input, covariance check and eigen-decomposition),
-//! single-threaded, median and p99.
+//! single-threaded, median and p99; then the live path in a running scene
+//! ([`crate::bench::measure_live`]).
 
 use std::time::Instant;
 
 use adof_core::SignRule;
 use adof_core::reference_data::ReferenceRow;
 use adof_learn::{TrainedModel, resolve_model};
+use adof_sim::ObservationSource;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+
+use crate::bench::{LiveReport, measure_live};
 
 /// Options of `adof bench infer`.
 #[derive(clap::Args, Debug, Clone)]
@@ -23,6 +27,12 @@ pub struct InferBenchOptions {
     /// Seed of the random states.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Frames per variant of the live path at 60 FPS (0: skip it).
+    #[arg(long, default_value_t = 300)]
+    pub live_frames: usize,
+    /// Who draws the live path's observations: `rasterizer` or `camera`.
+    #[arg(long, value_parser = crate::parse_observation, default_value = "rasterizer")]
+    pub observation: ObservationSource,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -47,6 +57,9 @@ pub struct InferBenchReport {
     pub forward_median_ms: f64,
     /// Median of the covariance check + eigen-decomposition + sign rule alone.
     pub eigen_median_ms: f64,
+    /// The live path (absent with `--live-frames 0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub live: Option<LiveReport>,
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -120,6 +133,10 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         encode_median_ms: percentile(&sorted(&|s| s[0]), 0.5),
         forward_median_ms: percentile(&sorted(&|s| s[1]), 0.5),
         eigen_median_ms: percentile(&sorted(&|s| s[2]), 0.5),
+        live: match options.live_frames {
+            0 => None,
+            frames => Some(measure_live(&dir, options.observation, frames)?),
+        },
     })
 }
 
@@ -139,6 +156,24 @@ pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
             report.forward_median_ms,
             report.eigen_median_ms
         );
+        if let Some(live) = &report.live {
+            println!(
+                "live path ({}, {} frames at 60 FPS): {} updates, observation to DoFs median {:.2} ms, p99 {:.2} ms, {:.1} % within one frame (at most {} polls waited)",
+                live.observation,
+                live.frames,
+                live.updates,
+                live.latency_median_ms,
+                live.latency_p99_ms,
+                100.0 * live.within_one_frame,
+                live.polls_waited_max
+            );
+            let [a, b, c] = live.frame_ms_with_model;
+            let [d, e, f] = live.frame_ms_without_model;
+            println!(
+                "frame time with the model median {a:.2} / p99 {b:.2} / max {c:.2} ms, without {d:.2} / {e:.2} / {f:.2} ms; frames over 20 ms: {} with, {} without",
+                live.frames_over_20_ms[0], live.frames_over_20_ms[1]
+            );
+        }
     }
     Ok(())
 }

@@ -35,6 +35,10 @@ pub enum ControlSystems {
     DeviceInput,
     /// `FixedUpdate`: DoF sources propose, requests are applied.
     Sources,
+    /// `PreUpdate`: DoF sources are polled once more per frame, so a result or an
+    /// observation that arrived at the end of the last frame (a GPU readback lands at
+    /// extract) is taken up at once instead of at the next fixed step.
+    EarlySources,
     /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`).
     Decide,
 }
@@ -96,6 +100,10 @@ impl Plugin for ControlPlugin {
                     controller::decide.in_set(ControlSystems::Decide),
                 ),
             );
+        app.add_systems(
+            PreUpdate,
+            controller::poll_sources.in_set(ControlSystems::EarlySources),
+        );
         if self.devices {
             app.add_plugins(InputManagerPlugin::<ControlAction>::default())
                 .add_observer(controller::attach_input_map)

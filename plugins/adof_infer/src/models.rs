@@ -11,7 +11,7 @@ use adof_learn::TrainedModel;
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
-use crate::source::{FallbackSource, ModelSource, NamedModel, Predictor};
+use crate::source::{FallbackSource, ModelSource, NamedModel, Predictor, SourceStats};
 
 /// Model folders for the scene without and with spikes.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,10 +61,12 @@ pub fn load_slot(path: &std::path::Path) -> ModelSlot {
 }
 
 /// Marks a gripper whose DoF source is its scene's model; remembers which it has.
-#[derive(Component, Debug, Clone, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Default)]
 pub struct SceneModelSource {
     /// The spikes setting the current source was chosen for.
     pub chosen_for: Option<bool>,
+    /// The figures of the current model source (none when the model is missing).
+    pub stats: Option<SourceStats>,
 }
 
 pub(crate) fn select_scene_models(
@@ -87,10 +89,13 @@ pub(crate) fn select_scene_models(
                     Some(size) => commands.entity(gripper).insert(ObservationRequest { size }),
                     None => commands.entity(gripper).remove::<ObservationRequest>(),
                 };
-                slot.0 = Box::new(ModelSource::new(predictor.clone()));
+                let source = ModelSource::new(predictor.clone());
+                marker.stats = Some(source.stats());
+                slot.0 = Box::new(source);
             }
             Err(reason) => {
                 commands.entity(gripper).remove::<ObservationRequest>();
+                marker.stats = None;
                 slot.0 = Box::new(FallbackSource::new(reason.clone()));
             }
         }

@@ -59,8 +59,9 @@ pub struct SourceStatistics {
     /// For each update: time from the observation's capture (or the state's poll) to the
     /// step that handed the DoFs on.
     pub latencies: Vec<Duration>,
-    /// For each update: steps (polls) from the request to the hand-over.
-    pub steps_waited: Vec<u32>,
+    /// For each update: polls from the request to the hand-over (the control plugin polls
+    /// twice a frame: early in the frame and in the fixed step).
+    pub polls_waited: Vec<u32>,
     /// The latest eigenvalues (weights of the DoFs, largest first).
     pub eigenvalues: Vec<f64>,
 }
@@ -196,7 +197,7 @@ impl ModelSource {
             let mut stats = self.lock();
             stats.updates += 1;
             stats.latencies.push(request.captured.elapsed());
-            stats.steps_waited.push(request.polls);
+            stats.polls_waited.push(request.polls);
             stats.eigenvalues = set.weights().iter().copied().collect();
             set
         }))

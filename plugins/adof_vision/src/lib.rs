@@ -78,3 +78,19 @@ pub fn find_adapter() -> Option<String> {
         adapter.get_info().backend
     ))
 }
+
+/// Bevy's default plugins for rendering without a window (tests, benchmarks): no winit, no
+/// primary window, pipelines compiled before the first frame.
+pub fn headless_render_plugins() -> bevy::app::PluginGroupBuilder {
+    DefaultPlugins
+        .set(WindowPlugin {
+            primary_window: None,
+            exit_condition: bevy::window::ExitCondition::DontExit,
+            ..default()
+        })
+        .set(bevy::render::RenderPlugin {
+            synchronous_pipeline_compilation: true,
+            ..default()
+        })
+        .disable::<bevy::winit::WinitPlugin>()
+}

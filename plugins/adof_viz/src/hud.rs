@@ -5,7 +5,7 @@
 use std::fmt::Write;
 
 use adof_control::{ControlAction, Controller, DofSourceSlot};
-use adof_sim::{InScene, SceneClock, Spikes, TaskProgress};
+use adof_sim::{GripperObservation, InScene, SceneClock, Spikes, TaskProgress};
 use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
 use bevy::prelude::*;
 use leafwing_input_manager::prelude::ActionState;
@@ -112,6 +112,7 @@ pub(crate) fn toggle_hud(
 fn describe(
     controller: &Controller,
     source: &DofSourceSlot,
+    observation: Option<&GripperObservation>,
     spikes: bool,
     run_s: f64,
     progress: &TaskProgress,
@@ -151,6 +152,16 @@ fn describe(
         if spikes { "on" } else { "off" },
         fps.map_or("-".into(), |f| format!("{f:.0}"))
     );
+    if let Some(observation) = observation.filter(|o| o.revision > 0) {
+        let _ = writeln!(
+            text,
+            "Observation: {} {} x {} px, image {}",
+            observation.source.name(),
+            observation.image.size,
+            observation.image.size,
+            observation.revision
+        );
+    }
     let delivered = progress.delivered.iter().filter(|&&d| d).count();
     let _ = write!(text, "Run: {run_s:.1} s   boxes delivered: {delivered}/2");
     if progress.completed_at.is_some() {
@@ -160,7 +171,12 @@ fn describe(
 }
 
 pub(crate) fn update_hud(
-    grippers: Query<(&Controller, &DofSourceSlot, &InScene)>,
+    grippers: Query<(
+        &Controller,
+        &DofSourceSlot,
+        Option<&GripperObservation>,
+        &InScene,
+    )>,
     scenes: Query<(&Spikes, &SceneClock, &TaskProgress)>,
     fixed: Res<Time<Fixed>>,
     diagnostics: Option<Res<DiagnosticsStore>>,
@@ -168,7 +184,7 @@ pub(crate) fn update_hud(
     mut hud: Single<&mut Text, (With<Hud>, Without<ResultBanner>)>,
     mut banner: Single<&mut Text, With<ResultBanner>>,
 ) {
-    let Some((controller, source, in_scene)) = grippers.iter().next() else {
+    let Some((controller, source, observation, in_scene)) = grippers.iter().next() else {
         return;
     };
     let Ok((spikes, clock, progress)) = scenes.get(in_scene.0) else {
@@ -180,7 +196,15 @@ pub(crate) fn update_hud(
         .and_then(|d| d.get(&FrameTimeDiagnosticsPlugin::FPS))
         .and_then(|fps| fps.smoothed());
     let run_s = clock.steps as f64 * step_s;
-    let mut text = describe(controller, source, spikes.0, run_s, progress, fps);
+    let mut text = describe(
+        controller,
+        source,
+        observation,
+        spikes.0,
+        run_s,
+        progress,
+        fps,
+    );
     for notice in &notices.0 {
         let _ = write!(text, "\n! {notice}");
     }

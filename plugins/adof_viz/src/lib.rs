@@ -1,16 +1,19 @@
 //! adof_viz: what a person sees of the 2D scene in the windowed app: sprites and meshes
 //! for the bodies, arrow gizmos for the offered DoFs, the HUD with the DoF set and the run's
-//! progress, and on-screen notices. Headless runs leave it out.
+//! progress, on-screen notices and a picture of the model's observation. Headless runs
+//! leave it out.
 #![warn(missing_docs)]
 
 mod arrows;
 mod hud;
 mod sprites;
+mod thumbnail;
 
 use bevy::prelude::*;
 
 pub use arrows::{ARROW_STEPS, DOF_COLORS, dof_arrow_paths, grasp_arrows};
 pub use hud::{Hud, HudVisible};
+pub use thumbnail::{ObservationThumbnail, THUMBNAIL_PX, observation_picture};
 
 /// Messages the user must see (a broken settings entry, a missing model and the fallback
 /// taken); shown in the HUD until the app ends.
@@ -45,13 +48,24 @@ impl Plugin for VizPlugin {
             .add_observer(sprites::dress_finger)
             .add_observer(sprites::dress_box)
             .add_observer(sprites::dress_goal)
-            .add_systems(Startup, (sprites::spawn_camera, hud::spawn_hud))
+            .add_systems(
+                Startup,
+                (
+                    sprites::spawn_camera,
+                    hud::spawn_hud,
+                    thumbnail::spawn_thumbnail,
+                ),
+            )
             .add_systems(Update, sprites::show_spikes.in_set(VizSystems::Sprites))
             .add_systems(Update, collect_source_notices.before(VizSystems::Hud))
             .add_systems(Update, arrows::draw_dof_arrows.in_set(VizSystems::Gizmos))
             .add_systems(
                 Update,
-                (hud::toggle_hud, hud::update_hud)
+                (
+                    hud::toggle_hud,
+                    hud::update_hud,
+                    thumbnail::update_thumbnail,
+                )
                     .chain()
                     .in_set(VizSystems::Hud),
             );
