@@ -11,11 +11,12 @@ use adof_control::{
 };
 use adof_core::CompleteDofSet;
 use adof_infer::{InferPlugin, SceneModelPaths};
-use adof_learn::resolve_model;
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
 use adof_vision::VisionPlugin;
+
+use crate::panel::SettingsPanelPlugin;
 use adof_viz::{Notices, VizPlugin};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
@@ -32,7 +33,7 @@ pub struct DemoOptions {
     /// Control option 1-5 (default: the settings file's, else 2).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=5))]
     pub option: Option<u8>,
-    /// Boxes with spikes.
+    /// Boxes with spikes (default: the settings file's, else off).
     #[arg(long)]
     pub spikes: bool,
     /// Seed of the first layout.
@@ -41,17 +42,22 @@ pub struct DemoOptions {
     /// Settings file (TOML); default `adof.toml` in the current folder if it exists.
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// Model for the adaptive options (a shipped name or a folder), for both scenes;
-    /// default the scene's CNN (`square-cnn` or `spikes-cnn`), switched with the spikes.
+    /// Model for the adaptive options: `cnn` or `mlp` (the scene's shipped model of that
+    /// kind, switched with the spikes), a shipped name or a folder (both scenes). Default:
+    /// the settings file's, else `cnn`.
     #[arg(long, conflicts_with = "dofs")]
     pub model: Option<String>,
     /// A fixed DoF set (JSON) for the adaptive options instead of a model, e.g.
     /// `assets/dofs/static-square.json` (the static PCA of the demonstrations).
     #[arg(long)]
     pub dofs: Option<PathBuf>,
-    /// Who draws the model's observation: `rasterizer` (CPU) or `camera` (render to texture).
-    #[arg(long, value_parser = crate::parse_observation, default_value = "rasterizer")]
-    pub observation: ObservationSource,
+    /// Who draws the model's observation: `rasterizer` (CPU) or `camera` (render to
+    /// texture). Default: the settings file's, else the rasterizer.
+    #[arg(long, value_parser = crate::parse_observation)]
+    pub observation: Option<ObservationSource>,
+    /// Start with the settings panel open (F2 toggles it).
+    #[arg(long)]
+    pub panel: bool,
     /// Close the window after this many seconds.
     #[arg(long)]
     pub exit_after: Option<f64>,
@@ -91,11 +97,7 @@ enum ExitStage {
 
 impl DemoPlugin {
     fn settings(&self, notices: &mut Vec<String>) -> ControlSettings {
-        let path = self.options.settings.clone().or_else(|| {
-            let default = PathBuf::from("adof.toml");
-            default.is_file().then_some(default)
-        });
-        let mut settings = match path {
+        let mut settings = match self.settings_path() {
             Some(path) => {
                 let (settings, errors) = ControlSettings::load(&path);
                 notices.extend(errors.iter().map(ToString::to_string));
@@ -106,7 +108,22 @@ impl DemoPlugin {
         if let Some(option) = self.options.option.and_then(ControlOption::from_number) {
             settings.option = option;
         }
+        if let Some(model) = &self.options.model {
+            settings.model = model.clone();
+        }
+        if let Some(observation) = self.options.observation {
+            settings.observation = observation;
+        }
+        settings.spikes |= self.options.spikes;
         settings
+    }
+
+    /// The settings file: `--settings`, else `adof.toml` if it exists.
+    fn settings_path(&self) -> Option<PathBuf> {
+        self.options.settings.clone().or_else(|| {
+            let default = PathBuf::from("adof.toml");
+            default.is_file().then_some(default)
+        })
     }
 
     /// The fixed set of `--dofs`, if given.
@@ -125,8 +142,12 @@ impl DemoPlugin {
 
     /// The observation source: the camera needs the renderer (a window here), else the
     /// rasterizer draws, with a notice.
-    fn observation_settings(&self, notices: &mut Vec<String>) -> ObservationSettings {
-        let mut source = self.options.observation;
+    fn observation_settings(
+        &self,
+        settings: &ControlSettings,
+        notices: &mut Vec<String>,
+    ) -> ObservationSettings {
+        let mut source = settings.observation;
         if source == ObservationSource::Camera && !self.windowed {
             notices.push("camera observations need the renderer; the rasterizer draws them".into());
             source = ObservationSource::Rasterizer;
@@ -134,17 +155,6 @@ impl DemoPlugin {
         ObservationSettings {
             source,
             ..default()
-        }
-    }
-
-    /// The model folders of both scenes.
-    fn model_paths(&self) -> SceneModelPaths {
-        let models = crate::assets_dir().join("models");
-        let resolve =
-            |name: &str| resolve_model(self.options.model.as_deref().unwrap_or(name), &models);
-        SceneModelPaths {
-            square: resolve("square-cnn"),
-            spikes: resolve("spikes-cnn"),
         }
     }
 }
@@ -184,10 +194,20 @@ impl Plugin for DemoPlugin {
         let mut notices = Vec::new();
         let settings = self.settings(&mut notices);
         let fixed = self.fixed_dofs(&mut notices);
-        let observation = self.observation_settings(&mut notices);
-        if observation.source == ObservationSource::Camera {
+        let observation = self.observation_settings(&settings, &mut notices);
+        let model_paths =
+            SceneModelPaths::from_setting(&settings.model, &crate::assets_dir().join("models"));
+        if self.windowed {
+            // Also when the rasterizer draws: the panel can switch to the camera.
             app.add_plugins(VisionPlugin::default());
         }
+        app.add_plugins(SettingsPanelPlugin {
+            save_to: self
+                .settings_path()
+                .unwrap_or_else(|| PathBuf::from("adof.toml")),
+            ui: true,
+            open: self.options.panel,
+        });
         for notice in &notices {
             warn!("{notice}");
         }
@@ -195,7 +215,7 @@ impl Plugin for DemoPlugin {
             FrameTimeDiagnosticsPlugin::default(),
             SimPlugin {
                 seed: self.options.seed,
-                spikes: self.options.spikes,
+                spikes: settings.spikes,
                 ..default()
             },
             ControlPlugin {
@@ -211,7 +231,7 @@ impl Plugin for DemoPlugin {
             }
             None => {
                 app.add_plugins(InferPlugin {
-                    models: self.model_paths(),
+                    models: model_paths,
                     observation,
                     attach_to_grippers: true,
                 });

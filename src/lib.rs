@@ -7,6 +7,8 @@ pub mod cli;
 #[cfg(feature = "window")]
 pub mod demo;
 pub mod dofs;
+#[cfg(feature = "window")]
+pub mod panel;
 pub mod plot;
 pub mod score;
 pub mod train;

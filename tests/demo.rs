@@ -160,3 +160,73 @@ fn arrows_follow_the_dof() {
     }
     assert!(grasp_arrows(pose, [1.0, 0.0, 0.0, 0.0]).is_none());
 }
+
+#[test]
+fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
+    use adof::panel::{PanelState, SaveSettings, SettingsEdit};
+    use adof_control::{ControlOption, ControlSettings};
+    let _turn = crate::common::async_pool_turn();
+    let file = std::env::temp_dir().join(format!("adof-panel-{}.toml", std::process::id()));
+    let _ = std::fs::remove_file(&file);
+    let mut app = demo_app(DemoOptions {
+        option: Some(4),
+        settings: Some(file.clone()),
+        ..default()
+    });
+    let mut edited = app.world().resource::<ControlSettings>().clone();
+    edited.option = ControlOption::AdaptiveStick;
+    edited.adaptive_dofs = 1;
+    edited.model = "mlp".into();
+    edited.spikes = true;
+    app.world_mut().write_message(SettingsEdit(edited.clone()));
+    run_until(&mut app, |world| {
+        let (controller, source) = the_gripper(world);
+        controller.option() == ControlOption::AdaptiveStick
+            && controller.selector().chosen().len() == 1
+            && source == "model spikes-mlp"
+    });
+    let world = app.world_mut();
+    let spikes = world.query::<&adof_sim::Spikes>().single(world).unwrap();
+    assert!(spikes.0);
+    app.world_mut().write_message(SaveSettings);
+    app.update();
+    assert_eq!(app.world().resource::<PanelState>().status, "saved");
+    let (saved, errors) = ControlSettings::load(&file);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(saved, edited);
+}
+
+#[test]
+fn panel_rows_step_through_every_value_and_come_back() {
+    use adof::panel::{PanelRow, step};
+    use adof_control::ControlSettings;
+    let start = ControlSettings::default();
+    for (row, cycle) in [
+        (PanelRow::Option, 5),
+        (PanelRow::AdaptiveDofs, 2),
+        (PanelRow::Policy, 3),
+        (PanelRow::SignRule, 2),
+        (PanelRow::AutoSwitch, 2),
+        (PanelRow::Model, adof::panel::MODEL_CHOICES.len()),
+        (PanelRow::Spikes, 2),
+        (PanelRow::Observation, 2),
+    ] {
+        let mut settings = start.clone();
+        for n in 1..=cycle {
+            settings = step(row, &settings, true);
+            assert_eq!(settings == start, n == cycle, "{row:?} after {n} steps");
+        }
+    }
+    // Without a camera the observation stays with the rasterizer.
+    let stepped = step(PanelRow::Observation, &start, false);
+    assert_eq!(stepped.observation, start.observation);
+    // Idle times run through the list and wrap around.
+    let mut idle = start.clone();
+    let mut seen = Vec::new();
+    for _ in 0..adof::panel::IDLE_TIMES_S.len() {
+        idle = step(PanelRow::IdleTime, &idle, true);
+        seen.push(idle.idle_switch_s);
+    }
+    assert_eq!(seen.len(), adof::panel::IDLE_TIMES_S.len());
+    assert!(seen.contains(&start.idle_switch_s));
+}

@@ -7,6 +7,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use adof_core::{SelectorConfig, SignRule, UpdatePolicy};
+use adof_sim::ObservationSource;
 use bevy::prelude::*;
 use leafwing_input_manager::prelude::*;
 use serde::de::DeserializeOwned;
@@ -54,6 +55,13 @@ pub struct ControlSettings {
     pub keys: BTreeMap<ControlAction, Vec<KeyCode>>,
     /// Gamepad button bindings per action.
     pub buttons: BTreeMap<ControlAction, Vec<GamepadButton>>,
+    /// The model behind the adaptive options: `cnn` or `mlp` (the scene's shipped model of
+    /// that kind, switched with the spikes), a shipped model's name, or a model folder.
+    pub model: String,
+    /// Who draws the model's observation (`rasterizer` or `camera`).
+    pub observation: ObservationSource,
+    /// Boxes with spikes at start.
+    pub spikes: bool,
 }
 
 impl Default for ControlSettings {
@@ -104,6 +112,9 @@ impl Default for ControlSettings {
             gamepad: GamepadSettings::default(),
             keys: keys.into_iter().map(|(a, k)| (a, vec![k])).collect(),
             buttons: buttons.into_iter().map(|(a, b)| (a, vec![b])).collect(),
+            model: "cnn".into(),
+            observation: ObservationSource::default(),
+            spikes: false,
         }
     }
 }
@@ -211,6 +222,9 @@ impl ControlSettings {
                 "gamepad" => reader.read(None, key, value, &mut settings.gamepad),
                 "keys" => reader.read_bindings(key, value, &mut settings.keys),
                 "buttons" => reader.read_bindings(key, value, &mut settings.buttons),
+                "model" => reader.read(None, key, value, &mut settings.model),
+                "observation" => reader.read(None, key, value, &mut settings.observation),
+                "spikes" => reader.read(None, key, value, &mut settings.spikes),
                 _ => reader.report(None, key, "unknown setting".into()),
             }
         }

@@ -22,6 +22,27 @@ pub struct SceneModelPaths {
     pub spikes: PathBuf,
 }
 
+impl SceneModelPaths {
+    /// The folders a model setting names: `cnn` or `mlp` give the shipped model of that
+    /// kind for each scene (`square-cnn`, `spikes-cnn`, ...); anything else is a shipped
+    /// model's name or a folder, used for both scenes.
+    pub fn from_setting(model: &str, models_dir: &std::path::Path) -> Self {
+        match model {
+            "cnn" | "mlp" => Self {
+                square: models_dir.join(format!("square-{model}")),
+                spikes: models_dir.join(format!("spikes-{model}")),
+            },
+            other => {
+                let path = adof_learn::resolve_model(other, models_dir);
+                Self {
+                    square: path.clone(),
+                    spikes: path,
+                }
+            }
+        }
+    }
+}
+
 /// A model ready to use, or why there is none.
 pub type ModelSlot = Result<Arc<dyn Predictor>, String>;
 
