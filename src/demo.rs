@@ -10,7 +10,7 @@ use adof_control::{
     DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
-use adof_infer::{InferPlugin, SceneModelPaths};
+use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
@@ -234,6 +234,7 @@ impl Plugin for DemoPlugin {
                     models: model_paths,
                     observation,
                     attach_to_grippers: true,
+                    mode: InferenceMode::Background,
                 });
             }
         }

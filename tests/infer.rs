@@ -12,7 +12,9 @@ use adof_control::{
     DofSourceSlot,
 };
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
-use adof_infer::{InferPlugin, ModelSource, Predictor, SceneModelPaths, SourceStats};
+use adof_infer::{
+    InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelPaths, SourceStats,
+};
 use adof_learn::{ModelError, ModelInput};
 use adof_sim::{
     GripperCommand, GripperObservation, ObservationRequest, ObservationSettings, SceneEntities,
@@ -27,6 +29,14 @@ fn shipped(name: &str) -> PathBuf {
 }
 
 fn infer_app(models: SceneModelPaths, attach: bool) -> (App, SceneEntities) {
+    infer_app_in(models, attach, InferenceMode::Background)
+}
+
+fn infer_app_in(
+    models: SceneModelPaths,
+    attach: bool,
+    mode: InferenceMode,
+) -> (App, SceneEntities) {
     let settings = ControlSettings {
         option: ControlOption::AdaptiveButtons,
         ..default()
@@ -38,6 +48,7 @@ fn infer_app(models: SceneModelPaths, attach: bool) -> (App, SceneEntities) {
             models,
             observation: ObservationSettings::default(),
             attach_to_grippers: attach,
+            mode,
         },
     ));
     let (_, parts) = first_scene(&mut app);
@@ -344,4 +355,72 @@ fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
         .toggle_spikes = true;
     let notices = fallback_notices(&mut app, &parts);
     assert!(notices[0].contains("model.json"), "{notices:?}");
+}
+
+/// Drives option 4 with seeded button presses for `steps` steps under inline inference;
+/// returns the scene's hash and the first DoF at each step.
+fn inline_run(seed: u64, steps: usize) -> (u64, Vec<[f32; 4]>) {
+    use rand::{Rng, SeedableRng};
+    let (mut app, parts) = infer_app_in(cnn_models(), true, InferenceMode::Inline);
+    let scene = first_scene(&mut app).0;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut firsts = Vec::new();
+    for _ in 0..steps {
+        let buttons = [
+            rng.random_range(-1..=1) as f32,
+            rng.random_range(-1..=1) as f32,
+        ];
+        app.world_mut()
+            .get_mut::<DeviceInput>(parts.gripper)
+            .unwrap()
+            .dof_buttons = buttons;
+        app.update();
+        let first = adaptive_set(&app, &parts).dof(0).unwrap().map(|v| v as f32);
+        firsts.push([first[0], first[1], first[2], first[3]]);
+    }
+    (adof_sim::scene_hash(app.world(), scene).unwrap(), firsts)
+}
+
+#[test]
+fn inline_inference_gives_the_same_run_for_the_same_seed() {
+    let (hash, firsts) = inline_run(7, 120);
+    // The model's DoFs arrive at the first step and follow the moving scene.
+    assert_ne!(firsts[0], [1.0, 0.0, 0.0, 0.0]);
+    assert!(
+        firsts.windows(2).any(|w| w[0] != w[1]),
+        "the DoFs never changed"
+    );
+    assert_eq!(inline_run(7, 120), (hash, firsts));
+    assert_ne!(inline_run(8, 120).0, hash, "another seed, another run");
+}
+
+#[test]
+fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
+    use adof_control::{DofSource, SourceInput};
+    let model = adof_learn::TrainedModel::load(&shipped("square-mlp")).unwrap();
+    let named = adof_infer::NamedModel {
+        name: "square-mlp".into(),
+        model,
+    };
+    let mut source = ModelSource::new(Arc::new(named)).with_mode(InferenceMode::Inline);
+    // A state the features cannot describe: the network's output is NaN.
+    let state = adof_sim::GripperState {
+        target: Vec2::new(f32::NAN, 0.0),
+        ..default()
+    };
+    let set = source.poll(&SourceInput {
+        state: &state,
+        observation: None,
+    });
+    assert_eq!(set, Some(cardinal::planar_gripper()));
+    let notice = source.take_notice().unwrap();
+    assert!(notice.contains("not a covariance"), "{notice}");
+    assert!(source.name().starts_with("cardinal"));
+    assert_eq!(
+        source.poll(&SourceInput {
+            state: &state,
+            observation: None
+        }),
+        None
+    );
 }

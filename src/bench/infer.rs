@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::bench::{LiveReport, measure_live};
+use crate::bench::{LiveReport, measure_live, percentile};
 
 /// Options of `adof bench infer`.
 #[derive(clap::Args, Debug, Clone)]
@@ -60,11 +60,6 @@ pub struct InferBenchReport {
     /// The live path (absent with `--live-frames 0`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub live: Option<LiveReport>,
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let index = ((sorted.len() as f64 - 1.0) * p).round() as usize;
-    sorted.get(index).copied().unwrap_or(f64::NAN)
 }
 
 fn random_row(rng: &mut ChaCha8Rng) -> ReferenceRow {

@@ -10,11 +10,13 @@ use std::time::{Duration, Instant};
 use adof_control::{
     CardinalSource, ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceSlot,
 };
-use adof_infer::{InferPlugin, SceneModelPaths, SceneModelSource, SourceStatistics};
+use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths, SceneModelSource, SourceStatistics};
 use adof_sim::headless::headless_app;
 use adof_sim::{Gripper, ObservationSettings, ObservationSource, SimPlugin};
 use bevy::prelude::*;
 use serde::Serialize;
+
+use super::percentile;
 
 /// One frame at 60 FPS.
 pub const FRAME: Duration = Duration::from_nanos(16_666_667);
@@ -35,7 +37,7 @@ pub struct LiveReport {
     /// Share of updates handed to the controller by the next frame: latency at most one
     /// 60 FPS frame (+5 % for the pacing's sleep jitter).
     pub within_one_frame: f64,
-    /// Most polls an update waited after its request (two polls per frame).
+    /// Most polls an update waited after its request (three polls per frame).
     pub polls_waited_max: u32,
     /// Frame time (one `app.update()`) with the model running: median, p99, max.
     pub frame_ms_with_model: [f64; 3],
@@ -43,11 +45,6 @@ pub struct LiveReport {
     pub frame_ms_without_model: [f64; 3],
     /// Frames over 20 ms with the model, and without.
     pub frames_over_20_ms: [usize; 2],
-}
-
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let index = ((sorted.len() as f64 - 1.0) * p).round() as usize;
-    sorted.get(index).copied().unwrap_or(f64::NAN)
 }
 
 fn spread(mut values: Vec<f64>) -> [f64; 3] {
@@ -77,6 +74,7 @@ fn live_app(model: &std::path::Path, source: ObservationSource) -> Result<App, S
                 rate_hz: 60.0,
             },
             attach_to_grippers: true,
+            mode: InferenceMode::Background,
         },
     );
     let mut app = match source {

@@ -39,6 +39,9 @@ pub enum ControlSystems {
     /// observation that arrived at the end of the last frame (a GPU readback lands at
     /// extract) is taken up at once instead of at the next fixed step.
     EarlySources,
+    /// `Last`: and once at the end of the frame, so a result that finished during the
+    /// frame reaches the controller (and the arrows) in the same frame.
+    LateSources,
     /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`).
     Decide,
 }
@@ -103,6 +106,10 @@ impl Plugin for ControlPlugin {
         app.add_systems(
             PreUpdate,
             controller::poll_sources.in_set(ControlSystems::EarlySources),
+        )
+        .add_systems(
+            Last,
+            controller::poll_sources.in_set(ControlSystems::LateSources),
         );
         if self.devices {
             app.add_plugins(InputManagerPlugin::<ControlAction>::default())

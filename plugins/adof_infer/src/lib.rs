@@ -19,7 +19,8 @@ use bevy::prelude::*;
 pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load_slot};
 pub use observe::RasterizerClock;
 pub use source::{
-    FallbackSource, ModelSource, NamedModel, Predictor, SourceStatistics, SourceStats,
+    FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStatistics,
+    SourceStats,
 };
 
 /// Ordering of the plugin's systems (`FixedUpdate`, inside `SimSystems::Input`, before
@@ -41,11 +42,14 @@ pub struct InferPlugin {
     pub observation: ObservationSettings,
     /// Mark every new gripper [`SceneModelSource`] (else the app marks the ones it wants).
     pub attach_to_grippers: bool,
+    /// Where the scene models run (background for the app, inline for reproducible runs).
+    pub mode: InferenceMode,
 }
 
 impl Plugin for InferPlugin {
     fn build(&self, app: &mut App) {
-        let models = SceneModels::load(&self.models);
+        let mut models = SceneModels::load(&self.models);
+        models.mode = self.mode;
         for slot in [&models.square, &models.spikes] {
             if let Err(reason) = slot {
                 warn!("{reason}");

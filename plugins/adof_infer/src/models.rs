@@ -11,7 +11,9 @@ use adof_learn::TrainedModel;
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
-use crate::source::{FallbackSource, ModelSource, NamedModel, Predictor, SourceStats};
+use crate::source::{
+    FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStats,
+};
 
 /// Model folders for the scene without and with spikes.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,6 +55,8 @@ pub struct SceneModels {
     pub square: ModelSlot,
     /// Boxes with a spike.
     pub spikes: ModelSlot,
+    /// Where their sources run the models.
+    pub mode: InferenceMode,
 }
 
 impl SceneModels {
@@ -61,6 +65,7 @@ impl SceneModels {
         Self {
             square: load_slot(&paths.square),
             spikes: load_slot(&paths.spikes),
+            mode: InferenceMode::default(),
         }
     }
 
@@ -110,7 +115,7 @@ pub(crate) fn select_scene_models(
                     Some(size) => commands.entity(gripper).insert(ObservationRequest { size }),
                     None => commands.entity(gripper).remove::<ObservationRequest>(),
                 };
-                let source = ModelSource::new(predictor.clone());
+                let source = ModelSource::new(predictor.clone()).with_mode(models.mode);
                 marker.stats = Some(source.stats());
                 slot.0 = Box::new(source);
             }

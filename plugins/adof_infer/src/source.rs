@@ -60,7 +60,7 @@ pub struct SourceStatistics {
     /// step that handed the DoFs on.
     pub latencies: Vec<Duration>,
     /// For each update: polls from the request to the hand-over (the control plugin polls
-    /// twice a frame: early in the frame and in the fixed step).
+    /// early in the frame, in each fixed step and at the end of the frame).
     pub polls_waited: Vec<u32>,
     /// The latest eigenvalues (weights of the DoFs, largest first).
     pub eigenvalues: Vec<f64>,
@@ -69,21 +69,51 @@ pub struct SourceStatistics {
 /// A shared handle on a source's [`SourceStatistics`].
 pub type SourceStats = Arc<Mutex<SourceStatistics>>;
 
-/// What a finished task hands back.
+/// Where the model runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum InferenceMode {
+    /// On the async compute pool; a result is taken at a later poll (the frame never
+    /// waits). For the app.
+    #[default]
+    Background,
+    /// Inside the poll, which returns the new DoFs at once: slower frames, but the same
+    /// DoFs at the same steps whatever the machine (batch evaluation, determinism tests).
+    Inline,
+}
+
+/// What a finished prediction hands back.
 struct Prediction {
     result: Result<Covariance, String>,
 }
 
+/// A prediction in flight or already made.
+enum Pending {
+    Task(Task<Prediction>),
+    Ready(Prediction),
+}
+
 /// A request in flight.
 struct Request {
-    task: Task<Prediction>,
+    pending: Pending,
     captured: Instant,
     polls: u32,
+}
+
+/// Runs the predictor; a panic becomes an error.
+fn predict(predictor: &dyn Predictor, input: &ModelInput) -> Prediction {
+    let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict(input)));
+    Prediction {
+        result: match run {
+            Ok(result) => result.map_err(|e| e.to_string()),
+            Err(_) => Err("the inference task panicked".into()),
+        },
+    }
 }
 
 /// A DoF source that runs a [`Predictor`] off the main thread.
 pub struct ModelSource {
     predictor: Arc<dyn Predictor>,
+    mode: InferenceMode,
     request: Option<Request>,
     last_input: Option<ModelInput>,
     last_revision: u64,
@@ -93,10 +123,11 @@ pub struct ModelSource {
 }
 
 impl ModelSource {
-    /// A source for `predictor`.
+    /// A source for `predictor`, running in the background.
     pub fn new(predictor: Arc<dyn Predictor>) -> Self {
         Self {
             predictor,
+            mode: InferenceMode::Background,
             request: None,
             last_input: None,
             last_revision: 0,
@@ -104,6 +135,12 @@ impl ModelSource {
             notices: VecDeque::new(),
             stats: SourceStats::default(),
         }
+    }
+
+    /// The same source running its model in `mode`.
+    pub fn with_mode(mut self, mode: InferenceMode) -> Self {
+        self.mode = mode;
+        self
     }
 
     /// A handle on its figures (keep it before boxing the source).
@@ -152,21 +189,18 @@ impl ModelSource {
     }
 
     fn start(&mut self, input: ModelInput, captured: Instant) {
-        let predictor = self.predictor.clone();
-        let sent = input.clone();
-        let pool = AsyncComputeTaskPool::get_or_init(TaskPool::default);
-        let task = pool.spawn(async move {
-            let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict(&sent)));
-            Prediction {
-                result: match run {
-                    Ok(result) => result.map_err(|e| e.to_string()),
-                    Err(_) => Err("the inference task panicked".into()),
-                },
+        let pending = match self.mode {
+            InferenceMode::Inline => Pending::Ready(predict(self.predictor.as_ref(), &input)),
+            InferenceMode::Background => {
+                let predictor = self.predictor.clone();
+                let sent = input.clone();
+                let pool = AsyncComputeTaskPool::get_or_init(TaskPool::default);
+                Pending::Task(pool.spawn(async move { predict(predictor.as_ref(), &sent) }))
             }
-        });
+        };
         self.last_input = Some(input);
         self.request = Some(Request {
-            task,
+            pending,
             captured,
             polls: 0,
         });
@@ -190,8 +224,14 @@ impl ModelSource {
     fn collect(&mut self) -> Option<Result<CompleteDofSet, String>> {
         let request = self.request.as_mut()?;
         request.polls += 1;
-        let prediction = block_on(poll_once(&mut request.task))?;
+        if let Pending::Task(task) = &mut request.pending {
+            let prediction = block_on(poll_once(task))?;
+            request.pending = Pending::Ready(prediction);
+        }
         let request = self.request.take()?;
+        let Pending::Ready(prediction) = request.pending else {
+            return None;
+        };
         Some(prediction.result.map(|covariance| {
             let set = covariance.dof_set(SignRule::default(), None);
             let mut stats = self.lock();
@@ -216,11 +256,7 @@ impl DofSource for ModelSource {
         if self.failure.is_some() {
             return None;
         }
-        let finished = match self.collect() {
-            Some(Ok(set)) => Some(set),
-            Some(Err(reason)) => return self.fail(reason),
-            None => None,
-        };
+        let mut finished = self.collect();
         if self.request.is_none() {
             match self.next_input(input) {
                 Ok(Some(next)) => {
@@ -228,12 +264,19 @@ impl DofSource for ModelSource {
                         .observation
                         .filter(|_| self.predictor.image_size().is_some());
                     self.start(next, captured.map_or_else(Instant::now, |o| o.captured));
+                    if self.mode == InferenceMode::Inline {
+                        finished = self.collect();
+                    }
                 }
                 Ok(None) => {}
                 Err(reason) => return self.fail(reason),
             }
         }
-        finished
+        match finished {
+            Some(Ok(set)) => Some(set),
+            Some(Err(reason)) => self.fail(reason),
+            None => None,
+        }
     }
 
     fn take_notice(&mut self) -> Option<String> {
