@@ -7,6 +7,7 @@ mod core_props;
 #[cfg(feature = "window")]
 mod demo;
 mod devices;
+mod eval;
 mod infer;
 mod learn;
 mod reference_data;

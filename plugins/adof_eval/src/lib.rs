@@ -1,0 +1,32 @@
+//! adof_eval: simulated users for the 2D scene, so control options can be compared
+//! without people.
+//!
+//! A [`SimulatedUser`] on a gripper runs a [`TaskPolicy`] (which box, from which side,
+//! grasp, carry, release) behind a person's limits (reaction time, decision interval,
+//! noise) and works only the input device of the option in use, seeing only the offered
+//! DoFs ([`device`]). Add [`SimulatedUserPlugin`] next to the scene and control plugins
+//! (headless) and insert a `SimulatedUser` on each gripper.
+#![warn(missing_docs)]
+
+pub mod device;
+pub mod policy;
+mod user;
+
+use adof_control::ControlSystems;
+use bevy::prelude::*;
+
+pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
+pub use user::{SimulatedUser, UserProfile};
+
+/// Runs the simulated users each fixed step, where devices are read.
+#[derive(Debug, Clone, Default)]
+pub struct SimulatedUserPlugin;
+
+impl Plugin for SimulatedUserPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(
+            FixedUpdate,
+            user::drive_users.in_set(ControlSystems::DeviceInput),
+        );
+    }
+}

@@ -1,0 +1,160 @@
+//! [`SimulatedUser`]: a task policy behind a person's limits. Every decision interval it
+//! looks at the scene and forms an intention (plus noise); after its reaction time the
+//! intention reaches its hands, which work the device of the control option in use.
+
+use std::collections::VecDeque;
+
+use adof_control::{Controller, DeviceInput};
+use adof_sim::{GripperState, InScene, SceneClock, Spikes, TaskProgress};
+use bevy::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::device::operate;
+use crate::policy::{PolicyConfig, TaskPolicy, TaskView};
+
+/// How a simulated person behaves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UserProfile {
+    /// The preset's name.
+    pub name: String,
+    /// Time from seeing to acting, s.
+    pub reaction_s: f64,
+    /// Time between decisions, s (the input is held in between).
+    pub decision_interval_s: f64,
+    /// Uniform noise added to each component of the intention.
+    pub noise: f32,
+    /// The task policy's gains.
+    pub policy: PolicyConfig,
+}
+
+impl UserProfile {
+    /// A practised user: quick, steady.
+    pub fn expert() -> Self {
+        Self {
+            name: "expert".into(),
+            reaction_s: 0.2,
+            decision_interval_s: 0.1,
+            noise: 0.05,
+            policy: PolicyConfig::default(),
+        }
+    }
+
+    /// A new user: slower and noisier.
+    pub fn novice() -> Self {
+        Self {
+            name: "novice".into(),
+            reaction_s: 0.5,
+            decision_interval_s: 0.3,
+            noise: 0.2,
+            policy: PolicyConfig::default(),
+        }
+    }
+
+    /// A preset by name (`expert`, `novice`).
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "expert" => Some(Self::expert()),
+            "novice" => Some(Self::novice()),
+            _ => None,
+        }
+    }
+}
+
+/// A simulated user at one gripper.
+#[derive(Component, Debug, Clone)]
+pub struct SimulatedUser {
+    profile: UserProfile,
+    policy: TaskPolicy,
+    rng: ChaCha8Rng,
+    /// Intentions on their way to the hands: (step due, intention).
+    pending: VecDeque<(u64, [f32; 4])>,
+    /// The intention the hands act on now.
+    acting: [f32; 4],
+    next_decision: u64,
+}
+
+impl SimulatedUser {
+    /// A user with `profile`, its noise drawn from `seed`.
+    pub fn new(profile: UserProfile, seed: u64) -> Self {
+        Self {
+            policy: TaskPolicy::new(profile.policy),
+            profile,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            pending: VecDeque::new(),
+            acting: [0.0; 4],
+            next_decision: 0,
+        }
+    }
+
+    /// The task policy (its phase).
+    pub fn policy(&self) -> &TaskPolicy {
+        &self.policy
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &UserProfile {
+        &self.profile
+    }
+
+    /// One step at `step` (the scene's clock, `step_s` seconds a step): decide when due,
+    /// pass intentions on after the reaction time; returns the intention acted on.
+    pub fn step(
+        &mut self,
+        step: u64,
+        step_s: f64,
+        state: &GripperState,
+        view: &TaskView,
+    ) -> [f32; 4] {
+        let steps = |s: f64| (s / step_s).round().max(0.0) as u64;
+        if step >= self.next_decision {
+            let noise = self.profile.noise;
+            let intention = self
+                .policy
+                .intend(state, view)
+                .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
+            self.pending
+                .push_back((step + steps(self.profile.reaction_s), intention));
+            self.next_decision = step + steps(self.profile.decision_interval_s).max(1);
+        }
+        while self.pending.front().is_some_and(|(due, _)| *due <= step) {
+            if let Some((_, intention)) = self.pending.pop_front() {
+                self.acting = intention;
+            }
+        }
+        self.acting
+    }
+}
+
+/// Each step every simulated user looks, decides and works its device.
+pub(crate) fn drive_users(
+    time: Res<Time<Fixed>>,
+    scenes: Query<(&SceneClock, &TaskProgress, &Spikes)>,
+    mut users: Query<(
+        &mut SimulatedUser,
+        &GripperState,
+        &Controller,
+        &mut DeviceInput,
+        &InScene,
+    )>,
+) {
+    let step_s = time.timestep().as_secs_f64();
+    for (mut user, state, controller, mut input, in_scene) in &mut users {
+        let Ok((clock, progress, spikes)) = scenes.get(in_scene.0) else {
+            continue;
+        };
+        let view = TaskView {
+            held: progress.held,
+            delivered: progress.delivered,
+            spikes: spikes.0,
+        };
+        let intention = user.step(clock.steps, step_s, state, &view);
+        operate(
+            controller.option(),
+            &controller.offered(),
+            intention,
+            &mut input,
+        );
+    }
+}

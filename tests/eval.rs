@@ -1,0 +1,104 @@
+//! Simulated users (work in progress for issue 6): the device mapping chooses the button
+//! combination that serves the intention best, and the task policy brings boxes to the
+//! goal through a control option's device, headless.
+
+use adof_control::{ControlOption, ControlPlugin, ControlSettings};
+use adof_core::{DMatrix, DofMap};
+use adof_eval::device::{best_buttons, stick};
+use adof_eval::{SimulatedUser, SimulatedUserPlugin, UserProfile};
+use adof_sim::{Layout, SimPlugin, TaskProgress};
+use bevy::prelude::*;
+
+use crate::common::*;
+
+/// Runs an episode for at most `limit` steps; returns the step of the first delivery and
+/// the step of completion, where they happened.
+fn episode(
+    option: ControlOption,
+    profile: UserProfile,
+    seed: u64,
+    limit: u64,
+) -> (Option<u64>, Option<u64>) {
+    let settings = ControlSettings {
+        option,
+        ..default()
+    };
+    let mut app = app((
+        SimPlugin::default(),
+        ControlPlugin::headless(settings),
+        SimulatedUserPlugin,
+    ));
+    let (scene, parts) = first_scene(&mut app);
+    reset(&mut app, scene, Layout::random(seed));
+    app.world_mut()
+        .entity_mut(parts.gripper)
+        .insert(SimulatedUser::new(profile, seed));
+    let mut first_delivery = None;
+    for step in 0..limit {
+        app.update();
+        let progress = app.world().get::<TaskProgress>(scene).unwrap();
+        if first_delivery.is_none() && progress.delivered.contains(&true) {
+            first_delivery = Some(step);
+        }
+        if progress.completed_at.is_some() {
+            return (first_delivery, Some(step));
+        }
+    }
+    (first_delivery, None)
+}
+
+#[test]
+fn an_expert_on_the_gamepad_brings_a_box_to_the_goal() {
+    // 60 s of scene time per layout. Placing the second box without pushing the first
+    // off the goal is not solved yet (issue 6): only the first delivery is asserted.
+    let results: Vec<_> = (0..6)
+        .map(|seed| episode(ControlOption::Gamepad, UserProfile::expert(), seed, 1800))
+        .collect();
+    let delivered = results.iter().filter(|(first, _)| first.is_some()).count();
+    assert!(delivered >= 5, "{results:?}");
+}
+
+fn offered(columns: &[[f64; 4]]) -> DofMap {
+    let flat: Vec<f64> = columns.iter().flatten().copied().collect();
+    DofMap::new(DMatrix::from_column_slice(4, columns.len(), &flat)).unwrap()
+}
+
+#[test]
+fn buttons_serve_the_intention_or_stay_released() {
+    let pairs = offered(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
+    // Diagonal intention: both buttons, with the right signs.
+    assert_eq!(best_buttons(&pairs, [0.7, -0.7, 0.0, 0.0]), [1.0, -1.0]);
+    // Mostly forward: the forward button alone serves it best.
+    assert_eq!(best_buttons(&pairs, [-0.9, 0.1, 0.1, 0.0]), [-1.0, 0.0]);
+    // An intention the offered DoFs cannot serve: release everything and wait.
+    assert_eq!(best_buttons(&pairs, [0.0, 0.0, 1.0, 0.5]), [0.0, 0.0]);
+    assert_eq!(best_buttons(&pairs, [0.0; 4]), [0.0, 0.0]);
+    // A stick projects the intention onto the offered DoFs.
+    assert_eq!(stick(&pairs, [0.5, -2.0, 1.0, 0.0]), [0.5, -1.0]);
+}
+
+proptest::proptest! {
+    #[test]
+    fn no_button_combination_serves_better_than_the_chosen_one(
+        a in proptest::array::uniform4(-1.0f64..1.0),
+        b in proptest::array::uniform4(-1.0f64..1.0),
+        want in proptest::array::uniform4(-1.0f32..1.0),
+    ) {
+        let map = offered(&[a, b]);
+        let chosen = best_buttons(&map, want);
+        let cosine = |u: [f32; 2]| {
+            let motion: Vec<f32> = (0..4)
+                .map(|r| u[0] * a[r] as f32 + u[1] * b[r] as f32)
+                .collect();
+            let norm = motion.iter().map(|v| v * v).sum::<f32>().sqrt()
+                * want.iter().map(|v| v * v).sum::<f32>().sqrt();
+            if norm < 1e-6 { 0.0 } else { motion.iter().zip(want).map(|(m, w)| m * w).sum::<f32>() / norm }
+        };
+        let best = cosine(chosen);
+        for x in [-1.0, 0.0, 1.0] {
+            for y in [-1.0, 0.0, 1.0] {
+                proptest::prop_assert!(cosine([x, y]) <= best.max(adof_eval::device::HELPS) + 1e-5);
+            }
+        }
+    }
+}
