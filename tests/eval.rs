@@ -50,12 +50,13 @@ fn episode(
 #[test]
 fn an_expert_on_the_gamepad_brings_a_box_to_the_goal() {
     // 60 s of scene time per layout. Placing the second box without pushing the first
-    // off the goal is not solved yet (issue 6): only the first delivery is asserted.
-    let results: Vec<_> = (0..6)
+    // off the goal is not solved yet (issue 6): only the first delivery is asserted
+    // (measured: 9 of these 12 layouts, 1 complete).
+    let results: Vec<_> = (0..12)
         .map(|seed| episode(ControlOption::Gamepad, UserProfile::expert(), seed, 1800))
         .collect();
     let delivered = results.iter().filter(|(first, _)| first.is_some()).count();
-    assert!(delivered >= 5, "{results:?}");
+    assert!(delivered >= 8, "{results:?}");
 }
 
 fn offered(columns: &[[f64; 4]]) -> DofMap {

@@ -16,6 +16,9 @@ use serde::{Deserialize, Serialize};
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
+/// Steps the gripper holds still over the goal before the fingers open.
+const SETTLE_STEPS: u32 = 8;
+
 /// What the user is doing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Phase {
@@ -60,7 +63,7 @@ impl Default for PolicyConfig {
             standoff_px: 45.0,
             line_up_px: 6.0,
             line_up_rad: 0.12,
-            release_px: 8.0,
+            release_px: 4.0,
         }
     }
 }
@@ -128,6 +131,20 @@ impl TaskPolicy {
             state.boxes[b].position - along * (GRASP_POINT.x + behind),
             heading,
         )
+    }
+
+    /// Where box `b` goes: both boxes must lie within the delivery radius of the goal at
+    /// once, so the first goes a little past the goal (seen from the gripper) and the
+    /// second as far on the other side of the goal from the first.
+    fn drop_point(state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
+        const OFFSET_PX: f32 = 12.5;
+        let other = 1 - b;
+        let away = if view.delivered[other] {
+            (state.target - state.boxes[other].position).normalize_or(Vec2::X)
+        } else {
+            state.target.normalize_or(Vec2::X)
+        };
+        state.target + away * OFFSET_PX
     }
 
     /// A command that moves the gripper to `pose` (given in its own frame), turning first
@@ -215,7 +232,7 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let to_goal = state.target - state.boxes[b].position;
+                let to_goal = Self::drop_point(state, view, b) - state.boxes[b].position;
                 if to_goal.length() < c.release_px {
                     self.enter(Phase::Release(b));
                 }
@@ -230,7 +247,11 @@ impl TaskPolicy {
                 [f, s, r, 0.3]
             }
             Phase::Release(b) => {
-                if !view.held[b] && self.steps_in_phase > 10 {
+                // Hold still first, so the box does not slide on when the fingers open.
+                if self.steps_in_phase <= SETTLE_STEPS {
+                    return [0.0, 0.0, 0.0, 0.3];
+                }
+                if !view.held[b] && self.steps_in_phase > SETTLE_STEPS + 10 {
                     self.enter(Phase::BackOff(b));
                 }
                 [0.0, 0.0, 0.0, -1.0]
