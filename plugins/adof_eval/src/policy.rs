@@ -16,6 +16,9 @@ use serde::{Deserialize, Serialize};
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
+/// How far beyond its drop point the second box is brought before it moves in, px.
+const BEYOND_PX: f32 = 70.0;
+
 /// Steps the gripper holds still over the goal before the fingers open.
 const SETTLE_STEPS: u32 = 8;
 
@@ -28,8 +31,11 @@ pub enum Phase {
     Enter(usize),
     /// Closing the fingers until the box is held.
     Grasp(usize),
-    /// Carrying the held box onto the goal.
+    /// Carrying the held box onto the goal (the second box: to a point beyond its drop
+    /// point, on the side away from the first box).
     Carry(usize),
+    /// The second box: moving in from beyond onto its drop point, facing the first box.
+    PlaceIn(usize),
     /// Opening the fingers over the goal.
     Release(usize),
     /// Backing away from the delivered box.
@@ -134,17 +140,20 @@ impl TaskPolicy {
     }
 
     /// Where box `b` goes: both boxes must lie within the delivery radius of the goal at
-    /// once, so the first goes a little past the goal (seen from the gripper) and the
-    /// second as far on the other side of the goal from the first.
+    /// once, so the first goes a little past the goal (seen from the gripper), and the
+    /// second on the other side of the goal, far enough from the first that the finger
+    /// tips (15 px past the held box's centre) stay clear of it.
     fn drop_point(state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
-        const OFFSET_PX: f32 = 12.5;
-        let other = 1 - b;
-        let away = if view.delivered[other] {
-            (state.target - state.boxes[other].position).normalize_or(Vec2::X)
-        } else {
-            state.target.normalize_or(Vec2::X)
-        };
-        state.target + away * OFFSET_PX
+        const FIRST_PAST_PX: f32 = 10.0;
+        const SPACING_PX: f32 = 36.0;
+        const SECOND_WITHIN_PX: f32 = 20.0;
+        let other = state.boxes[1 - b].position;
+        if !view.delivered[1 - b] {
+            return state.target + state.target.normalize_or(Vec2::X) * FIRST_PAST_PX;
+        }
+        let away = (state.target - other).normalize_or(Vec2::X);
+        let spaced = other + away * SPACING_PX;
+        state.target + (spaced - state.target).clamp_length_max(SECOND_WITHIN_PX)
     }
 
     /// A command that moves the gripper to `pose` (given in its own frame), turning first
@@ -156,6 +165,12 @@ impl TaskPolicy {
         let settle = (1.0 - pose.angle.abs() / (PI / 4.0)).clamp(0.2, 1.0);
         let motion = (pose.position * c.position_gain).clamp_length_max(1.0) * settle;
         [motion.x, motion.y, turn, grasp]
+    }
+
+    /// Moves the held box by `offset` while turning by `turn`, keeping the fingers closed.
+    fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
+        let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
+        [f, s, r, 0.3]
     }
 
     fn enter(&mut self, phase: Phase) {
@@ -232,7 +247,21 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let to_goal = Self::drop_point(state, view, b) - state.boxes[b].position;
+                let drop = Self::drop_point(state, view, b);
+                let other = 1 - b;
+                if view.delivered[other] {
+                    // Come in from beyond, so that neither the box nor the wide gripper
+                    // sweeps the first box off the goal.
+                    let away = (state.target - state.boxes[other].position).normalize_or(Vec2::X);
+                    let beyond = drop + away * BEYOND_PX;
+                    let to_beyond = beyond - state.boxes[b].position;
+                    let facing = (-away).to_angle();
+                    if to_beyond.length() < 2.0 * c.line_up_px && facing.abs() < c.line_up_rad {
+                        self.enter(Phase::PlaceIn(b));
+                    }
+                    return self.carry(to_beyond, facing);
+                }
+                let to_goal = drop - state.boxes[b].position;
                 if to_goal.length() < c.release_px {
                     self.enter(Phase::Release(b));
                 }
@@ -243,8 +272,18 @@ impl TaskPolicy {
                 } else {
                     0.0
                 };
-                let [f, s, r, _] = self.drive_to(Pose2::new(to_goal, turn), 0.0);
-                [f, s, r, 0.3]
+                self.carry(to_goal, turn)
+            }
+            Phase::PlaceIn(b) => {
+                if !view.held[b] {
+                    self.enter(Phase::Approach(b));
+                    return [0.0, 0.0, 0.0, 1.0];
+                }
+                let to_drop = Self::drop_point(state, view, b) - state.boxes[b].position;
+                if to_drop.length() < c.release_px {
+                    self.enter(Phase::Release(b));
+                }
+                self.carry(to_drop, 0.0)
             }
             Phase::Release(b) => {
                 // Hold still first, so the box does not slide on when the fingers open.
