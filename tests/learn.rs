@@ -200,12 +200,8 @@ fn cnn_model_folder_round_trips_and_failures_are_named() {
     let split = fixture_split(20);
     let config = quick_config(InputKind::Cnn).with_max_epochs(1);
     let outcome = train(&config, &split.train, &split.test, &mut ()).unwrap();
-    let spec = ModelSpec {
-        format: adof_learn::inference::FORMAT,
-        model: config.model.clone(),
-        weighting: LabelWeighting::ORIGINAL,
-    };
-    let model = TrainedModel::new(spec.clone(), outcome.model);
+    let model = spec_model(&config, outcome.model);
+    let spec = model.spec().clone();
     let dir = scratch("roundtrip");
     model.save(&dir).unwrap();
     let loaded = TrainedModel::load(&dir).unwrap();
