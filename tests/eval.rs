@@ -5,7 +5,7 @@
 use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
 use adof_eval::device::{best_buttons, stick};
-use adof_eval::{SimulatedUser, SimulatedUserPlugin, UserProfile};
+use adof_eval::{OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, oracle_set};
 use adof_sim::{Layout, SimPlugin, TaskProgress};
 use bevy::prelude::*;
 
@@ -102,4 +102,53 @@ proptest::proptest! {
             }
         }
     }
+}
+
+#[test]
+fn the_oracle_offers_the_users_intention_as_the_first_dof() {
+    let settings = ControlSettings {
+        option: ControlOption::AdaptiveButtons,
+        ..default()
+    };
+    let mut app = app((
+        SimPlugin::default(),
+        ControlPlugin::headless(settings),
+        SimulatedUserPlugin,
+    ));
+    let (scene, parts) = first_scene(&mut app);
+    reset(&mut app, scene, Layout::random(2));
+    let user = SimulatedUser::new(UserProfile::expert(), 2);
+    let intention = user.shared_intention();
+    app.world_mut().entity_mut(parts.gripper).insert((
+        user,
+        adof_control::DofSourceSlot(Box::new(OracleSource::new(intention.clone()))),
+    ));
+    let mut checked = 0;
+    for _ in 0..300 {
+        app.update();
+        let Some(wanted) = *intention.lock().unwrap() else {
+            continue;
+        };
+        let controller = app
+            .world()
+            .get::<adof_control::Controller>(parts.gripper)
+            .unwrap();
+        let first = controller.adaptive_set().dof(0).unwrap();
+        let norm = wanted.iter().map(|v| v * v).sum::<f32>().sqrt();
+        if norm < 1e-3 {
+            continue;
+        }
+        let cosine: f64 = first
+            .iter()
+            .zip(wanted)
+            .map(|(d, w)| d * f64::from(w / norm))
+            .sum();
+        assert!(
+            cosine.abs() > 0.999,
+            "first DoF {first:?} vs intention {wanted:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked > 100, "{checked}");
+    assert!(oracle_set([0.0; 4]).is_none());
 }

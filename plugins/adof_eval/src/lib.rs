@@ -4,17 +4,20 @@
 //! A [`SimulatedUser`] on a gripper runs a [`TaskPolicy`] (which box, from which side,
 //! grasp, carry, release) behind a person's limits (reaction time, decision interval,
 //! noise) and works only the input device of the option in use, seeing only the offered
-//! DoFs ([`device`]). Add [`SimulatedUserPlugin`] next to the scene and control plugins
+//! DoFs ([`device`]). [`OracleSource`] offers the user's own intention as the first DoF
+//! (the bound for adaptive sources). Add [`SimulatedUserPlugin`] next to the scene and control plugins
 //! (headless) and insert a `SimulatedUser` on each gripper.
 #![warn(missing_docs)]
 
 pub mod device;
+mod oracle;
 pub mod policy;
 mod user;
 
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
+pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
 pub use user::{SimulatedUser, UserProfile};
 

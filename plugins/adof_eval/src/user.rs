@@ -3,6 +3,7 @@
 //! intention reaches its hands, which work the device of the control option in use.
 
 use std::collections::VecDeque;
+use std::sync::PoisonError;
 
 use adof_control::{Controller, DeviceInput};
 use adof_sim::{GripperState, InScene, SceneClock, Spikes, TaskProgress};
@@ -12,6 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::device::operate;
+use crate::oracle::SharedIntention;
 use crate::policy::{PolicyConfig, TaskPolicy, TaskView};
 
 /// How a simulated person behaves.
@@ -73,6 +75,8 @@ pub struct SimulatedUser {
     /// The intention the hands act on now.
     acting: [f32; 4],
     next_decision: u64,
+    /// Where the newest intention is published (for an oracle DoF source).
+    shared: SharedIntention,
 }
 
 impl SimulatedUser {
@@ -85,7 +89,14 @@ impl SimulatedUser {
             pending: VecDeque::new(),
             acting: [0.0; 4],
             next_decision: 0,
+            shared: SharedIntention::default(),
         }
+    }
+
+    /// A handle on the newest intention the user formed (give it to an
+    /// [`crate::OracleSource`]).
+    pub fn shared_intention(&self) -> SharedIntention {
+        self.shared.clone()
     }
 
     /// The task policy (its phase).
@@ -116,6 +127,7 @@ impl SimulatedUser {
                 .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
             self.pending
                 .push_back((step + steps(self.profile.reaction_s), intention));
+            *self.shared.lock().unwrap_or_else(PoisonError::into_inner) = Some(intention);
             self.next_decision = step + steps(self.profile.decision_interval_s).max(1);
         }
         while self.pending.front().is_some_and(|(due, _)| *due <= step) {
