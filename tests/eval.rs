@@ -152,3 +152,37 @@ fn the_oracle_offers_the_users_intention_as_the_first_dof() {
     assert!(checked > 100, "{checked}");
     assert!(oracle_set([0.0; 4]).is_none());
 }
+
+#[test]
+fn t_distribution_and_paired_test_match_published_values() {
+    use adof_eval::stats::{mean_interval_95, median, paired_t_test, t_cdf, t_quantile};
+    // Table values of Student's t: 97.5 % quantiles for 1, 10 and 1000 degrees of freedom.
+    for (df, quantile) in [(1.0, 12.706), (10.0, 2.228), (1000.0, 1.962)] {
+        assert!((t_quantile(0.975, df) - quantile).abs() < 1e-3, "df {df}");
+        assert!((t_cdf(quantile, df) - 0.975).abs() < 1e-4);
+    }
+    assert!((t_cdf(0.0, 5.0) - 0.5).abs() < 1e-12);
+    // Differences 1..5: mean 3, sd 1.5811, t = 4.2426 on 4 df, two-sided p = 0.01324.
+    let a = [2.0, 4.0, 6.0, 8.0, 10.0];
+    let b = [1.0, 2.0, 3.0, 4.0, 5.0];
+    let test = paired_t_test(&a, &b).unwrap();
+    assert!((test.mean_diff - 3.0).abs() < 1e-12);
+    assert!((test.sd_diff - 1.581_139).abs() < 1e-6);
+    assert!((test.t - 4.242_641).abs() < 1e-6);
+    assert_eq!(test.df, 4.0);
+    assert!((test.p - 0.013_24).abs() < 1e-4, "{test:?}");
+    assert!(test.p_less > 0.99);
+    assert!(paired_t_test(&b, &a).unwrap().p_less < 0.01);
+    assert!(paired_t_test(&a, &b[..4]).is_none());
+    assert_eq!(median(&[3.0, 1.0, 2.0, 10.0]), 2.5);
+    let [low, high] = mean_interval_95(&b);
+    assert!((low - 1.036_757).abs() < 1e-5 && (high - 4.963_243).abs() < 1e-5);
+}
+
+proptest::proptest! {
+    #[test]
+    fn t_quantile_inverts_the_cdf(p in 0.01f64..0.99, df in 1.0f64..200.0) {
+        let t = adof_eval::stats::t_quantile(p, df);
+        proptest::prop_assert!((adof_eval::stats::t_cdf(t, df) - p).abs() < 1e-9);
+    }
+}

@@ -12,6 +12,7 @@
 pub mod device;
 mod oracle;
 pub mod policy;
+pub mod stats;
 mod user;
 
 use adof_control::ControlSystems;
