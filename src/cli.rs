@@ -29,6 +29,8 @@ pub enum Command {
     Train(TrainOptions),
     /// L, C1, C2 of a model on CSV files or folders, next to the baselines.
     Score(ScoreOptions),
+    /// Simulated users over seeded episodes per control option: success, times, paired tests.
+    Eval(crate::eval::EvalOptions),
     /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
@@ -99,6 +101,7 @@ pub fn run() -> ExitCode {
         }) => bench::run_infer_bench(&options),
         Some(Command::Train(options)) => run_train(&options),
         Some(Command::Score(options)) => run_score(&options),
+        Some(Command::Eval(options)) => crate::eval::run_eval(&options),
         Some(Command::Settings { out }) => adof_control::ControlSettings::default()
             .save(&out)
             .map_err(|e| format!("{}: {e}", out.display())),

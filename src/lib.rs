@@ -7,6 +7,7 @@ pub mod cli;
 #[cfg(feature = "window")]
 pub mod demo;
 pub mod dofs;
+pub mod eval;
 #[cfg(feature = "window")]
 pub mod panel;
 pub mod plot;

@@ -186,3 +186,62 @@ proptest::proptest! {
         proptest::prop_assert!((adof_eval::stats::t_cdf(t, df) - p).abs() < 1e-9);
     }
 }
+
+#[test]
+fn eval_results_do_not_depend_on_the_thread_count() {
+    let options = adof::eval::EvalOptions {
+        scene: "square".into(),
+        options: vec![2, 3, 4],
+        users: vec!["expert".into(), "novice".into()],
+        episodes: 2,
+        seed: 5,
+        time_limit: 8.0,
+        threads: 1,
+        model: "mlp".into(),
+        out: None,
+        json: true,
+    };
+    let specs = adof::eval::episode_specs(&options).unwrap();
+    assert_eq!(specs.len(), 3 * 2 * 2);
+    let one = adof::eval::run_specs(&specs, 1, false).unwrap();
+    let two = adof::eval::run_specs(&specs, 2, false).unwrap();
+    assert_eq!(one, two);
+    // The users moved, and the adaptive option used the model (no panic, real rows).
+    assert!(
+        one.iter()
+            .all(|r| r.path_length_px > 0.0 && r.button_presses > 0),
+        "{one:?}"
+    );
+    let summary = serde_json::to_value(adof::eval::summarize(&one)).unwrap();
+    for option in ["2", "3", "4"] {
+        let entry = &summary["options"][option];
+        for key in [
+            "episodes",
+            "success_rate",
+            "mean_time_s",
+            "median_time_s",
+            "mode_switches",
+            "idle_share",
+        ] {
+            assert!(
+                entry.get(key).is_some(),
+                "options.{option}.{key} in {summary}"
+            );
+        }
+    }
+    let paired = &summary["paired"][0];
+    assert_eq!(
+        (paired["a"].as_str(), paired["b"].as_str()),
+        (Some("4"), Some("2"))
+    );
+    for key in ["mean_diff_s", "sd_diff_s", "t", "df", "p"] {
+        assert!(paired.get(key).is_some(), "paired.{key}");
+    }
+    assert!(
+        adof::eval::episode_specs(&adof::eval::EvalOptions {
+            scene: "moon".into(),
+            ..options
+        })
+        .is_err()
+    );
+}

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod device;
+mod episode;
 mod oracle;
 pub mod policy;
 pub mod stats;
@@ -18,6 +19,7 @@ mod user;
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
+pub use episode::{EpisodeResult, EpisodeSpec, run_episode};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
 pub use user::{SimulatedUser, UserProfile};
