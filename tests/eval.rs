@@ -51,7 +51,7 @@ fn episode(
 fn an_expert_on_the_gamepad_brings_a_box_to_the_goal() {
     // 60 s of scene time per layout. Placing the second box without pushing the first
     // off the goal is not solved yet (issue 6): only the first delivery is asserted
-    // (measured: 9 of these 12 layouts, one of them from the start; 4 complete).
+    // (measured: 10 of these 12 layouts, one of them from the start; 4 complete).
     let results: Vec<_> = (0..12)
         .map(|seed| episode(ControlOption::Gamepad, UserProfile::expert(), seed, 1800))
         .collect();

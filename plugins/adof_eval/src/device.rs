@@ -8,7 +8,7 @@ use adof_control::{ControlOption, DeviceInput};
 use adof_core::DofMap;
 
 /// Smallest share of the intention a button combination must serve to be pressed.
-pub const HELPS: f32 = 0.2;
+pub const HELPS: f32 = 0.5;
 
 fn unit(v: [f32; 4]) -> Option<[f32; 4]> {
     let n = v.iter().map(|x| x * x).sum::<f32>().sqrt();

@@ -92,7 +92,12 @@ pub struct TaskView {
     pub delivered: [bool; 2],
     /// Whether the boxes carry spikes.
     pub spikes: bool,
+    /// Distance between the two fingers' centres, px (75 fully open, 15 closed).
+    pub finger_gap_px: f32,
 }
+
+/// Finger gap above which the fingers count as open (nobody presses "open" then).
+pub const OPEN_GAP_PX: f32 = 70.0;
 
 impl TaskPolicy {
     /// A policy at the start of an episode (it picks its first box at the first step).
@@ -205,6 +210,11 @@ impl TaskPolicy {
         }
         match self.phase {
             Phase::Approach(b) => {
+                let open = if view.finger_gap_px < OPEN_GAP_PX {
+                    -1.0
+                } else {
+                    0.0
+                };
                 let to_box = state.boxes[b].position;
                 let bearing = to_box.y.atan2(to_box.x);
                 if bearing.abs() > 1.0 {
@@ -215,16 +225,21 @@ impl TaskPolicy {
                     } else {
                         Vec2::ZERO
                     };
-                    return [away.x, away.y, bearing.signum(), -1.0];
+                    return [away.x, away.y, bearing.signum(), open];
                 }
                 let mut target = Self::grasp_pose(state, b, view.spikes, c.standoff_px);
                 target.position = detour(target.position, to_box);
                 if target.position.length() < c.line_up_px && target.angle.abs() < c.line_up_rad {
                     self.enter(Phase::Enter(b));
                 }
-                self.drive_to(target, -1.0)
+                self.drive_to(target, open)
             }
             Phase::Enter(b) => {
+                let open = if view.finger_gap_px < OPEN_GAP_PX {
+                    -1.0
+                } else {
+                    0.0
+                };
                 let target = Self::grasp_pose(state, b, view.spikes, 0.0);
                 if target.position.length() < c.line_up_px / 2.0 {
                     self.enter(Phase::Grasp(b));
@@ -232,7 +247,7 @@ impl TaskPolicy {
                     // Knocked off the line: line up again.
                     self.enter(Phase::Approach(b));
                 }
-                self.drive_to(target, -1.0)
+                self.drive_to(target, open)
             }
             Phase::Grasp(b) => {
                 if view.held[b] {
@@ -303,7 +318,7 @@ impl TaskPolicy {
                         None => self.enter(Phase::Done),
                     }
                 }
-                [-1.0, 0.0, 0.0, -1.0]
+                [-1.0, 0.0, 0.0, 0.0]
             }
             Phase::Done => [0.0; 4],
         }

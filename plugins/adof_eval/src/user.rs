@@ -6,7 +6,7 @@ use std::collections::VecDeque;
 use std::sync::PoisonError;
 
 use adof_control::{Controller, DeviceInput};
-use adof_sim::{GripperState, InScene, SceneClock, Spikes, TaskProgress};
+use adof_sim::{GripperState, InScene, SceneClock, SceneEntities, Spikes, TaskProgress};
 use bevy::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -142,7 +142,8 @@ impl SimulatedUser {
 /// Each step every simulated user looks, decides and works its device.
 pub(crate) fn drive_users(
     time: Res<Time<Fixed>>,
-    scenes: Query<(&SceneClock, &TaskProgress, &Spikes)>,
+    scenes: Query<(&SceneClock, &TaskProgress, &Spikes, &SceneEntities)>,
+    transforms: Query<&Transform>,
     mut users: Query<(
         &mut SimulatedUser,
         &GripperState,
@@ -153,13 +154,23 @@ pub(crate) fn drive_users(
 ) {
     let step_s = time.timestep().as_secs_f64();
     for (mut user, state, controller, mut input, in_scene) in &mut users {
-        let Ok((clock, progress, spikes)) = scenes.get(in_scene.0) else {
+        let Ok((clock, progress, spikes, parts)) = scenes.get(in_scene.0) else {
             continue;
+        };
+        let finger = |i: usize| {
+            transforms
+                .get(parts.fingers[i])
+                .map(|t| t.translation.truncate())
+        };
+        let finger_gap_px = match (finger(0), finger(1)) {
+            (Ok(a), Ok(b)) => a.distance(b),
+            _ => 0.0,
         };
         let view = TaskView {
             held: progress.held,
             delivered: progress.delivered,
             spikes: spikes.0,
+            finger_gap_px,
         };
         let intention = user.step(clock.steps, step_s, state, &view);
         operate(
