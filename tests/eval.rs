@@ -11,14 +11,9 @@ use bevy::prelude::*;
 
 use crate::common::*;
 
-/// Runs an episode for at most `limit` steps; returns the step of the first delivery and
-/// the step of completion, where they happened.
-fn episode(
-    option: ControlOption,
-    profile: UserProfile,
-    seed: u64,
-    limit: u64,
-) -> (Option<u64>, Option<u64>) {
+/// A headless scene under `option` with the simulated-user plugin, moved to the layout of
+/// `seed`.
+fn user_app(option: ControlOption, seed: u64) -> (App, Entity, adof_sim::SceneEntities) {
     let settings = ControlSettings {
         option,
         ..default()
@@ -30,6 +25,18 @@ fn episode(
     ));
     let (scene, parts) = first_scene(&mut app);
     reset(&mut app, scene, Layout::random(seed));
+    (app, scene, parts)
+}
+
+/// Runs an episode for at most `limit` steps; returns the step of the first delivery and
+/// the step of completion, where they happened.
+fn episode(
+    option: ControlOption,
+    profile: UserProfile,
+    seed: u64,
+    limit: u64,
+) -> (Option<u64>, Option<u64>) {
+    let (mut app, scene, parts) = user_app(option, seed);
     app.world_mut()
         .entity_mut(parts.gripper)
         .insert(SimulatedUser::new(profile, seed));
@@ -106,17 +113,7 @@ proptest::proptest! {
 
 #[test]
 fn the_oracle_offers_the_users_intention_as_the_first_dof() {
-    let settings = ControlSettings {
-        option: ControlOption::AdaptiveButtons,
-        ..default()
-    };
-    let mut app = app((
-        SimPlugin::default(),
-        ControlPlugin::headless(settings),
-        SimulatedUserPlugin,
-    ));
-    let (scene, parts) = first_scene(&mut app);
-    reset(&mut app, scene, Layout::random(2));
+    let (mut app, _, parts) = user_app(ControlOption::AdaptiveButtons, 2);
     let user = SimulatedUser::new(UserProfile::expert(), 2);
     let intention = user.shared_intention();
     app.world_mut().entity_mut(parts.gripper).insert((
