@@ -353,9 +353,7 @@ pub fn apply_edits(
         && let Some(mut models) = models
     {
         let dir = crate::assets_dir().join("models");
-        let mode = models.mode;
         *models = SceneModels::load(&SceneModelPaths::from_setting(&edited.model, &dir));
-        models.mode = mode;
         for mut marker in &mut markers {
             marker.chosen_for = None;
         }

@@ -48,14 +48,14 @@ pub struct InferPlugin {
 
 impl Plugin for InferPlugin {
     fn build(&self, app: &mut App) {
-        let mut models = SceneModels::load(&self.models);
-        models.mode = self.mode;
+        let models = SceneModels::load(&self.models);
         for slot in [&models.square, &models.spikes] {
             if let Err(reason) = slot {
                 warn!("{reason}");
             }
         }
         app.insert_resource(models)
+            .insert_resource(self.mode)
             .insert_resource(self.observation)
             .register_required_components::<ObservationRequest, RasterizerClock>()
             .configure_sets(

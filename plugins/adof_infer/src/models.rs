@@ -55,8 +55,6 @@ pub struct SceneModels {
     pub square: ModelSlot,
     /// Boxes with a spike.
     pub spikes: ModelSlot,
-    /// Where their sources run the models.
-    pub mode: InferenceMode,
 }
 
 impl SceneModels {
@@ -65,7 +63,6 @@ impl SceneModels {
         Self {
             square: load_slot(&paths.square),
             spikes: load_slot(&paths.spikes),
-            mode: InferenceMode::default(),
         }
     }
 
@@ -97,6 +94,7 @@ pub struct SceneModelSource {
 
 pub(crate) fn select_scene_models(
     models: Res<SceneModels>,
+    mode: Res<InferenceMode>,
     scenes: Query<&Spikes>,
     mut grippers: Query<(Entity, &InScene, &mut SceneModelSource, &mut DofSourceSlot)>,
     mut commands: Commands,
@@ -115,7 +113,7 @@ pub(crate) fn select_scene_models(
                     Some(size) => commands.entity(gripper).insert(ObservationRequest { size }),
                     None => commands.entity(gripper).remove::<ObservationRequest>(),
                 };
-                let source = ModelSource::new(predictor.clone()).with_mode(models.mode);
+                let source = ModelSource::new(predictor.clone()).with_mode(*mode);
                 marker.stats = Some(source.stats());
                 slot.0 = Box::new(source);
             }

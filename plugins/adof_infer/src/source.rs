@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use adof_control::{DofSource, SourceInput};
 use adof_core::{CompleteDofSet, Covariance, SignRule, cardinal};
 use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
+use bevy::prelude::Resource;
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
 /// Something that predicts the command-space covariance of an input (a trained model, or a
@@ -69,8 +70,8 @@ pub struct SourceStatistics {
 /// A shared handle on a source's [`SourceStatistics`].
 pub type SourceStats = Arc<Mutex<SourceStatistics>>;
 
-/// Where the model runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Where the model runs (a resource of [`crate::InferPlugin`] for the scene models).
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum InferenceMode {
     /// On the async compute pool; a result is taken at a later poll (the frame never
     /// waits). For the app.
