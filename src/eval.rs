@@ -232,16 +232,18 @@ pub fn run_specs(
 
 fn write_csv(path: &std::path::Path, results: &[EpisodeResult]) -> Result<(), String> {
     let mut text = String::from(
-        "option,user,seed,success,time_s,mode_switches,idle_share,button_presses,path_length_px\n",
+        "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px\n",
     );
     for r in results {
         text.push_str(&format!(
-            "{},{},{},{},{:.4},{},{:.4},{},{:.1}\n",
+            "{},{},{},{},{:.4},{},{},{:.4},{},{:.1}\n",
             r.option,
             r.user,
             r.seed,
             r.success,
             r.time_s,
+            r.first_delivery_s
+                .map_or(String::new(), |t| format!("{t:.4}")),
             r.mode_switches,
             r.idle_share,
             r.button_presses,

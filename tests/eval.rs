@@ -5,15 +5,18 @@
 use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
 use adof_eval::device::{best_buttons, stick};
-use adof_eval::{OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, oracle_set};
-use adof_sim::{Layout, SimPlugin, TaskProgress};
+use adof_eval::{
+    EpisodeSpec, OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, oracle_set,
+    run_episode,
+};
+use adof_sim::{Layout, SimPlugin};
 use bevy::prelude::*;
 
 use crate::common::*;
 
 /// A headless scene under `option` with the simulated-user plugin, moved to the layout of
 /// `seed`.
-fn user_app(option: ControlOption, seed: u64) -> (App, Entity, adof_sim::SceneEntities) {
+fn user_app(option: ControlOption, seed: u64) -> (App, adof_sim::SceneEntities) {
     let settings = ControlSettings {
         option,
         ..default()
@@ -25,33 +28,7 @@ fn user_app(option: ControlOption, seed: u64) -> (App, Entity, adof_sim::SceneEn
     ));
     let (scene, parts) = first_scene(&mut app);
     reset(&mut app, scene, Layout::random(seed));
-    (app, scene, parts)
-}
-
-/// Runs an episode for at most `limit` steps; returns the step of the first delivery and
-/// the step of completion, where they happened.
-fn episode(
-    option: ControlOption,
-    profile: UserProfile,
-    seed: u64,
-    limit: u64,
-) -> (Option<u64>, Option<u64>) {
-    let (mut app, scene, parts) = user_app(option, seed);
-    app.world_mut()
-        .entity_mut(parts.gripper)
-        .insert(SimulatedUser::new(profile, seed));
-    let mut first_delivery = None;
-    for step in 0..limit {
-        app.update();
-        let progress = app.world().get::<TaskProgress>(scene).unwrap();
-        if first_delivery.is_none() && progress.delivered.contains(&true) {
-            first_delivery = Some(step);
-        }
-        if progress.completed_at.is_some() {
-            return (first_delivery, Some(step));
-        }
-    }
-    (first_delivery, None)
+    (app, parts)
 }
 
 #[test]
@@ -60,9 +37,31 @@ fn an_expert_on_the_gamepad_brings_a_box_to_the_goal() {
     // off the goal is not solved yet (issue 6): only the first delivery is asserted
     // (measured: 10 of these 12 layouts, one of them from the start; 4 complete).
     let results: Vec<_> = (0..12)
-        .map(|seed| episode(ControlOption::Gamepad, UserProfile::expert(), seed, 1800))
+        .map(|seed| {
+            run_episode(&EpisodeSpec {
+                option: ControlOption::Gamepad,
+                user: UserProfile::expert(),
+                seed,
+                spikes: false,
+                time_limit_s: 60.0,
+                models: adof_infer::SceneModelPaths::from_setting(
+                    "cnn",
+                    &adof::assets_dir().join("models"),
+                ),
+            })
+        })
         .collect();
-    let delivered = results.iter().filter(|(first, _)| first.is_some()).count();
+    eprintln!(
+        "{:?}",
+        results
+            .iter()
+            .map(|r| (r.first_delivery_s, r.success))
+            .collect::<Vec<_>>()
+    );
+    let delivered = results
+        .iter()
+        .filter(|r| r.first_delivery_s.is_some())
+        .count();
     assert!(delivered >= 8, "{results:?}");
 }
 
@@ -113,7 +112,7 @@ proptest::proptest! {
 
 #[test]
 fn the_oracle_offers_the_users_intention_as_the_first_dof() {
-    let (mut app, _, parts) = user_app(ControlOption::AdaptiveButtons, 2);
+    let (mut app, parts) = user_app(ControlOption::AdaptiveButtons, 2);
     let user = SimulatedUser::new(UserProfile::expert(), 2);
     let intention = user.shared_intention();
     app.world_mut().entity_mut(parts.gripper).insert((

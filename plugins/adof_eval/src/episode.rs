@@ -41,6 +41,8 @@ pub struct EpisodeResult {
     pub success: bool,
     /// Scene seconds to completion (the time limit when it failed).
     pub time_s: f64,
+    /// Scene seconds until a box first lay on the goal, if one did.
+    pub first_delivery_s: Option<f64>,
     /// Mode switches (idle switches and E/Q).
     pub mode_switches: u64,
     /// Share of the time without input.
@@ -101,6 +103,7 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
     let mut last = None;
     let mut steps = 0;
     let mut success = false;
+    let mut first_delivery = None;
     while steps < limit {
         app.update();
         steps += 1;
@@ -123,10 +126,11 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
             path += f64::from(at.distance(previous));
         }
         last = Some(at);
-        if world
-            .get::<TaskProgress>(scene)
-            .is_some_and(|p| p.completed_at.is_some())
-        {
+        let progress = world.get::<TaskProgress>(scene).expect("scene");
+        if first_delivery.is_none() && progress.delivered.contains(&true) {
+            first_delivery = Some(steps as f64 * step_s);
+        }
+        if progress.completed_at.is_some() {
             success = true;
             break;
         }
@@ -142,6 +146,7 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
         seed: spec.seed,
         success,
         time_s: steps as f64 * step_s,
+        first_delivery_s: first_delivery,
         mode_switches: controller.selector().mode_switches(),
         idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
         button_presses: presses,
