@@ -31,6 +31,8 @@ pub enum Command {
     Score(ScoreOptions),
     /// Simulated users over seeded episodes per control option: success, times, paired tests.
     Eval(crate::eval::EvalOptions),
+    /// Join the folders of a sharded `adof eval` run into one report.
+    EvalMerge(crate::eval::MergeOptions),
     /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
@@ -102,6 +104,7 @@ pub fn run() -> ExitCode {
         Some(Command::Train(options)) => run_train(&options),
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
+        Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),
         Some(Command::Settings { out }) => adof_control::ControlSettings::default()
             .save(&out)
             .map_err(|e| format!("{}: {e}", out.display())),

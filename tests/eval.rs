@@ -1,6 +1,7 @@
-//! Simulated users (work in progress for issue 6): the device mapping chooses the button
-//! combination that serves the intention best, and the task policy brings boxes to the
-//! goal through a control option's device, headless.
+//! Simulated users and `adof eval`: the device mapping chooses the button combination
+//! that serves the intention best, the task policy brings both boxes to the goal through
+//! a control option's device, the oracle bound, and the runner's determinism, shards and
+//! merged reports, all headless.
 
 use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
@@ -31,38 +32,47 @@ fn user_app(option: ControlOption, seed: u64) -> (App, adof_sim::SceneEntities) 
     (app, parts)
 }
 
+fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::EpisodeResult {
+    run_episode(&EpisodeSpec {
+        option,
+        user: UserProfile::expert(),
+        seed,
+        spikes: false,
+        time_limit_s: 90.0,
+        source: adof_eval::AdaptiveSource::from_setting(source, &adof::assets_dir().join("models")),
+        completion: adof_sim::Completion::EachDelivered,
+    })
+}
+
 #[test]
-fn an_expert_on_the_gamepad_brings_a_box_to_the_goal() {
-    // 60 s of scene time per layout. Placing the second box without pushing the first
-    // off the goal is not solved yet (issue 6): only the first delivery is asserted
-    // (measured: 10 of these 12 layouts, one of them from the start; 4 complete).
-    let results: Vec<_> = (0..12)
-        .map(|seed| {
-            run_episode(&EpisodeSpec {
-                option: ControlOption::Gamepad,
-                user: UserProfile::expert(),
-                seed,
-                spikes: false,
-                time_limit_s: 60.0,
-                models: adof_infer::SceneModelPaths::from_setting(
-                    "cnn",
-                    &adof::assets_dir().join("models"),
-                ),
-            })
-        })
+fn an_expert_completes_the_task_on_the_gamepad_and_on_eight_buttons() {
+    // Measured over 100 seeded layouts each (`adof eval --options 1,3`): 100 % complete,
+    // about 30 s (gamepad) and 35 s (eight buttons, tapping for fine moves).
+    for option in [ControlOption::Gamepad, ControlOption::CardinalButtons] {
+        let results: Vec<_> = (0..6).map(|seed| episode(option, seed, "cnn")).collect();
+        let complete = results.iter().filter(|r| r.success).count();
+        assert!(complete >= 5, "{option:?}: {results:?}");
+    }
+}
+
+#[test]
+fn with_the_oracle_as_dof_source_adaptive_buttons_are_as_quick_as_a_gamepad() {
+    let oracle: Vec<_> = (0..4)
+        .map(|seed| episode(ControlOption::AdaptiveButtons, seed, "oracle"))
         .collect();
-    eprintln!(
-        "{:?}",
-        results
-            .iter()
-            .map(|r| (r.first_delivery_s, r.success))
-            .collect::<Vec<_>>()
+    assert!(oracle.iter().all(|r| r.success), "{oracle:?}");
+    // The user's own intention is always the first DoF: no mode switch is ever needed.
+    assert!(oracle.iter().all(|r| r.mode_switches == 0), "{oracle:?}");
+    let mean = |rows: &[adof_eval::EpisodeResult]| {
+        rows.iter().map(|r| r.time_s).sum::<f64>() / rows.len() as f64
+    };
+    let pairs: Vec<_> = (0..4)
+        .map(|seed| episode(ControlOption::CardinalPairs, seed, "cnn"))
+        .collect();
+    assert!(
+        mean(&oracle) < 0.7 * mean(&pairs),
+        "{oracle:?} vs {pairs:?}"
     );
-    let delivered = results
-        .iter()
-        .filter(|r| r.first_delivery_s.is_some())
-        .count();
-    assert!(delivered >= 8, "{results:?}");
 }
 
 fn offered(columns: &[[f64; 4]]) -> DofMap {
@@ -194,6 +204,8 @@ fn eval_results_do_not_depend_on_the_thread_count() {
         time_limit: 8.0,
         threads: 1,
         model: "mlp".into(),
+        completion: "each-delivered".into(),
+        shard: None,
         out: None,
         json: true,
     };
@@ -240,4 +252,69 @@ fn eval_results_do_not_depend_on_the_thread_count() {
         })
         .is_err()
     );
+}
+
+#[test]
+fn shards_merge_into_the_report_of_the_whole_run() {
+    let options = adof::eval::EvalOptions {
+        scene: "square".into(),
+        options: vec![2, 4],
+        users: vec!["expert".into()],
+        episodes: 3,
+        seed: 11,
+        time_limit: 6.0,
+        threads: 1,
+        model: "oracle".into(),
+        completion: "each-delivered".into(),
+        shard: None,
+        out: None,
+        json: true,
+    };
+    let root = std::env::temp_dir().join(format!("adof-eval-{}", std::process::id()));
+    let run = |shard: Option<adof::eval::Shard>, name: &str| {
+        let options = adof::eval::EvalOptions {
+            shard,
+            ..options.clone()
+        };
+        let results =
+            adof::eval::run_specs(&adof::eval::episode_specs(&options).unwrap(), 1, false).unwrap();
+        let dir = root.join(name);
+        let summary = adof::eval::summarize(&results);
+        adof::eval::write_outputs(&dir, &adof::eval::RunInfo::of(&options), &results, &summary)
+            .unwrap();
+        (dir, results)
+    };
+    let (_, whole) = run(None, "whole");
+    let shards: Vec<_> = (0..4)
+        .map(|index| {
+            run(
+                Some(adof::eval::Shard { index, count: 4 }),
+                &format!("s{index}"),
+            )
+        })
+        .collect();
+    assert_eq!(
+        shards.iter().map(|(_, r)| r.len()).sum::<usize>(),
+        whole.len()
+    );
+    let dirs: Vec<_> = shards.iter().map(|(d, _)| d.clone()).collect();
+    let (info, merged) = adof::eval::merge_dirs(&dirs).unwrap();
+    assert_eq!(merged, whole, "read back exactly, in the unsharded order");
+    assert_eq!(info.shard, None);
+    assert!(root.join("s0/times.png").exists());
+    // A missing or doubled shard is an error that names it.
+    let error = adof::eval::merge_dirs(&dirs[..3]).unwrap_err();
+    assert!(error.contains("3/4"), "{error}");
+    let error = adof::eval::merge_dirs(&[dirs[0].clone(), dirs[0].clone()]).unwrap_err();
+    assert!(error.contains("twice"), "{error}");
+    assert!(adof::eval::parse_shard("4/4").is_err());
+    assert!(adof::eval::parse_shard("1-4").is_err());
+    // A damaged row names file, line and column.
+    let csv = root.join("s1/episodes.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let damaged = text.replacen(",expert,", ",expert,x", 1);
+    std::fs::write(&csv, damaged).unwrap();
+    let error = adof::eval::merge_dirs(&dirs).unwrap_err();
+    assert!(error.contains("episodes.csv:2: column seed"), "{error}");
+    let _ = std::fs::remove_dir_all(&root);
 }

@@ -161,11 +161,11 @@ impl Predictor for GatedPredictor {
     fn image_size(&self) -> Option<usize> {
         None
     }
-    fn predict(&self, _input: &ModelInput) -> Result<Covariance, ModelError> {
+    fn predict(&self, _input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
         let gate = self.gate.lock().unwrap();
         gate.recv_timeout(Duration::from_secs(20))
             .map_err(|_| ModelError::BadOutput("the gate never opened".into()))?;
-        Ok(self.answer.clone())
+        Ok(self.answer.dof_set(SignRule::default(), None))
     }
 }
 
@@ -241,7 +241,7 @@ impl Predictor for BrokenPredictor {
     fn image_size(&self) -> Option<usize> {
         self.image_size
     }
-    fn predict(&self, _input: &ModelInput) -> Result<Covariance, ModelError> {
+    fn predict(&self, _input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
         if self.panics {
             panic!("inference blew up");
         }

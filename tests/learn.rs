@@ -281,8 +281,18 @@ fn shipped_models_decode_and_give_unit_trace_covariances() {
         );
         assert!((s - s.transpose()).abs().max() < 1e-6, "{name}: symmetric");
         assert!(s.clone().cholesky().is_some(), "{name}: positive definite");
-        let command = model.command_covariance(state).unwrap();
-        assert!((command.matrix().trace() - s.trace()).abs() < 1e-6);
+        let dofs = model
+            .predict_dofs(&adof_learn::ModelInput::State(*state))
+            .unwrap();
+        let labels = covariances[0].dof_set(adof_core::SignRule::default(), None);
+        assert_eq!(
+            dofs.weights(),
+            labels.weights(),
+            "{name}: the model's order"
+        );
+        for j in 0..4 {
+            assert!((dofs.dof(j).unwrap().norm() - 1.0).abs() < 1e-9, "{name}");
+        }
         let card = adof_learn::ModelCard::load(&shipped(name).join("card.json")).unwrap();
         assert_eq!(card.parameters, model.parameters(), "{name}");
     }

@@ -5,8 +5,9 @@ use adof_sim::constants::{BOX_SIZES, FINGER_OFFSET_X};
 use adof_sim::frames::Pose2;
 use adof_sim::random_commands::{RandomCommandPlugin, RandomCommander};
 use adof_sim::{
-    ARENA_LIMIT, BoxDelivered, BoxGrasped, EpisodeComplete, Finger, Goal, Gripper, GripperState,
-    InScene, KeptInArena, Layout, SimBox, SimPlugin, Spikes, TaskProgress, Wall, scene_hash,
+    ARENA_LIMIT, BoxDelivered, BoxGrasped, Completion, EpisodeComplete, Finger, Goal, Gripper,
+    GripperState, InScene, KeptInArena, Layout, SimBox, SimPlugin, Spikes, TaskProgress, Wall,
+    scene_hash,
 };
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::{Collider, RapierRigidBodySet};
@@ -52,7 +53,7 @@ fn hash_after(seed: u64, steps: usize) -> u64 {
 
 /// Update after a deliberate change of the simulation: run the test and paste the
 /// printed hash here.
-const PINNED_HASH_SEED_7_600_STEPS: u64 = 13736674830127297696;
+const PINNED_HASH_SEED_7_600_STEPS: u64 = 1365086845332183452;
 
 #[test]
 fn same_seed_same_episode_and_pinned_hash() {
@@ -203,6 +204,56 @@ fn boxes_at_the_goal_complete_the_episode() {
     assert!(progress.completed_at.is_some());
     assert_eq!(complete.len(), 1);
     assert_eq!(complete[0].scene, scene);
+}
+
+/// Delivers box 0, moves it off the goal, then delivers box 1; returns the progress.
+fn deliver_one_after_the_other(completion: Completion) -> TaskProgress {
+    let mut app = app(SimPlugin {
+        completion,
+        ..default()
+    });
+    let (scene, parts) = first_scene(&mut app);
+    let goal = Vec2::new(100.0, 50.0);
+    let away = Vec2::new(-200.0, -100.0);
+    reset(
+        &mut app,
+        scene,
+        Layout {
+            gripper: Pose2::new(Vec2::new(-250.0, 150.0), 0.0),
+            boxes: [
+                Pose2::new(goal, 0.0),
+                Pose2::new(Vec2::new(200.0, -100.0), 0.0),
+            ],
+            goal,
+        },
+    );
+    step(&mut app, 3);
+    assert_eq!(
+        app.world().get::<TaskProgress>(scene).unwrap().done,
+        [true, false]
+    );
+    let teleport = |app: &mut App, entity: Entity, to: Vec2| {
+        app.world_mut()
+            .get_mut::<Transform>(entity)
+            .unwrap()
+            .translation = to.extend(0.0);
+        step(app, 3);
+    };
+    teleport(&mut app, parts.boxes[0], away);
+    teleport(&mut app, parts.boxes[1], goal);
+    let progress = *app.world().get::<TaskProgress>(scene).unwrap();
+    assert_eq!(progress.delivered, [false, true], "the boxes moved");
+    progress
+}
+
+#[test]
+fn each_box_delivered_once_completes_unless_both_must_lie_there_at_once() {
+    let each = deliver_one_after_the_other(Completion::EachDelivered);
+    assert_eq!(each.done, [true, true]);
+    assert!(each.completed_at.is_some());
+    let both = deliver_one_after_the_other(Completion::BothAtOnce);
+    assert_eq!(both.done, [false, true]);
+    assert_eq!(both.completed_at, None);
 }
 
 #[test]

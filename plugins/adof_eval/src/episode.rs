@@ -2,14 +2,18 @@
 //! a simulated user and (for the adaptive options) the scene's model running inline, so
 //! the same spec always gives the same result, on whatever thread.
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput};
+use adof_control::{
+    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSourceSlot,
+};
 use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
 use adof_sim::headless::headless_app;
-use adof_sim::{Layout, ObservationSettings, SceneEntities, SimPlugin, Spikes, TaskProgress};
+use adof_sim::{
+    Completion, Layout, ObservationSettings, SceneEntities, SimPlugin, Spikes, TaskProgress,
+};
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{SimulatedUser, SimulatedUserPlugin, UserProfile};
+use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile};
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,8 +28,29 @@ pub struct EpisodeSpec {
     pub spikes: bool,
     /// Scene seconds before the episode counts as failed.
     pub time_limit_s: f64,
-    /// The models of the adaptive options.
-    pub models: SceneModelPaths,
+    /// Where the adaptive options' DoFs come from.
+    pub source: AdaptiveSource,
+    /// What completes the run.
+    pub completion: Completion,
+}
+
+/// The DoF source of the adaptive options (4, 5) in an episode.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AdaptiveSource {
+    /// The scene's models, run inline.
+    Models(SceneModelPaths),
+    /// An [`crate::OracleSource`]: the user's own intention as the first DoF (the bound).
+    Oracle,
+}
+
+impl AdaptiveSource {
+    /// `oracle`, or a model setting (`cnn`, `mlp`, a name or a folder) under `models_dir`.
+    pub fn from_setting(setting: &str, models_dir: &std::path::Path) -> Self {
+        match setting {
+            "oracle" => Self::Oracle,
+            model => Self::Models(SceneModelPaths::from_setting(model, models_dir)),
+        }
+    }
 }
 
 /// What one episode gave (a CSV row).
@@ -51,6 +76,8 @@ pub struct EpisodeResult {
     pub button_presses: u64,
     /// Distance the gripper travelled, px.
     pub path_length_px: f64,
+    /// The user's phase when the episode ended (for a failure: where it got stuck).
+    pub final_phase: String,
 }
 
 /// Runs one episode.
@@ -63,22 +90,24 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
         SimPlugin {
             seed: spec.seed,
             spikes: spec.spikes,
+            completion: spec.completion,
             ..default()
         },
         ControlPlugin::headless(settings),
         SimulatedUserPlugin,
     );
-    let mut app = if spec.option.is_adaptive() {
-        let infer = InferPlugin {
-            models: spec.models.clone(),
-            observation: ObservationSettings::default(),
-            attach_to_grippers: true,
-            mode: InferenceMode::Inline,
+    let mut app =
+        if let (true, AdaptiveSource::Models(models)) = (spec.option.is_adaptive(), &spec.source) {
+            let infer = InferPlugin {
+                models: models.clone(),
+                observation: ObservationSettings::default(),
+                attach_to_grippers: true,
+                mode: InferenceMode::Inline,
+            };
+            headless_app((scene_plugins, infer), 1)
+        } else {
+            headless_app(scene_plugins, 1)
         };
-        headless_app((scene_plugins, infer), 1)
-    } else {
-        headless_app(scene_plugins, 1)
-    };
     app.update();
     let (scene, parts) = {
         let mut scenes = app.world_mut().query::<(Entity, &SceneEntities)>();
@@ -90,9 +119,13 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
         entity: scene,
         layout: Layout::random(spec.seed),
     });
-    app.world_mut()
-        .entity_mut(parts.gripper)
-        .insert(SimulatedUser::new(spec.user.clone(), spec.seed));
+    let user = SimulatedUser::new(spec.user.clone(), spec.seed);
+    let intention = user.shared_intention();
+    let mut gripper = app.world_mut().entity_mut(parts.gripper);
+    gripper.insert(user);
+    if spec.option.is_adaptive() && spec.source == AdaptiveSource::Oracle {
+        gripper.insert(DofSourceSlot(Box::new(OracleSource::new(intention))));
+    }
     let step_s = app
         .world()
         .resource::<Time<Fixed>>()
@@ -151,5 +184,9 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
         idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
         button_presses: presses,
         path_length_px: path,
+        final_phase: app
+            .world()
+            .get::<SimulatedUser>(parts.gripper)
+            .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
     }
 }

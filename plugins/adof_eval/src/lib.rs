@@ -11,6 +11,7 @@
 
 pub mod device;
 mod episode;
+pub mod navigate;
 mod oracle;
 pub mod policy;
 pub mod stats;
@@ -19,7 +20,7 @@ mod user;
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
-pub use episode::{EpisodeResult, EpisodeSpec, run_episode};
+pub use episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, run_episode};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
 pub use user::{SimulatedUser, UserProfile};

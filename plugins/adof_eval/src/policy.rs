@@ -5,13 +5,20 @@
 //! box is held or delivered) into the intended motion: a 4-D gripper command (forward,
 //! sideways, rotation, grasp) in [-1, 1], in the data's gripper frame.
 
-use std::f32::consts::{FRAC_PI_2, PI};
+use std::f32::consts::PI;
 
-use adof_core::scene::{FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE};
-use adof_sim::GripperState;
-use adof_sim::frames::{Pose2, wrap_angle};
+use adof_core::scene::{
+    FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE, ROTATION_SPEED, TRANSLATION_SPEED,
+};
+use adof_sim::frames::Pose2;
+use adof_sim::{Completion, GripperState};
 use bevy::math::Vec2;
 use serde::{Deserialize, Serialize};
+
+use crate::navigate::{
+    FINE_TURN_RAD, Obstacle, approach_cost, box_obstacles, escape, grasp_headings, grasp_pose,
+    route,
+};
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
@@ -51,7 +58,8 @@ pub struct PolicyConfig {
     pub position_gain: f32,
     /// Command per radian of heading error.
     pub heading_gain: f32,
-    /// Distance behind the grasp point where the approach lines up, px.
+    /// Distance behind the grasp point where the approach lines up, px (outside the
+    /// reach of the fingers, so the gripper can turn there).
     pub standoff_px: f32,
     /// Position tolerance to move on from the standoff, px.
     pub line_up_px: f32,
@@ -66,10 +74,29 @@ impl Default for PolicyConfig {
         Self {
             position_gain: 0.08,
             heading_gain: 2.5,
-            standoff_px: 45.0,
+            standoff_px: 65.0,
             line_up_px: 6.0,
             line_up_rad: 0.12,
             release_px: 4.0,
+        }
+    }
+}
+
+impl PolicyConfig {
+    /// Gains for a user who acts `delay_s` after seeing (reaction time plus half the
+    /// decision interval): a longer delay makes people slow down near a target, so the
+    /// gain times the speed times the delay stays below about 0.8 (higher loops overshoot
+    /// and oscillate). The default gains are the upper bounds.
+    pub fn for_delay(delay_s: f64) -> Self {
+        const LOOP_GAIN: f32 = 0.8;
+        let base = Self::default();
+        let delay = delay_s.max(1e-3) as f32;
+        Self {
+            position_gain: base
+                .position_gain
+                .min(LOOP_GAIN / (TRANSLATION_SPEED * delay)),
+            heading_gain: base.heading_gain.min(LOOP_GAIN / (ROTATION_SPEED * delay)),
+            ..base
         }
     }
 }
@@ -81,6 +108,9 @@ pub struct TaskPolicy {
     phase: Phase,
     /// Steps spent in the current phase.
     steps_in_phase: u32,
+    /// The box being approached and the side chosen for it (an index into
+    /// [`grasp_headings`]), kept while it stays good enough.
+    side: Option<(usize, usize)>,
 }
 
 /// What the user sees besides the poses.
@@ -94,6 +124,11 @@ pub struct TaskView {
     pub spikes: bool,
     /// Distance between the two fingers' centres, px (75 fully open, 15 closed).
     pub finger_gap_px: f32,
+    /// The gripper's world pose (where it is in the arena, as anyone sees on screen).
+    pub gripper: Pose2,
+    /// What completes the run (with [`Completion::BothAtOnce`] the second box must be
+    /// placed beside the first without pushing it off).
+    pub completion: Completion,
 }
 
 /// Finger gap above which the fingers count as open (nobody presses "open" then).
@@ -106,6 +141,7 @@ impl TaskPolicy {
             config,
             phase: Phase::Done,
             steps_in_phase: 0,
+            side: None,
         }
     }
 
@@ -122,26 +158,34 @@ impl TaskPolicy {
         })
     }
 
-    /// The heading error to grasp box `b`: the box's relative angle brought to the nearest
-    /// graspable orientation (any quarter turn; with spikes, the one with the spike ahead).
-    fn heading_error(state: &GripperState, b: usize, spikes: bool) -> f32 {
-        let angle = state.boxes[b].angle;
-        if spikes {
-            wrap_angle(angle)
-        } else {
-            wrap_angle(angle - (angle / FRAC_PI_2).round() * FRAC_PI_2)
-        }
+    /// The heading (relative) to grasp box `b` from: the cheapest of its graspable sides,
+    /// keeping the side chosen before unless another is clearly cheaper.
+    fn choose_side(&mut self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
+        let headings = grasp_headings(state, b, view.spikes);
+        let standoff = self.config.standoff_px;
+        let costs: Vec<f32> = headings
+            .iter()
+            .map(|&h| approach_cost(state, b, h, standoff, view.gripper))
+            .collect();
+        let best = (0..costs.len())
+            .min_by(|&i, &j| costs[i].total_cmp(&costs[j]))
+            .unwrap_or(0);
+        let keep = match self.side {
+            Some((sb, k)) if sb == b && k < costs.len() && costs[k] <= costs[best] + 40.0 => k,
+            _ => best,
+        };
+        self.side = Some((b, keep));
+        headings[keep]
     }
 
-    /// Where the gripper should be to hold box `b` (in the gripper frame): the pose whose
-    /// grasp point is the box centre, turned by the heading error, backed off by `behind`.
-    fn grasp_pose(state: &GripperState, b: usize, spikes: bool, behind: f32) -> Pose2 {
-        let heading = Self::heading_error(state, b, spikes);
-        let along = Vec2::from_angle(heading);
-        Pose2::new(
-            state.boxes[b].position - along * (GRASP_POINT.x + behind),
-            heading,
-        )
+    /// The heading of the side chosen for box `b` (its first side if none was chosen).
+    fn side_heading(&self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
+        let k = match self.side {
+            Some((sb, k)) if sb == b => k,
+            _ => 0,
+        };
+        let headings = grasp_headings(state, b, view.spikes);
+        headings[k.min(headings.len() - 1)]
     }
 
     /// Where box `b` goes: both boxes must lie within the delivery radius of the goal at
@@ -153,12 +197,17 @@ impl TaskPolicy {
         const SPACING_PX: f32 = 36.0;
         const SECOND_WITHIN_PX: f32 = 20.0;
         let other = state.boxes[1 - b].position;
-        if !view.delivered[1 - b] {
+        if !Self::placing_beside(view, b) {
             return state.target + state.target.normalize_or(Vec2::X) * FIRST_PAST_PX;
         }
         let away = (state.target - other).normalize_or(Vec2::X);
         let spaced = other + away * SPACING_PX;
         state.target + (spaced - state.target).clamp_length_max(SECOND_WITHIN_PX)
+    }
+
+    /// Whether box `b` must be placed beside the other, already delivered, box.
+    fn placing_beside(view: &TaskView, b: usize) -> bool {
+        view.completion == Completion::BothAtOnce && view.delivered[1 - b]
     }
 
     /// A command that moves the gripper to `pose` (given in its own frame), turning first
@@ -176,6 +225,15 @@ impl TaskPolicy {
     fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
         let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
         [f, s, r, 0.3]
+    }
+
+    /// "Open" while the fingers are not fully open.
+    fn open_command(view: &TaskView) -> f32 {
+        if view.finger_gap_px < OPEN_GAP_PX {
+            -1.0
+        } else {
+            0.0
+        }
     }
 
     fn enter(&mut self, phase: Phase) {
@@ -210,37 +268,29 @@ impl TaskPolicy {
         }
         match self.phase {
             Phase::Approach(b) => {
-                let open = if view.finger_gap_px < OPEN_GAP_PX {
-                    -1.0
-                } else {
-                    0.0
-                };
-                let to_box = state.boxes[b].position;
-                let bearing = to_box.y.atan2(to_box.x);
-                if bearing.abs() > 1.0 {
-                    // The box is beside or behind: turn towards it, stepping away if it
-                    // is close (so the body does not push it along).
-                    let away = if to_box.length() < 60.0 {
-                        -to_box.normalize_or_zero() * 0.6
-                    } else {
-                        Vec2::ZERO
-                    };
-                    return [away.x, away.y, bearing.signum(), open];
+                let open = Self::open_command(view);
+                let heading = self.choose_side(state, view, b);
+                let standoff = grasp_pose(state, b, heading, c.standoff_px);
+                // The standoff keeps every box's clearance, so the gripper may turn there
+                // and the final stretch is a straight move in.
+                let mut obstacles = box_obstacles(state, 1 - b, view.spikes);
+                obstacles.extend(box_obstacles(state, b, view.spikes));
+                if standoff.angle.abs() > FINE_TURN_RAD {
+                    // Turn only where the fingers sweep nothing: first move clear.
+                    if let Some(away) = escape(&obstacles, view.gripper) {
+                        return [away.x, away.y, 0.0, open];
+                    }
                 }
-                let mut target = Self::grasp_pose(state, b, view.spikes, c.standoff_px);
-                target.position = detour(target.position, to_box);
-                if target.position.length() < c.line_up_px && target.angle.abs() < c.line_up_rad {
+                if standoff.position.length() < c.line_up_px && standoff.angle.abs() < c.line_up_rad
+                {
                     self.enter(Phase::Enter(b));
                 }
-                self.drive_to(target, open)
+                let waypoint = route(standoff.position, &obstacles, view.gripper);
+                self.drive_to(Pose2::new(waypoint, standoff.angle), open)
             }
             Phase::Enter(b) => {
-                let open = if view.finger_gap_px < OPEN_GAP_PX {
-                    -1.0
-                } else {
-                    0.0
-                };
-                let target = Self::grasp_pose(state, b, view.spikes, 0.0);
+                let open = Self::open_command(view);
+                let target = grasp_pose(state, b, self.side_heading(state, view, b), 0.0);
                 if target.position.length() < c.line_up_px / 2.0 {
                     self.enter(Phase::Grasp(b));
                 } else if target.position.y.abs() > FINGER_SIZE[1] || target.angle.abs() > 0.3 {
@@ -264,7 +314,7 @@ impl TaskPolicy {
                 }
                 let drop = Self::drop_point(state, view, b);
                 let other = 1 - b;
-                if view.delivered[other] {
+                if Self::placing_beside(view, b) {
                     // Come in from beyond, so that neither the box nor the wide gripper
                     // sweeps the first box off the goal.
                     let away = (state.target - state.boxes[other].position).normalize_or(Vec2::X);
@@ -280,14 +330,26 @@ impl TaskPolicy {
                 if to_goal.length() < c.release_px {
                     self.enter(Phase::Release(b));
                 }
-                // Face the goal while carrying: the box rides ahead of the gripper.
+                // Face the goal while carrying: the box rides ahead of the gripper. Go
+                // round the other box unless it is done (it may lie on the goal then).
                 let bearing = state.target.y.atan2(state.target.x);
                 let turn = if state.target.length() > 2.0 * GRASP_POINT.x {
                     bearing
                 } else {
                     0.0
                 };
-                self.carry(to_goal, turn)
+                let obstacles = if view.delivered[other] {
+                    Vec::new()
+                } else {
+                    box_obstacles(state, other, view.spikes)
+                };
+                let held_at = state.boxes[b].position;
+                let way = route(
+                    drop - held_at,
+                    &obstacles_from(&obstacles, held_at),
+                    view.gripper,
+                );
+                self.carry(way, turn)
             }
             Phase::PlaceIn(b) => {
                 if !view.held[b] {
@@ -325,23 +387,13 @@ impl TaskPolicy {
     }
 }
 
-/// The next point on the way to `goal` (gripper frame) that keeps clear of the box at
-/// `obstacle`: the goal itself when the straight line passes at a safe distance, else a
-/// point beside the box on the goal's side.
-fn detour(goal: Vec2, obstacle: Vec2) -> Vec2 {
-    const CLEARANCE: f32 = 45.0;
-    let length = goal.length();
-    if length < 1e-3 {
-        return goal;
-    }
-    let along = goal / length;
-    let t = obstacle.dot(along);
-    let closest = along * t;
-    let miss = (obstacle - closest).length();
-    if t <= 0.0 || t >= length || miss >= CLEARANCE {
-        return goal;
-    }
-    // Go round on the side the line already passes.
-    let side = (closest - obstacle).normalize_or(along.perp());
-    obstacle + side * CLEARANCE * 1.5
+/// `obstacles` seen from `origin` (so a route can be planned for the held box).
+fn obstacles_from(obstacles: &[Obstacle], origin: Vec2) -> Vec<Obstacle> {
+    obstacles
+        .iter()
+        .map(|o| Obstacle {
+            position: o.position - origin,
+            ..*o
+        })
+        .collect()
 }

@@ -6,13 +6,16 @@ use std::collections::VecDeque;
 use std::sync::PoisonError;
 
 use adof_control::{Controller, DeviceInput};
-use adof_sim::{GripperState, InScene, SceneClock, SceneEntities, Spikes, TaskProgress};
+use adof_sim::frames::Pose2;
+use adof_sim::{
+    Completion, GripperState, InScene, SceneClock, SceneEntities, Spikes, TaskProgress,
+};
 use bevy::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::device::operate;
+use crate::device::{Tapping, operate};
 use crate::oracle::SharedIntention;
 use crate::policy::{PolicyConfig, TaskPolicy, TaskView};
 
@@ -27,6 +30,8 @@ pub struct UserProfile {
     pub decision_interval_s: f64,
     /// Uniform noise added to each component of the intention.
     pub noise: f32,
+    /// Period of button taps for less than full speed, s (see [`crate::device::Tapping`]).
+    pub tap_period_s: f64,
     /// The task policy's gains.
     pub policy: PolicyConfig,
 }
@@ -39,7 +44,8 @@ impl UserProfile {
             reaction_s: 0.2,
             decision_interval_s: 0.1,
             noise: 0.05,
-            policy: PolicyConfig::default(),
+            tap_period_s: 0.2,
+            policy: PolicyConfig::for_delay(0.25),
         }
     }
 
@@ -50,7 +56,8 @@ impl UserProfile {
             reaction_s: 0.5,
             decision_interval_s: 0.3,
             noise: 0.2,
-            policy: PolicyConfig::default(),
+            tap_period_s: 0.4,
+            policy: PolicyConfig::for_delay(0.65),
         }
     }
 
@@ -142,6 +149,7 @@ impl SimulatedUser {
 /// Each step every simulated user looks, decides and works its device.
 pub(crate) fn drive_users(
     time: Res<Time<Fixed>>,
+    completion: Res<Completion>,
     scenes: Query<(&SceneClock, &TaskProgress, &Spikes, &SceneEntities)>,
     transforms: Query<&Transform>,
     mut users: Query<(
@@ -166,17 +174,27 @@ pub(crate) fn drive_users(
             (Ok(a), Ok(b)) => a.distance(b),
             _ => 0.0,
         };
+        let Ok(gripper) = transforms.get(parts.gripper) else {
+            continue;
+        };
         let view = TaskView {
             held: progress.held,
-            delivered: progress.delivered,
+            delivered: progress.done,
             spikes: spikes.0,
             finger_gap_px,
+            gripper: Pose2::from_transform(gripper),
+            completion: *completion,
         };
         let intention = user.step(clock.steps, step_s, state, &view);
+        let tapping = Tapping {
+            step: clock.steps,
+            period_steps: (user.profile.tap_period_s / step_s).round().max(1.0) as u64,
+        };
         operate(
             controller.option(),
             &controller.offered(),
             intention,
+            tapping,
             &mut input,
         );
     }

@@ -10,20 +10,20 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 use adof_control::{DofSource, SourceInput};
-use adof_core::{CompleteDofSet, Covariance, SignRule, cardinal};
+use adof_core::{CompleteDofSet, cardinal};
 use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
 use bevy::prelude::Resource;
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
-/// Something that predicts the command-space covariance of an input (a trained model, or a
-/// stand-in in tests).
+/// Something that predicts the DoFs for an input (a trained model, or a stand-in in
+/// tests).
 pub trait Predictor: Send + Sync + 'static {
     /// A short name (the model's folder).
     fn name(&self) -> String;
     /// The side of the images it reads, or `None` when it reads the state.
     fn image_size(&self) -> Option<usize>;
-    /// The covariance in command space (eigenvectors are gripper commands).
-    fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError>;
+    /// The complete DoF set as gripper commands, largest weight first.
+    fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError>;
 }
 
 /// A loaded model with the name it is shown under.
@@ -45,8 +45,8 @@ impl Predictor for NamedModel {
         (config.input == InputKind::Cnn).then_some(config.image_size)
     }
 
-    fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
-        self.model.predict(input)
+    fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
+        self.model.predict_dofs(input)
     }
 }
 
@@ -84,7 +84,7 @@ pub enum InferenceMode {
 
 /// What a finished prediction hands back.
 struct Prediction {
-    result: Result<Covariance, String>,
+    result: Result<CompleteDofSet, String>,
 }
 
 /// A prediction in flight or already made.
@@ -233,14 +233,12 @@ impl ModelSource {
         let Pending::Ready(prediction) = request.pending else {
             return None;
         };
-        Some(prediction.result.map(|covariance| {
-            let set = covariance.dof_set(SignRule::default(), None);
+        Some(prediction.result.inspect(|set| {
             let mut stats = self.lock();
             stats.updates += 1;
             stats.latencies.push(request.captured.elapsed());
             stats.polls_waited.push(request.polls);
             stats.eigenvalues = set.weights().iter().copied().collect();
-            set
         }))
     }
 }

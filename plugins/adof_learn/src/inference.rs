@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::ReferenceRow;
-use adof_core::{Covariance, DMatrix};
+use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -212,14 +212,19 @@ impl TrainedModel {
             .collect()
     }
 
-    /// The covariance of one state in command space (its eigenvectors are gripper
-    /// commands: what a DoF source offers).
-    pub fn command_covariance(&self, row: &ReferenceRow) -> Result<Covariance, ModelError> {
-        self.predict(&ModelInput::State(*row))
+    /// The DoFs of one input as gripper commands, largest weight first (what a DoF source
+    /// offers): the eigenvectors of [`Self::predict`]'s label-space covariance, taken as
+    /// commands unchanged, as the original drove its gripper. Labels are unit directions,
+    /// so no linear change of the covariance gives command-space directions: under the
+    /// original weighting ([`LabelWeighting::convert`] to unit weights) the grasp, weighted
+    /// 5000, would always come last, whatever the model predicts. Taken as they are, the
+    /// forward and sideways parts are exact, the rotation part is 50/70 of the label's.
+    pub fn predict_dofs(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
+        Ok(self.predict(input)?.dof_set(SignRule::default(), None))
     }
 
-    /// The covariance of one input in command space. An image must come with an image
-    /// model of its size.
+    /// The covariance of one input in the model's label space. An image must come with an
+    /// image model of its size.
     pub fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
         let config = &self.spec.model;
         let values = match input {
@@ -243,13 +248,8 @@ impl TrainedModel {
             TensorData::new(values, [1, config.input_len()]),
             &self.device,
         );
-        let covariance = self
-            .forward(inputs)?
+        self.forward(inputs)?
             .pop()
-            .ok_or_else(|| ModelError::BadOutput("no output".into()))?;
-        self.spec
-            .weighting
-            .convert(&covariance, &LabelWeighting::UNIT)
-            .map_err(|e| ModelError::BadOutput(e.to_string()))
+            .ok_or_else(|| ModelError::BadOutput("no output".into()))
     }
 }

@@ -38,7 +38,7 @@ pub use scene::{
 };
 pub use state::GripperState;
 pub use task::{
-    BoxDelivered, BoxGrasped, BoxReleased, DEFAULT_DELIVERY_RADIUS, DeliveryRadius,
+    BoxDelivered, BoxGrasped, BoxReleased, Completion, DEFAULT_DELIVERY_RADIUS, DeliveryRadius,
     EpisodeComplete, TaskProgress,
 };
 
@@ -77,6 +77,8 @@ pub struct SimPlugin {
     pub spikes: bool,
     /// Delivery radius around the goal, px.
     pub delivery_radius: f32,
+    /// When a run is complete.
+    pub completion: Completion,
 }
 
 impl Default for SimPlugin {
@@ -87,6 +89,7 @@ impl Default for SimPlugin {
             seed: 0,
             spikes: false,
             delivery_radius: DEFAULT_DELIVERY_RADIUS,
+            completion: Completion::default(),
         }
     }
 }
@@ -117,6 +120,7 @@ impl Plugin for SimPlugin {
         })
         .insert_resource(Time::<Fixed>::from_hz(self.step_hz))
         .insert_resource(DeliveryRadius(self.delivery_radius))
+        .insert_resource(self.completion)
         .add_message::<BoxGrasped>()
         .add_message::<BoxReleased>()
         .add_message::<BoxDelivered>()

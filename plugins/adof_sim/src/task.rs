@@ -1,11 +1,18 @@
-//! Task progress: a box is *held* while it touches both fingers, *delivered* while its
+//! Task progress: a box is *held* while it touches both fingers (within [`TOUCH_PX`]), *delivered* while its
 //! centre is within the delivery radius of the goal and it is not held; the episode is
-//! complete when both boxes are delivered at once. Changes are sent as messages.
+//! complete when both boxes have been delivered ([`Completion::EachDelivered`], the
+//! default) or are delivered at once ([`Completion::BothAtOnce`]). Changes are sent as
+//! messages.
 
 use bevy::prelude::*;
-use bevy_rapier2d::prelude::CollidingEntities;
+use bevy_rapier2d::parry::math::Pose;
+use bevy_rapier2d::parry::query::distance;
+use bevy_rapier2d::prelude::Collider;
 
 use crate::scene::{SceneClock, SceneEntities};
+
+/// A box counts as touching a finger up to this gap between their shapes, px.
+pub const TOUCH_PX: f32 = 1.0;
 
 /// Default delivery radius: the goal's radius (10 px) plus half the large box (15 px), so
 /// a delivered box covers the goal marker's centre region.
@@ -21,14 +28,43 @@ impl Default for DeliveryRadius {
     }
 }
 
+/// When a run is complete.
+#[derive(
+    Resource, Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Completion {
+    /// Each box has been delivered once since the reset (pushing it off the goal later
+    /// does not undo it): the user brings one box, then the other.
+    #[default]
+    EachDelivered,
+    /// Both boxes lie on the goal at the same time (a packing task on top: the second
+    /// box must be placed without pushing the first off).
+    BothAtOnce,
+}
+
+impl Completion {
+    /// The rule by its settings name (`each-delivered`, `both-at-once`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "each-delivered" => Some(Self::EachDelivered),
+            "both-at-once" => Some(Self::BothAtOnce),
+            _ => None,
+        }
+    }
+}
+
 /// Per-scene progress towards the goal.
 #[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TaskProgress {
     /// Whether each box is held between both fingers.
     pub held: [bool; 2],
-    /// Whether each box is delivered.
+    /// Whether each box is delivered (on the goal, not held) now.
     pub delivered: [bool; 2],
-    /// Step at which both boxes were first delivered together.
+    /// Whether each box counts as done under the [`Completion`] rule: delivered at some
+    /// time since the reset, or delivered now.
+    pub done: [bool; 2],
+    /// Step at which the run became complete (both boxes done).
     pub completed_at: Option<u64>,
 }
 
@@ -59,7 +95,7 @@ pub struct BoxDelivered {
     pub box_index: usize,
 }
 
-/// Both boxes are delivered: the episode is complete.
+/// Both boxes are done (see [`Completion`]): the episode is complete.
 #[derive(Message, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct EpisodeComplete {
     /// The scene.
@@ -85,8 +121,9 @@ pub(crate) struct TaskMessages<'w> {
 
 pub(crate) fn track_task(
     radius: Res<DeliveryRadius>,
+    completion: Res<Completion>,
     mut scenes: Query<(Entity, &SceneEntities, &SceneClock, &mut TaskProgress)>,
-    boxes: Query<(&Transform, &CollidingEntities)>,
+    bodies: Query<(&Transform, &Collider)>,
     transforms: Query<&Transform>,
     mut messages: TaskMessages,
 ) {
@@ -96,10 +133,16 @@ pub(crate) fn track_task(
         };
         let mut next = *progress;
         for (box_index, &entity) in parts.boxes.iter().enumerate() {
-            let Ok((transform, touching)) = boxes.get(entity) else {
+            let Ok((transform, shape)) = bodies.get(entity) else {
                 continue;
             };
-            let held = parts.fingers.iter().all(|&f| touching.contains(f));
+            // Measured on the shapes rather than taken from contact events, which a
+            // resting box stops receiving while the fingers open.
+            let held = parts.fingers.iter().all(|&f| {
+                bodies.get(f).is_ok_and(|(finger, finger_shape)| {
+                    gap(transform, shape, finger, finger_shape) <= TOUCH_PX
+                })
+            });
             let near = transform
                 .translation
                 .truncate()
@@ -107,6 +150,10 @@ pub(crate) fn track_task(
                 <= radius.0;
             next.held[box_index] = held;
             next.delivered[box_index] = near && !held;
+            next.done[box_index] = match *completion {
+                Completion::EachDelivered => progress.done[box_index] || next.delivered[box_index],
+                Completion::BothAtOnce => next.delivered[box_index],
+            };
             if held && !progress.held[box_index] {
                 messages.grasped.write(BoxGrasped { scene, box_index });
             }
@@ -117,7 +164,7 @@ pub(crate) fn track_task(
                 messages.delivered.write(BoxDelivered { scene, box_index });
             }
         }
-        if next.completed_at.is_none() && next.delivered.iter().all(|&d| d) {
+        if next.completed_at.is_none() && next.done.iter().all(|&d| d) {
             next.completed_at = Some(clock.steps);
             messages.complete.write(EpisodeComplete {
                 scene,
@@ -126,4 +173,10 @@ pub(crate) fn track_task(
         }
         progress.set_if_neq(next);
     }
+}
+
+/// The distance between two colliders' shapes at their transforms (0 when they overlap).
+fn gap(a: &Transform, a_shape: &Collider, b: &Transform, b_shape: &Collider) -> f32 {
+    let pose = |t: &Transform| Pose::new(t.translation.truncate(), t.rotation.to_scaled_axis().z);
+    distance(&pose(a), &*a_shape.raw, &pose(b), &*b_shape.raw).unwrap_or(f32::INFINITY)
 }

@@ -162,7 +162,7 @@ fn describe(
             observation.revision
         );
     }
-    let delivered = progress.delivered.iter().filter(|&&d| d).count();
+    let delivered = progress.done.iter().filter(|&&d| d).count();
     let _ = write!(text, "Run: {run_s:.1} s   boxes delivered: {delivered}/2");
     if progress.completed_at.is_some() {
         let _ = write!(text, "   complete");

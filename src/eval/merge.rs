@@ -1,0 +1,112 @@
+//! `adof eval-merge DIR...`: joins the folders of a sharded `adof eval` run into one
+//! report. Every folder must hold a shard of the same run (same `run.json` but for the
+//! shard) and together they must hold each shard exactly once; the episodes are put back
+//! in the order of the unsharded run, so the merged report equals the unsharded one.
+
+use std::path::PathBuf;
+
+use adof_eval::EpisodeResult;
+
+use super::{RunInfo, print_summary, read_csv, summarize, write_outputs};
+
+/// Options of `adof eval-merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeOptions {
+    /// The shard folders (each with `run.json` and `episodes.csv`).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the merged report.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn read_info(dir: &std::path::Path) -> Result<RunInfo, String> {
+    let path = dir.join("run.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads and checks the shard folders; returns the run (without shard) and its episodes
+/// in the unsharded order.
+pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(RunInfo, Vec<EpisodeResult>), String> {
+    let mut parts = Vec::new();
+    for dir in dirs {
+        parts.push((dir, read_info(dir)?, read_csv(&dir.join("episodes.csv"))?));
+    }
+    let Some((first_dir, first, _)) = parts.first() else {
+        return Err("no folders to merge".into());
+    };
+    let whole = RunInfo {
+        shard: None,
+        ..first.clone()
+    };
+    let count = first.shard.map_or(1, |s| s.count);
+    let mut slices: Vec<Option<Vec<EpisodeResult>>> = vec![None; count];
+    for (dir, info, rows) in &parts {
+        let same_run = RunInfo {
+            shard: None,
+            ..info.clone()
+        } == whole;
+        if !same_run || info.shard.map_or(1, |s| s.count) != count {
+            return Err(format!(
+                "{}: another run than {} (run.json differs)",
+                dir.display(),
+                first_dir.display()
+            ));
+        }
+        let index = info.shard.map_or(0, |s| s.index);
+        if slices[index].replace(rows.clone()).is_some() {
+            return Err(format!(
+                "{}: shard {index}/{count} given twice",
+                dir.display()
+            ));
+        }
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|&i| slices[i].is_none())
+        .map(|i| format!("{i}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("missing shards: {}", missing.join(", ")));
+    }
+    // Shard i holds episodes i, i + N, ...: deal them back in turn.
+    let mut queues: Vec<std::vec::IntoIter<EpisodeResult>> = slices
+        .into_iter()
+        .map(|s| s.unwrap_or_default().into_iter())
+        .collect();
+    let mut merged = Vec::new();
+    'deal: loop {
+        for queue in &mut queues {
+            match queue.next() {
+                Some(row) => merged.push(row),
+                None => break 'deal,
+            }
+        }
+    }
+    if queues.iter_mut().any(|q| q.next().is_some()) {
+        return Err("the shards' episode counts do not fit one run".into());
+    }
+    Ok((whole, merged))
+}
+
+/// Runs `adof eval-merge`.
+pub fn run_merge(options: &MergeOptions) -> Result<(), String> {
+    let (info, results) = merge_dirs(&options.dirs)?;
+    let summary = summarize(&results);
+    if let Some(dir) = &options.out {
+        write_outputs(dir, &info, &results, &summary)?;
+    }
+    if options.json {
+        return crate::print_json(&summary);
+    }
+    println!(
+        "{} episodes from {} folders",
+        results.len(),
+        options.dirs.len()
+    );
+    print_summary(&summary);
+    Ok(())
+}

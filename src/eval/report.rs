@@ -1,0 +1,299 @@
+//! The report of an evaluation: the summary per option (success, times with 95 %
+//! intervals, mode switches, idle share), paired t-tests of the adaptive options against
+//! options 2 and 3 on the same seeds, the episode CSV (written and read back, for merging
+//! shards) and a PNG of the completion-time distributions.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use adof_eval::EpisodeResult;
+use adof_eval::stats::{PairedTest, mean, mean_interval_95, median, paired_t_test};
+use plotters::style::RGBColor;
+use serde::Serialize;
+
+use crate::plot::{LinePlot, Series};
+
+/// The figures of one option.
+#[derive(Debug, Clone, Serialize)]
+pub struct OptionSummary {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Share completed within the time limit.
+    pub success_rate: f64,
+    /// Mean completion time (the limit for failures), s.
+    pub mean_time_s: f64,
+    /// Its 95 % interval.
+    pub mean_time_95_s: [f64; 2],
+    /// Median completion time, s.
+    pub median_time_s: f64,
+    /// Mean mode switches per episode.
+    pub mode_switches: f64,
+    /// Mean share of the time without input.
+    pub idle_share: f64,
+    /// Mean button presses per episode.
+    pub button_presses: f64,
+    /// Mean path length of the gripper, px.
+    pub path_length_px: f64,
+}
+
+/// One paired comparison (`a` against `b` on the same seeds and users).
+#[derive(Debug, Clone, Serialize)]
+pub struct PairedComparison {
+    /// The option tested.
+    pub a: String,
+    /// The option it is compared with.
+    pub b: String,
+    /// Pairs (episodes run with both options).
+    pub pairs: usize,
+    /// Mean of time(a) - time(b), s.
+    pub mean_diff_s: f64,
+    /// SD of the differences, s.
+    pub sd_diff_s: f64,
+    /// t statistic.
+    pub t: f64,
+    /// Degrees of freedom.
+    pub df: f64,
+    /// Two-sided p.
+    pub p: f64,
+    /// One-sided p for "a is faster".
+    pub p_faster: f64,
+    /// Mean time of a over mean time of b.
+    pub time_ratio: f64,
+}
+
+/// The report: per option and the paired tests.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalSummary {
+    /// Keyed by option number.
+    pub options: BTreeMap<String, OptionSummary>,
+    /// Each adaptive option against option 2 (and against option 3 where it ran).
+    pub paired: Vec<PairedComparison>,
+}
+
+fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
+    let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
+    let share =
+        |f: &dyn Fn(&EpisodeResult) -> f64| mean(&rows.iter().map(|r| f(r)).collect::<Vec<_>>());
+    OptionSummary {
+        episodes: rows.len(),
+        success_rate: share(&|r| f64::from(u8::from(r.success))),
+        mean_time_s: mean(&times),
+        mean_time_95_s: mean_interval_95(&times),
+        median_time_s: median(&times),
+        mode_switches: share(&|r| r.mode_switches as f64),
+        idle_share: share(&|r| r.idle_share),
+        button_presses: share(&|r| r.button_presses as f64),
+        path_length_px: share(&|r| r.path_length_px),
+    }
+}
+
+/// The paired test of option `a` against `b` over the (user, seed) pairs both ran.
+fn compare(results: &[EpisodeResult], a: u8, b: u8) -> Option<PairedComparison> {
+    let time_of = |option: u8| -> BTreeMap<(String, u64), f64> {
+        results
+            .iter()
+            .filter(|r| r.option == option)
+            .map(|r| ((r.user.clone(), r.seed), r.time_s))
+            .collect()
+    };
+    let baseline = time_of(b);
+    let (ta, tb): (Vec<f64>, Vec<f64>) = time_of(a)
+        .iter()
+        .filter_map(|(key, t)| baseline.get(key).map(|u| (*t, *u)))
+        .unzip();
+    let PairedTest {
+        mean_diff,
+        sd_diff,
+        t,
+        df,
+        p,
+        p_less,
+        ..
+    } = paired_t_test(&ta, &tb)?;
+    Some(PairedComparison {
+        a: a.to_string(),
+        b: b.to_string(),
+        pairs: ta.len(),
+        mean_diff_s: mean_diff,
+        sd_diff_s: sd_diff,
+        t,
+        df,
+        p,
+        p_faster: p_less,
+        time_ratio: mean(&ta) / mean(&tb),
+    })
+}
+
+/// The summary of `results`.
+pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
+    let mut by_option: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
+    for row in results {
+        by_option.entry(row.option).or_default().push(row);
+    }
+    let options = by_option
+        .iter()
+        .map(|(option, rows)| (option.to_string(), option_summary(rows)))
+        .collect();
+    let paired = [2, 3]
+        .into_iter()
+        .flat_map(|b| [(4, b), (5, b)])
+        .filter(|(a, b)| by_option.contains_key(a) && by_option.contains_key(b))
+        .filter_map(|(a, b)| compare(results, a, b))
+        .collect();
+    EvalSummary { options, paired }
+}
+
+/// The header of `episodes.csv`.
+pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase";
+
+/// Writes one CSV row per episode (numbers in full, so reading them back is exact).
+pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> Result<(), String> {
+    let mut text = format!("{CSV_HEADER}\n");
+    for r in results {
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.option,
+            r.user,
+            r.seed,
+            r.success,
+            r.time_s,
+            r.first_delivery_s.map_or(String::new(), |t| t.to_string()),
+            r.mode_switches,
+            r.idle_share,
+            r.button_presses,
+            r.path_length_px,
+            r.final_phase
+        ));
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
+pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, header)) if header.trim() == CSV_HEADER => {}
+        _ => {
+            return Err(format!(
+                "{}:1: expected the header `{CSV_HEADER}`",
+                path.display()
+            ));
+        }
+    }
+    let columns: Vec<&str> = CSV_HEADER.split(',').collect();
+    lines
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(index, line)| {
+            let fields: Vec<&str> = line.trim().split(',').collect();
+            let at = |column: usize| {
+                format!(
+                    "{}:{}: column {}",
+                    path.display(),
+                    index + 1,
+                    columns[column]
+                )
+            };
+            if fields.len() != columns.len() {
+                return Err(format!(
+                    "{}:{}: {} fields, expected {}",
+                    path.display(),
+                    index + 1,
+                    fields.len(),
+                    columns.len()
+                ));
+            }
+            fn parse<T: std::str::FromStr>(text: &str, at: String) -> Result<T, String> {
+                text.parse()
+                    .map_err(|_| format!("{at}: cannot read `{text}`"))
+            }
+            Ok(EpisodeResult {
+                option: parse(fields[0], at(0))?,
+                user: fields[1].to_string(),
+                seed: parse(fields[2], at(2))?,
+                success: parse(fields[3], at(3))?,
+                time_s: parse(fields[4], at(4))?,
+                first_delivery_s: match fields[5] {
+                    "" => None,
+                    text => Some(parse(text, at(5))?),
+                },
+                mode_switches: parse(fields[6], at(6))?,
+                idle_share: parse(fields[7], at(7))?,
+                button_presses: parse(fields[8], at(8))?,
+                path_length_px: parse(fields[9], at(9))?,
+                final_phase: fields[10].to_string(),
+            })
+        })
+        .collect()
+}
+
+const COLOURS: [RGBColor; 5] = [
+    RGBColor(120, 120, 120),
+    RGBColor(214, 39, 40),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
+
+/// A PNG of the completion-time distributions: per option, the share of episodes
+/// completed by each time (the curve ends at the success rate).
+pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result<(), String> {
+    let mut by_option: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
+    for row in results {
+        by_option.entry(row.option).or_default().push(row);
+    }
+    let series = by_option
+        .iter()
+        .map(|(&option, rows)| {
+            let mut times: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.success)
+                .map(|r| r.time_s)
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let n = rows.len() as f64;
+            let mut points = vec![(0.0, 0.0)];
+            for (i, &t) in times.iter().enumerate() {
+                points.push((t, i as f64 / n));
+                points.push((t, (i + 1) as f64 / n));
+            }
+            let limit = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
+            points.push((limit, times.len() as f64 / n));
+            Series {
+                name: format!("option {option}"),
+                points,
+                colour: COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()],
+            }
+        })
+        .collect();
+    LinePlot {
+        title: title.to_string(),
+        x_label: "completion time (s)".into(),
+        y_label: "share of episodes completed".into(),
+        series,
+    }
+    .save(path)
+}
+
+/// Prints the summary as text.
+pub fn print_summary(summary: &EvalSummary) {
+    for (option, s) in &summary.options {
+        println!(
+            "option {option}: {} episodes, success {:.1} %, time mean {:.1} s [{:.1}, {:.1}], median {:.1} s, {:.1} mode switches, idle {:.0} %",
+            s.episodes,
+            100.0 * s.success_rate,
+            s.mean_time_s,
+            s.mean_time_95_s[0],
+            s.mean_time_95_s[1],
+            s.median_time_s,
+            s.mode_switches,
+            100.0 * s.idle_share
+        );
+    }
+    for p in &summary.paired {
+        println!(
+            "option {} vs {}: {:.2}x the time, mean difference {:.1} s (SD {:.1}), t {:.2}, df {}, p {:.4} (one-sided, {} faster: {:.4})",
+            p.a, p.b, p.time_ratio, p.mean_diff_s, p.sd_diff_s, p.t, p.df, p.p, p.a, p.p_faster
+        );
+    }
+}
