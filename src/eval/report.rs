@@ -124,12 +124,18 @@ fn compare(results: &[EpisodeResult], a: u8, b: u8) -> Option<PairedComparison> 
     })
 }
 
+/// `results` grouped by option, in option order.
+fn by_option(results: &[EpisodeResult]) -> BTreeMap<u8, Vec<&EpisodeResult>> {
+    let mut groups: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
+    for row in results {
+        groups.entry(row.option).or_default().push(row);
+    }
+    groups
+}
+
 /// The summary of `results`.
 pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
-    let mut by_option: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
-    for row in results {
-        by_option.entry(row.option).or_default().push(row);
-    }
+    let by_option = by_option(results);
     let options = by_option
         .iter()
         .map(|(option, rows)| (option.to_string(), option_summary(rows)))
@@ -238,10 +244,7 @@ const COLOURS: [RGBColor; 5] = [
 /// A PNG of the completion-time distributions: per option, the share of episodes
 /// completed by each time (the curve ends at the success rate).
 pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result<(), String> {
-    let mut by_option: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
-    for row in results {
-        by_option.entry(row.option).or_default().push(row);
-    }
+    let by_option = by_option(results);
     let series = by_option
         .iter()
         .map(|(&option, rows)| {

@@ -45,8 +45,9 @@ impl UserProfile {
             decision_interval_s: 0.1,
             noise: 0.05,
             tap_period_s: 0.2,
-            policy: PolicyConfig::for_delay(0.25),
+            policy: PolicyConfig::default(),
         }
+        .with_gains_for_its_delay()
     }
 
     /// A new user: slower and noisier.
@@ -57,7 +58,22 @@ impl UserProfile {
             decision_interval_s: 0.3,
             noise: 0.2,
             tap_period_s: 0.4,
-            policy: PolicyConfig::for_delay(0.65),
+            policy: PolicyConfig::default(),
+        }
+        .with_gains_for_its_delay()
+    }
+
+    /// The time from seeing to acting on average: the reaction time plus half the
+    /// decision interval.
+    pub fn delay_s(&self) -> f64 {
+        self.reaction_s + self.decision_interval_s / 2.0
+    }
+
+    /// This profile with the policy's gains set for its delay ([`PolicyConfig::for_delay`]).
+    pub fn with_gains_for_its_delay(self) -> Self {
+        Self {
+            policy: PolicyConfig::for_delay(self.delay_s()),
+            ..self
         }
     }
 

@@ -92,12 +92,7 @@ pub struct Finger {
 
 /// One of the two boxes; `index` 0 is the small one.
 #[derive(Component, Debug, Clone, Copy)]
-#[require(
-    RigidBody::Dynamic,
-    Velocity,
-    CollidingEntities,
-    ActiveEvents::COLLISION_EVENTS
-)]
+#[require(RigidBody::Dynamic, Velocity)]
 pub struct SimBox {
     /// 0 for the small box, 1 for the large.
     pub index: usize,
