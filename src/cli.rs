@@ -1,5 +1,6 @@
 //! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
-//! `adof dofs pca`, `adof train`, `adof score`.
+//! `adof dofs pca`, `adof train`, `adof score`, `adof eval`, `adof replay`, `adof study`,
+//! `adof study-report`.
 
 use std::process::ExitCode;
 
@@ -33,6 +34,12 @@ pub enum Command {
     Eval(crate::eval::EvalOptions),
     /// Join the folders of a sharded `adof eval` run into one report.
     EvalMerge(crate::eval::MergeOptions),
+    /// Play a recorded session log back and check that its poses are reproduced.
+    Replay(crate::replay::ReplayOptions),
+    /// The user study protocol for one participant (a person, or simulated headless).
+    Study(crate::study::StudyOptions),
+    /// Ratings, times and the paired t-tests over a study's participants, and a PNG.
+    StudyReport(crate::study::ReportOptions),
     /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
@@ -77,6 +84,7 @@ fn run_demo(options: crate::demo::DemoOptions) -> Result<(), String> {
         .add_plugins(crate::demo::DemoPlugin {
             options,
             windowed: true,
+            recording: true,
         })
         .run();
     match exit {
@@ -105,6 +113,9 @@ pub fn run() -> ExitCode {
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
         Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),
+        Some(Command::Replay(options)) => crate::replay::run_replay(&options),
+        Some(Command::Study(options)) => crate::study::run_study(&options),
+        Some(Command::StudyReport(options)) => crate::study::run_report(&options),
         Some(Command::Settings { out }) => adof_control::ControlSettings::default()
             .save(&out)
             .map_err(|e| format!("{}: {e}", out.display())),

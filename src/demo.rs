@@ -17,6 +17,7 @@ use adof_sim::{ObservationSettings, ObservationSource};
 use adof_vision::VisionPlugin;
 
 use crate::panel::SettingsPanelPlugin;
+use crate::recording::DemoRecordingPlugin;
 use adof_viz::{Notices, VizPlugin};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
@@ -64,6 +65,12 @@ pub struct DemoOptions {
     /// Save a screenshot (PNG) just before closing (with --exit-after).
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
+    /// Start recording at once (F3 or the Record button start and stop it).
+    #[arg(long)]
+    pub record: bool,
+    /// Where recordings go (default `recordings`).
+    #[arg(long)]
+    pub record_to: Option<PathBuf>,
 }
 
 /// The scene, control, drawing and the demo's own behaviour.
@@ -73,6 +80,8 @@ pub struct DemoPlugin {
     pub options: DemoOptions,
     /// Open a window (else: no window, no GPU, a few frames for tests).
     pub windowed: bool,
+    /// The recorder with its button (F3); off where the app records on its own (study).
+    pub recording: bool,
 }
 
 /// A fixed DoF set the demo gives every gripper (`--dofs`), and its name; `None` when it
@@ -200,6 +209,17 @@ impl Plugin for DemoPlugin {
         if self.windowed {
             // Also when the rasterizer draws: the panel can switch to the camera.
             app.add_plugins(VisionPlugin::default());
+        }
+        if self.recording {
+            app.add_plugins(DemoRecordingPlugin {
+                folder: self
+                    .options
+                    .record_to
+                    .clone()
+                    .unwrap_or_else(|| PathBuf::from("recordings")),
+                start: self.options.record,
+                ui: true,
+            });
         }
         app.add_plugins(SettingsPanelPlugin {
             save_to: self

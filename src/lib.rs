@@ -11,7 +11,11 @@ pub mod eval;
 #[cfg(feature = "window")]
 pub mod panel;
 pub mod plot;
+#[cfg(feature = "window")]
+pub mod recording;
+pub mod replay;
 pub mod score;
+pub mod study;
 pub mod train;
 
 use std::path::{Path, PathBuf};

@@ -34,6 +34,33 @@ pub struct LinePlot {
     pub series: Vec<Series>,
 }
 
+impl Series {
+    /// The share of `runs` runs completed by each time: a step up at each of the
+    /// `completion_times_s` (of the successful runs), flat to `limit_s` (the curve ends at
+    /// the success rate).
+    pub fn completion(
+        name: String,
+        colour: RGBColor,
+        mut completion_times_s: Vec<f64>,
+        runs: usize,
+        limit_s: f64,
+    ) -> Self {
+        completion_times_s.sort_by(f64::total_cmp);
+        let n = runs.max(1) as f64;
+        let mut points = vec![(0.0, 0.0)];
+        for (i, &t) in completion_times_s.iter().enumerate() {
+            points.push((t, i as f64 / n));
+            points.push((t, (i + 1) as f64 / n));
+        }
+        points.push((limit_s, completion_times_s.len() as f64 / n));
+        Self {
+            name,
+            points,
+            colour,
+        }
+    }
+}
+
 const SIZE: (u32, u32) = (900, 560);
 
 impl LinePlot {

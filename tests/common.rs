@@ -96,3 +96,11 @@ pub static ASYNC_POOL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 pub fn async_pool_turn() -> std::sync::MutexGuard<'static, ()> {
     ASYNC_POOL.lock().unwrap_or_else(|e| e.into_inner())
 }
+
+/// A fresh, empty folder for this test process under the system's temporary folder.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("adof-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a scratch folder");
+    dir
+}

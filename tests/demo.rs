@@ -13,6 +13,7 @@ fn demo_app(options: DemoOptions) -> App {
     app.add_plugins(DemoPlugin {
         options,
         windowed: false,
+        recording: true,
     });
     // One fixed step per frame, whatever the wall clock says.
     app.insert_resource(bevy::time::TimeUpdateStrategy::FixedTimesteps(1));

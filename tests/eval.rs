@@ -180,6 +180,13 @@ fn t_distribution_and_paired_test_match_published_values() {
     assert!(test.p_less > 0.99);
     assert!(paired_t_test(&b, &a).unwrap().p_less < 0.01);
     assert!(paired_t_test(&a, &b[..4]).is_none());
+    // Equal pairs: t = 0, nothing either way.
+    let same = paired_t_test(&a, &a).unwrap();
+    assert_eq!((same.t, same.p, same.p_less), (0.0, 1.0, 0.5));
+    // Equal differences: infinite t, and p in its direction.
+    let shifted: Vec<f64> = a.iter().map(|v| v + 1.0).collect();
+    let sure = paired_t_test(&a, &shifted).unwrap();
+    assert_eq!((sure.p, sure.p_less), (0.0, 0.0));
     assert_eq!(median(&[3.0, 1.0, 2.0, 10.0]), 2.5);
     let [low, high] = mean_interval_95(&b);
     assert!((low - 1.036_757).abs() < 1e-5 && (high - 4.963_243).abs() < 1e-5);

@@ -10,8 +10,10 @@ mod devices;
 mod eval;
 mod infer;
 mod learn;
+mod recording;
 mod reference_data;
 mod replay;
 mod scene;
+mod study;
 #[cfg(feature = "window")]
 mod vision;

@@ -53,7 +53,7 @@ fn hash_after(seed: u64, steps: usize) -> u64 {
 
 /// Update after a deliberate change of the simulation: run the test and paste the
 /// printed hash here.
-const PINNED_HASH_SEED_7_600_STEPS: u64 = 1365086845332183452;
+const PINNED_HASH_SEED_7_600_STEPS: u64 = 13736674830127297696;
 
 #[test]
 fn same_seed_same_episode_and_pinned_hash() {

@@ -248,25 +248,19 @@ pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result
     let series = by_option
         .iter()
         .map(|(&option, rows)| {
-            let mut times: Vec<f64> = rows
+            let times: Vec<f64> = rows
                 .iter()
                 .filter(|r| r.success)
                 .map(|r| r.time_s)
                 .collect();
-            times.sort_by(f64::total_cmp);
-            let n = rows.len() as f64;
-            let mut points = vec![(0.0, 0.0)];
-            for (i, &t) in times.iter().enumerate() {
-                points.push((t, i as f64 / n));
-                points.push((t, (i + 1) as f64 / n));
-            }
             let limit = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
-            points.push((limit, times.len() as f64 / n));
-            Series {
-                name: format!("option {option}"),
-                points,
-                colour: COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()],
-            }
+            Series::completion(
+                format!("option {option}"),
+                COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()],
+                times,
+                rows.len(),
+                limit,
+            )
         })
         .collect();
     LinePlot {

@@ -34,6 +34,16 @@ impl Default for GamepadSettings {
     }
 }
 
+/// Sections of the settings file that belong to the application, not to the control
+/// settings: parsing skips them and saving keeps them.
+pub const APP_SECTIONS: [&str; 1] = ["study"];
+
+/// The 1-based line where `key = ...` is set inside `[section]` (top level for `None`) of a
+/// settings file's `text`; 0 if not found. For error messages about the file.
+pub fn settings_line(text: &str, section: Option<&str>, key: &str) -> usize {
+    line_of(text, section, key)
+}
+
 /// Everything the control plugin can be told; `Default` is the original's behaviour.
 #[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControlSettings {
@@ -158,9 +168,22 @@ impl ControlSettings {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Writes the settings to `path`.
+    /// Writes the settings to `path`, keeping the application's own sections
+    /// ([`APP_SECTIONS`]) of the file there.
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, self.to_toml())
+        let mut text = self.to_toml();
+        let existing = std::fs::read_to_string(path).unwrap_or_default();
+        if let Ok(table) = existing.parse::<toml::Table>() {
+            let kept: toml::Table = table
+                .into_iter()
+                .filter(|(key, _)| APP_SECTIONS.contains(&key.as_str()))
+                .collect();
+            if !kept.is_empty() {
+                text.push('\n');
+                text.push_str(&toml::to_string_pretty(&kept).unwrap_or_default());
+            }
+        }
+        std::fs::write(path, text)
     }
 
     /// Reads settings from `path`: every valid entry applies, every bad one is reported
@@ -225,6 +248,8 @@ impl ControlSettings {
                 "model" => reader.read(None, key, value, &mut settings.model),
                 "observation" => reader.read(None, key, value, &mut settings.observation),
                 "spikes" => reader.read(None, key, value, &mut settings.spikes),
+                // Read by the application (e.g. the study protocol), not by this crate.
+                _ if APP_SECTIONS.contains(&key.as_str()) => {}
                 _ => reader.report(None, key, "unknown setting".into()),
             }
         }

@@ -63,7 +63,12 @@ pub fn paired_t_test(a: &[f64], b: &[f64]) -> Option<PairedTest> {
     let diffs: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
     let (mean_diff, sd_diff) = (mean(&diffs), sample_sd(&diffs));
     let df = diffs.len() as f64 - 1.0;
-    let t = mean_diff / (sd_diff / (diffs.len() as f64).sqrt());
+    // No difference at all (every pair equal) is t = 0, not 0 / 0.
+    let t = if mean_diff == 0.0 && sd_diff == 0.0 {
+        0.0
+    } else {
+        mean_diff / (sd_diff / (diffs.len() as f64).sqrt())
+    };
     let p = if t.is_finite() {
         2.0 * (1.0 - t_cdf(t.abs(), df))
     } else if mean_diff == 0.0 {

@@ -15,6 +15,7 @@ pub mod frames;
 mod hash;
 pub mod headless;
 mod layout;
+mod link;
 mod observation;
 pub mod random_commands;
 mod scene;
@@ -55,7 +56,8 @@ pub mod prelude {
 pub enum SimSystems {
     /// Write each gripper's [`GripperCommand`] here (devices, simulated users, tests).
     Input,
-    /// Commands become velocities and motors; floor friction; spike colliders.
+    /// Commands become velocities and motors; floor friction; spike colliders; bodies of
+    /// new scenes are created (in a fixed order).
     Actuate,
     /// After the physics step: bodies are clamped inside the arena.
     Constrain,
@@ -147,7 +149,10 @@ impl Plugin for SimPlugin {
                     actuation::drive_gripper,
                     actuation::drive_fingers,
                     actuation::apply_floor_friction,
+                    link::create_bodies_in_order
+                        .run_if(any_with_component::<link::AwaitingPhysics>),
                 )
+                    .chain()
                     .in_set(SimSystems::Actuate),
                 arena::keep_inside_arena.in_set(SimSystems::Constrain),
                 (task::advance_clock, state::observe_state, task::track_task)

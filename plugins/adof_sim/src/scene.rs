@@ -148,8 +148,18 @@ fn density_per_px2(kg_per_m2: f32) -> ColliderMassProperties {
     ColliderMassProperties::Density(mass_kg(kg_per_m2, 1.0))
 }
 
+/// A part of `scene`. Its physics body is created later, by [`crate::link`], in a fixed
+/// order.
 fn part(scene: Entity) -> impl Bundle {
-    (InScene(scene), RapierContextEntityLink(scene))
+    InScene(scene)
+}
+
+/// `transform` with the matching `GlobalTransform` (parts are top-level entities).
+/// bevy_rapier creates a body at its `GlobalTransform`; without it a part spawned after
+/// the frame's transform propagation would start at the origin for a step, and the
+/// physics world would depend on when in the frame the scene was spawned.
+fn placed(transform: Transform) -> (Transform, GlobalTransform) {
+    (transform, GlobalTransform::from(transform))
 }
 
 /// The gripper at `pose`.
@@ -159,7 +169,7 @@ pub fn gripper(scene: Entity, pose: Pose2) -> impl Bundle {
         Gripper,
         part(scene),
         Collider::cuboid(GRIPPER_SIZE[0] / 2.0, GRIPPER_SIZE[1] / 2.0),
-        pose.to_transform(2.0),
+        placed(pose.to_transform(2.0)),
     )
 }
 
@@ -189,7 +199,7 @@ pub fn finger(scene: Entity, gripper: Entity, gripper_pose: Pose2, side: f32) ->
         // A finger must follow its motor at any speed; it never sleeps.
         Sleeping::disabled(),
         ImpulseJoint::new(gripper, joint),
-        finger_pose(gripper_pose, side).to_transform(2.0),
+        placed(finger_pose(gripper_pose, side).to_transform(2.0)),
     )
 }
 
@@ -229,7 +239,7 @@ pub fn sim_box(scene: Entity, index: usize, pose: Pose2, spiked: bool) -> impl B
             sleeping: false,
         },
         FloorFriction::for_box(size),
-        pose.to_transform(1.0),
+        placed(pose.to_transform(1.0)),
     )
 }
 
@@ -239,7 +249,7 @@ pub fn goal(scene: Entity, position: Vec2) -> impl Bundle {
         Name::new("Goal"),
         Goal,
         InScene(scene),
-        Pose2::new(position, 0.0).to_transform(0.0),
+        placed(Pose2::new(position, 0.0).to_transform(0.0)),
     )
 }
 
@@ -265,7 +275,7 @@ pub fn walls(scene: Entity) -> [impl Bundle; 4] {
             Wall,
             part(scene),
             Collider::cuboid(half_size.x, half_size.y),
-            Transform::from_translation(centre.extend(0.0)),
+            placed(Transform::from_translation(centre.extend(0.0))),
         )
     })
 }
@@ -294,11 +304,14 @@ pub(crate) fn populate_scene(
     for wall in walls(scene) {
         commands.spawn(wall);
     }
-    commands.entity(scene).insert(SceneEntities {
-        gripper: gripper_id,
-        fingers,
-        boxes,
-        goal: goal_id,
-    });
+    commands.entity(scene).insert((
+        SceneEntities {
+            gripper: gripper_id,
+            fingers,
+            boxes,
+            goal: goal_id,
+        },
+        crate::link::AwaitingPhysics,
+    ));
     Ok(())
 }

@@ -1,0 +1,316 @@
+//! Append-only line files that lose nothing: every line is written to the file as it
+//! comes (a crash or kill leaves every line written so far), lines that cannot be written
+//! (full disk, unwritable folder) wait in memory and are retried, and the file lives under
+//! a `.partial` name until it is finished, when one rename moves it into place.
+
+use std::collections::VecDeque;
+use std::fs::{File, OpenOptions};
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Appended to a file's name while it is being written.
+pub const PARTIAL_SUFFIX: &str = ".partial";
+
+/// `path` with [`PARTIAL_SUFFIX`] appended.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(PARTIAL_SUFFIX);
+    PathBuf::from(name)
+}
+
+/// A text file written line by line under its partial name.
+#[derive(Debug)]
+pub struct LineFile {
+    path: PathBuf,
+    partial: PathBuf,
+    file: Option<File>,
+    /// Bytes known to be in the file: only whole lines.
+    written: u64,
+    /// Lines (with their newline) not written yet, oldest first.
+    pending: VecDeque<String>,
+    error: Option<String>,
+    retry_interval: Duration,
+    next_retry: Option<Instant>,
+    opened_once: bool,
+}
+
+impl LineFile {
+    /// A file that will end up at `path`; nothing is touched until the first write.
+    /// After a failure, writing is tried again at most every `retry_interval`.
+    pub fn new(path: PathBuf, retry_interval: Duration) -> Self {
+        Self {
+            partial: partial_path(&path),
+            path,
+            file: None,
+            written: 0,
+            pending: VecDeque::new(),
+            error: None,
+            retry_interval,
+            next_retry: None,
+            opened_once: false,
+        }
+    }
+
+    /// Where the finished file goes.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Lines waiting in memory because they could not be written yet.
+    pub fn pending_lines(&self) -> usize {
+        self.pending.len()
+    }
+
+    /// The last write error, until a write succeeds again.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// Queues `line` (without its newline) and writes what is queued, unless a retry after
+    /// a failure is not due yet.
+    pub fn push(&mut self, line: &str) {
+        let mut text = String::with_capacity(line.len() + 1);
+        text.push_str(line);
+        text.push('\n');
+        self.pending.push_back(text);
+        if self.next_retry.is_none_or(|at| Instant::now() >= at) {
+            self.flush();
+        }
+    }
+
+    /// Writes what waits in memory if a retry is due.
+    pub fn retry(&mut self) {
+        if !self.pending.is_empty() && self.next_retry.is_none_or(|at| Instant::now() >= at) {
+            self.flush();
+        }
+    }
+
+    /// Writes every queued line now; on failure keeps them queued, cuts the file back to
+    /// its last whole line and records the error.
+    pub fn flush(&mut self) -> Option<&str> {
+        match self.write_pending() {
+            Ok(()) => {
+                self.error = None;
+                self.next_retry = None;
+            }
+            Err(error) => {
+                // Reopened at the last whole line on the next try.
+                self.file = None;
+                self.error = Some(format!("{}: {error}", self.partial.display()));
+                self.next_retry = Some(Instant::now() + self.retry_interval);
+            }
+        }
+        self.error()
+    }
+
+    fn open(&mut self) -> std::io::Result<&mut File> {
+        if self.file.is_none() {
+            if let Some(parent) = self.partial.parent().filter(|p| !p.as_os_str().is_empty()) {
+                std::fs::create_dir_all(parent)?;
+            }
+            let mut options = OpenOptions::new();
+            options.write(true).create(true);
+            // A new file starts empty; a reopened one keeps its whole lines.
+            options.truncate(!self.opened_once);
+            let mut file = options.open(&self.partial)?;
+            if self.opened_once {
+                file.set_len(self.written)?;
+            }
+            file.seek(SeekFrom::Start(self.written))?;
+            self.opened_once = true;
+            self.file = Some(file);
+        }
+        Ok(self.file.as_mut().expect("opened above"))
+    }
+
+    fn write_pending(&mut self) -> std::io::Result<()> {
+        if self.pending.is_empty() && self.file.is_some() {
+            return Ok(());
+        }
+        let written = self.written;
+        self.open()?;
+        let file = self.file.as_mut().expect("opened above");
+        let mut done = 0u64;
+        let mut lines = 0;
+        let mut result = Ok(());
+        for line in &self.pending {
+            if let Err(error) = file.write_all(line.as_bytes()) {
+                // A line written in part is cut off, so the file stays whole lines.
+                let _ = file.set_len(written + done);
+                result = Err(error);
+                break;
+            }
+            done += line.len() as u64;
+            lines += 1;
+        }
+        self.written += done;
+        self.pending.drain(..lines);
+        result
+    }
+
+    /// Writes what is queued, syncs the file to disk and renames it into place. On
+    /// failure the file stays open under its partial name and can be finished later.
+    pub fn finish(&mut self) -> Result<PathBuf, String> {
+        if let Some(error) = self.flush() {
+            return Err(error.to_string());
+        }
+        let sync = self
+            .open()
+            .and_then(|file| file.sync_all())
+            .map_err(|e| format!("{}: {e}", self.partial.display()));
+        sync?;
+        self.file = None;
+        std::fs::rename(&self.partial, &self.path).map_err(|e| {
+            format!(
+                "cannot move {} to {}: {e}",
+                self.partial.display(),
+                self.path.display()
+            )
+        })?;
+        Ok(self.path.clone())
+    }
+}
+
+/// Moves every partial file under `folder` (left by a crash or kill) into place, cut to its
+/// last whole line; returns the files recovered. A name already taken gets `-recovered`.
+pub fn recover_partials(folder: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut recovered = Vec::new();
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return Ok(recovered);
+    };
+    let mut partials: Vec<PathBuf> = entries
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|path| {
+            path.is_file()
+                && path
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.ends_with(PARTIAL_SUFFIX))
+        })
+        .collect();
+    partials.sort();
+    for partial in partials {
+        let bytes = std::fs::read(&partial)?;
+        let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        if whole < bytes.len() {
+            OpenOptions::new()
+                .write(true)
+                .open(&partial)?
+                .set_len(whole as u64)?;
+        }
+        let name = partial.to_string_lossy();
+        let mut target = PathBuf::from(&name[..name.len() - PARTIAL_SUFFIX.len()]);
+        if target.exists() {
+            target = free_name(&target, "recovered");
+        }
+        std::fs::rename(&partial, &target)?;
+        recovered.push(target);
+    }
+    Ok(recovered)
+}
+
+/// `path`, or `stem-tag.ext`, `stem-tag-2.ext`, ... whichever does not exist yet.
+pub fn free_name(path: &Path, tag: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let extension = path.extension().map(|e| e.to_string_lossy().into_owned());
+    let with = |suffix: String| {
+        let name = match &extension {
+            Some(ext) => format!("{stem}{suffix}.{ext}"),
+            None => format!("{stem}{suffix}"),
+        };
+        path.with_file_name(name)
+    };
+    std::iter::once(with(format!("-{tag}")))
+        .chain((2..).map(|i| with(format!("-{tag}-{i}"))))
+        .find(|candidate| !candidate.exists() && !partial_path(candidate).exists())
+        .expect("an unused name")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("adof-sink-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn lines_are_on_disk_as_they_come_and_finish_renames() {
+        let dir = folder("plain");
+        let path = dir.join("a.csv");
+        let mut file = LineFile::new(path.clone(), Duration::ZERO);
+        file.push("one");
+        file.push("two");
+        // Before finishing, the partial file already holds both lines.
+        let partial = std::fs::read_to_string(partial_path(&path)).unwrap();
+        assert_eq!(partial, "one\ntwo\n");
+        assert!(!path.exists());
+        assert_eq!(file.finish().unwrap(), path);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "one\ntwo\n");
+        assert!(!partial_path(&path).exists());
+    }
+
+    #[test]
+    fn a_full_disk_keeps_lines_in_memory_until_writing_works_again() {
+        if !Path::new("/dev/full").exists() {
+            return;
+        }
+        let dir = folder("full");
+        let path = dir.join("b.csv");
+        // The partial name points at /dev/full: every write fails with ENOSPC.
+        std::os::unix::fs::symlink("/dev/full", partial_path(&path)).unwrap();
+        let mut file = LineFile::new(path.clone(), Duration::ZERO);
+        file.push("a");
+        let error = file.error().expect("a write error").to_string();
+        assert!(error.contains("b.csv.partial"), "{error}");
+        assert!(error.to_lowercase().contains("space"), "{error}");
+        // (Retries on /dev/full fail too, on cutting the file back to its whole lines.)
+        file.push("b");
+        file.push("c");
+        assert!(file.error().is_some());
+        assert_eq!(file.pending_lines(), 3);
+        assert!(file.finish().is_err());
+        // Space again: the queued lines land, in order, and the file moves into place.
+        std::fs::remove_file(partial_path(&path)).unwrap();
+        file.push("d");
+        assert_eq!(file.error(), None);
+        assert_eq!(file.finish().unwrap(), path);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "a\nb\nc\nd\n");
+    }
+
+    #[test]
+    fn an_unwritable_folder_is_an_error_naming_the_file() {
+        let dir = folder("unwritable");
+        std::fs::write(dir.join("not-a-folder"), "").unwrap();
+        let path = dir.join("not-a-folder").join("c.csv");
+        let mut file = LineFile::new(path, Duration::from_secs(3600));
+        file.push("x");
+        file.push("y");
+        let error = file.error().expect("an error");
+        assert!(error.contains("c.csv.partial"), "{error}");
+        // Within the retry interval nothing is tried: both lines wait.
+        assert_eq!(file.pending_lines(), 2);
+    }
+
+    #[test]
+    fn recovery_cuts_a_torn_last_line_and_keeps_existing_files() {
+        let dir = folder("recover");
+        std::fs::write(dir.join("s.csv"), "old\n").unwrap();
+        std::fs::write(dir.join("s.csv.partial"), "h\n1\n2").unwrap();
+        std::fs::write(dir.join("t.jsonl.partial"), "{}\n").unwrap();
+        let recovered = recover_partials(&dir).unwrap();
+        assert_eq!(
+            recovered,
+            vec![dir.join("s-recovered.csv"), dir.join("t.jsonl")]
+        );
+        assert_eq!(std::fs::read_to_string(&recovered[0]).unwrap(), "h\n1\n");
+        assert_eq!(std::fs::read_to_string(dir.join("s.csv")).unwrap(), "old\n");
+        assert!(recover_partials(&dir).unwrap().is_empty());
+    }
+}

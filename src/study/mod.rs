@@ -1,0 +1,256 @@
+//! `adof study`: the paper's user study protocol, with a person at the window or a
+//! simulated participant headless, and `adof study-report`, the analysis over all
+//! participants.
+
+pub mod plugin;
+pub mod protocol;
+pub mod report;
+pub mod results;
+#[cfg(feature = "window")]
+pub mod screen;
+pub mod simulated;
+
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use adof_control::{ControlOption, ControlPlugin, ControlSettings};
+use adof_eval::{SimulatedUserPlugin, UserProfile};
+use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
+use adof_record::RecordPlugin;
+use adof_sim::headless::headless_app;
+use adof_sim::{ObservationSettings, SimPlugin};
+use bevy::prelude::*;
+
+use crate::study::plugin::{Study, StudyPlugin, StudyStage};
+use crate::study::protocol::{StudyProtocol, seed_of};
+use crate::study::results::ParticipantRecord;
+
+pub use report::{ReportOptions, run_report};
+
+/// The sub-folder of a participant's folder that holds the recorded runs.
+pub const RECORDINGS_FOLDER: &str = "recordings";
+
+/// Options of `adof study`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct StudyOptions {
+    /// The participant's ID (a code, not a name: it names the results folder).
+    #[arg(long)]
+    pub participant: String,
+    /// Where the participants' folders go.
+    #[arg(long, default_value = "study")]
+    pub out: PathBuf,
+    /// Settings file (TOML): control settings and the `[study]` protocol; default
+    /// `adof.toml` if it exists.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// A simulated participant instead of a person: `expert` or `novice`.
+    #[arg(long)]
+    pub simulated: Option<String>,
+    /// Without a window (needs --simulated).
+    #[arg(long, requires = "simulated")]
+    pub headless: bool,
+    /// Seed of the first method and the layouts (default: drawn from the participant ID).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Close the window after this many seconds (scripts; the results so far are kept).
+    #[arg(long)]
+    pub exit_after: Option<f64>,
+    /// Save a screenshot (PNG) just before closing (with --exit-after).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+}
+
+impl StudyOptions {
+    fn settings_path(&self) -> Option<PathBuf> {
+        self.settings.clone().or_else(|| {
+            let default = PathBuf::from("adof.toml");
+            default.is_file().then_some(default)
+        })
+    }
+}
+
+/// Checks the ID: letters, digits, `-` and `_` only (it becomes a folder name).
+fn check_participant(id: &str) -> Result<(), String> {
+    let valid = !id.is_empty()
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if valid {
+        Ok(())
+    } else {
+        Err(format!(
+            "participant ID {id:?}: use letters, digits, - and _ only (an ID, not a name)"
+        ))
+    }
+}
+
+/// The participant's new folder; an existing one is never written over.
+fn participant_folder(out: &Path, id: &str) -> Result<PathBuf, String> {
+    let folder = out.join(id);
+    if folder.exists() {
+        return Err(format!(
+            "{} exists: participant {id} already has results (choose another ID)",
+            folder.display()
+        ));
+    }
+    std::fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    Ok(folder)
+}
+
+/// The study resource for `options`, with its protocol and settings.
+fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String>), String> {
+    check_participant(&options.participant)?;
+    let simulated =
+        match &options.simulated {
+            Some(name) => Some(UserProfile::preset(name).ok_or_else(|| {
+                format!("unknown simulated participant `{name}` (expert or novice)")
+            })?),
+            None => None,
+        };
+    let (settings, protocol, notices) = match options.settings_path() {
+        Some(path) => {
+            let (settings, errors) = ControlSettings::load(&path);
+            let protocol = StudyProtocol::load(&path)?;
+            (
+                settings,
+                protocol,
+                errors.iter().map(ToString::to_string).collect(),
+            )
+        }
+        None => (
+            ControlSettings::default(),
+            StudyProtocol::default(),
+            Vec::new(),
+        ),
+    };
+    let seed = options
+        .seed
+        .unwrap_or_else(|| seed_of(&options.participant));
+    let (first, plan) = protocol.plan(seed);
+    let folder = participant_folder(&options.out, &options.participant)?;
+    let record = ParticipantRecord {
+        participant: options.participant.clone(),
+        simulated: simulated.as_ref().map(|p| p.name.clone()),
+        first_option: protocol.methods[first],
+        protocol,
+        started_unix_s: SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64()),
+        finished: false,
+        ratings: Vec::new(),
+    };
+    let settings = ControlSettings {
+        option: ControlOption::from_number(plan[0].option).unwrap_or_default(),
+        ..settings
+    };
+    Ok((
+        Study::new(record, plan, simulated, folder),
+        settings,
+        notices,
+    ))
+}
+
+/// Runs `adof study`.
+pub fn run_study(options: &StudyOptions) -> Result<(), String> {
+    let (study, settings, notices) = prepare(options)?;
+    for notice in &notices {
+        eprintln!("adof: {notice}");
+    }
+    let folder = study.folder.clone();
+    println!(
+        "participant {}: {} runs, first method option {}, results in {}",
+        study.record.participant,
+        study.plan.len(),
+        study.record.first_option,
+        folder.display()
+    );
+    if options.headless {
+        let study = run_headless(study, settings);
+        for result in &study.results {
+            println!(
+                "run {:>2} option {} {}: {} in {:.1} s, {} mode switches",
+                result.run,
+                result.option,
+                if result.spikes { "spikes" } else { "square" },
+                if result.success { "done" } else { "time up" },
+                result.time_s,
+                result.mode_switches
+            );
+        }
+        return study.error.map_or(Ok(()), Err);
+    }
+    run_windowed(study, settings, options)
+}
+
+/// Runs the study in a headless app with the simulated participant until it is done.
+pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
+    let models =
+        SceneModelPaths::from_setting(&settings.model, &crate::assets_dir().join("models"));
+    let folder = study.folder.join(RECORDINGS_FOLDER);
+    let plugins = (
+        SimPlugin::default(),
+        ControlPlugin::headless(settings),
+        SimulatedUserPlugin,
+        InferPlugin {
+            models,
+            observation: ObservationSettings::default(),
+            attach_to_grippers: true,
+            mode: InferenceMode::Inline,
+        },
+        RecordPlugin {
+            folder,
+            restart_on_start: false,
+            ..default()
+        },
+        StudyPlugin,
+    );
+    let mut app = headless_app(plugins, 1);
+    app.insert_resource(study);
+    while app.world().resource::<Study>().stage != StudyStage::Done {
+        app.update();
+    }
+    app.world_mut()
+        .remove_resource::<Study>()
+        .expect("the study resource")
+}
+
+#[cfg(feature = "window")]
+fn run_windowed(
+    study: Study,
+    settings: ControlSettings,
+    options: &StudyOptions,
+) -> Result<(), String> {
+    let folder = study.folder.join(RECORDINGS_FOLDER);
+    let demo = crate::demo::DemoOptions {
+        option: Some(settings.option.number()),
+        settings: options.settings_path(),
+        exit_after: options.exit_after,
+        screenshot: options.screenshot.clone(),
+        ..default()
+    };
+    let mut app = App::new();
+    app.add_plugins(crate::demo::DemoPlugin {
+        options: demo,
+        windowed: true,
+        recording: false,
+    })
+    .add_plugins((
+        RecordPlugin {
+            folder,
+            restart_on_start: false,
+            ..default()
+        },
+        StudyPlugin,
+        screen::StudyScreenPlugin,
+    ))
+    .insert_resource(study);
+    match app.run() {
+        AppExit::Success => Ok(()),
+        AppExit::Error(code) => Err(format!("the study ended with error {code}")),
+    }
+}
+
+#[cfg(not(feature = "window"))]
+fn run_windowed(_: Study, _: ControlSettings, _: &StudyOptions) -> Result<(), String> {
+    Err("built without the `window` feature: run a simulated participant with --headless".into())
+}

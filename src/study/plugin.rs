@@ -1,0 +1,379 @@
+//! [`StudyPlugin`]: runs the study protocol in the app. Before each run a screen (or the
+//! simulated participant) confirms; a run ends on completion or at the time limit and its
+//! row is written at once; the questionnaire follows the last run.
+
+use std::path::PathBuf;
+
+use adof_control::{ControlOption, ControlSettings, ControlSystems, Controller, DeviceInput};
+use adof_eval::{SimulatedUser, UserProfile};
+use adof_record::sink::LineFile;
+use adof_record::{Recorder, respawn_scene, step_hz};
+use adof_sim::{Gripper, InScene, SceneClock, SimSystems, TaskProgress};
+use bevy::prelude::*;
+
+use crate::study::protocol::{PlannedRun, StudyProtocol};
+use crate::study::results::{
+    ParticipantRecord, RUN_COLUMNS, RUNS_FILE, Rating, RunResult, write_participant,
+};
+use crate::study::simulated;
+
+/// Where the study stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudyStage {
+    /// Before run `index` (0-based): its block's instructions or a pause; waits for a
+    /// [`StudyConfirm`].
+    Before {
+        /// The run next.
+        index: usize,
+    },
+    /// Run `index` is going.
+    Running {
+        /// The run.
+        index: usize,
+    },
+    /// Question `item`: speed, then ease, of each method in turn; waits for a
+    /// [`StudyAnswer`].
+    Questionnaire {
+        /// The question.
+        item: usize,
+    },
+    /// Everything is written.
+    Done,
+}
+
+/// The questionnaire's two questions per method (the paper's 5-point ratings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Question {
+    /// "How fast could you solve the task?"
+    Speed,
+    /// "How easy was it to control?"
+    Ease,
+}
+
+impl Question {
+    /// `rating`'s answer to this question.
+    pub fn answer(self, rating: &Rating) -> u8 {
+        match self {
+            Self::Speed => rating.speed,
+            Self::Ease => rating.ease,
+        }
+    }
+}
+
+/// The participant is ready for what the screen says.
+#[derive(Message, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyConfirm;
+
+/// An answer of 1 to 5 to the current question.
+#[derive(Message, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyAnswer(pub u8);
+
+/// The study of one participant.
+#[derive(Resource, Debug)]
+pub struct Study {
+    /// What is written to `participant.json`.
+    pub record: ParticipantRecord,
+    /// The runs, in order.
+    pub plan: Vec<PlannedRun>,
+    /// The runs done.
+    pub results: Vec<RunResult>,
+    /// Where the study stands.
+    pub stage: StudyStage,
+    /// The simulated participant, if not a person.
+    pub simulated: Option<UserProfile>,
+    /// The participant's folder.
+    pub folder: PathBuf,
+    /// The last error writing results (shown on screen; the study goes on).
+    pub error: Option<String>,
+    runs_file: LineFile,
+}
+
+impl Study {
+    /// A study of `record.participant` following `plan`, writing into `folder`.
+    pub fn new(
+        record: ParticipantRecord,
+        plan: Vec<PlannedRun>,
+        simulated: Option<UserProfile>,
+        folder: PathBuf,
+    ) -> Self {
+        let mut runs_file =
+            LineFile::new(folder.join(RUNS_FILE), std::time::Duration::from_secs(1));
+        runs_file.push(&RUN_COLUMNS.join(","));
+        let mut study = Self {
+            record,
+            plan,
+            results: Vec::new(),
+            stage: StudyStage::Before { index: 0 },
+            simulated,
+            folder,
+            error: None,
+            runs_file,
+        };
+        study.save_record();
+        study
+    }
+
+    /// The protocol.
+    pub fn protocol(&self) -> &StudyProtocol {
+        &self.record.protocol
+    }
+
+    /// The question `item` asks: which method (a control option), and what about it.
+    pub fn question(&self, item: usize) -> (u8, Question) {
+        let option = self.protocol().methods[item / 2];
+        let question = if item.is_multiple_of(2) {
+            Question::Speed
+        } else {
+            Question::Ease
+        };
+        (option, question)
+    }
+
+    fn save_record(&mut self) {
+        if let Err(error) = write_participant(&self.folder, &self.record) {
+            warn!("study: {error}");
+            self.error = Some(error);
+        }
+    }
+
+    /// Closes the runs file (moved into place) when the app quits before the end; the
+    /// record stays `finished: false`.
+    fn close_early(&mut self) {
+        if self.stage != StudyStage::Done {
+            self.save_record();
+            if let Err(error) = self.runs_file.finish() {
+                warn!("study: {error}");
+            }
+        }
+    }
+
+    fn finish(&mut self) {
+        self.record.finished = true;
+        self.save_record();
+        if let Err(error) = self.runs_file.finish() {
+            warn!("study: {error}");
+            self.error = Some(error);
+        }
+        self.stage = StudyStage::Done;
+        info!(
+            "study of {} done: {}",
+            self.record.participant,
+            self.folder.display()
+        );
+    }
+}
+
+/// The study protocol in the app: needs the scene and control plugins (and a
+/// [`Recorder`] when the protocol records); insert a [`Study`] resource to start.
+#[derive(Debug, Clone, Default)]
+pub struct StudyPlugin;
+
+/// Ordering of the study's systems.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StudySystems {
+    /// `PreUpdate`: confirmations and answers move the study on.
+    Advance,
+    /// `FixedUpdate`, after the scene is observed: the run's end.
+    Watch,
+}
+
+impl Plugin for StudyPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_message::<StudyConfirm>()
+            .add_message::<StudyAnswer>()
+            // In `PreUpdate`, as the recorder's: a scene spawned there is stepped in the
+            // same frame, as in a fresh app (a replay), before the frame's transform
+            // propagation marks its bodies changed.
+            .add_systems(
+                PreUpdate,
+                (simulated::answer_for_simulated, advance)
+                    .chain()
+                    .in_set(StudySystems::Advance),
+            )
+            .add_systems(
+                FixedUpdate,
+                (
+                    hold_requests.in_set(ControlSystems::DeviceInput),
+                    watch_run
+                        .in_set(StudySystems::Watch)
+                        .after(SimSystems::Observe),
+                ),
+            )
+            .add_observer(simulated::attach_simulated_participant)
+            .add_systems(Startup, |mut time: ResMut<Time<Virtual>>| time.pause())
+            .add_systems(Last, keep_results_on_exit);
+    }
+}
+
+/// The app's state a run's start and end touch.
+#[derive(bevy::ecs::system::SystemParam)]
+struct RunWorld<'w, 's> {
+    settings: ResMut<'w, ControlSettings>,
+    fixed: Res<'w, Time<Fixed>>,
+    time: ResMut<'w, Time<Virtual>>,
+    recorder: Option<ResMut<'w, Recorder>>,
+    grippers: Query<
+        'w,
+        's,
+        (
+            Entity,
+            &'static mut Controller,
+            &'static mut DeviceInput,
+            &'static InScene,
+        ),
+        With<Gripper>,
+    >,
+    commands: Commands<'w, 's>,
+}
+
+/// Confirmations start runs; answers fill the questionnaire.
+fn advance(
+    mut study: ResMut<Study>,
+    mut confirms: MessageReader<StudyConfirm>,
+    mut answers: MessageReader<StudyAnswer>,
+    world: RunWorld,
+) -> Result {
+    let RunWorld {
+        mut settings,
+        fixed,
+        mut time,
+        mut recorder,
+        mut grippers,
+        mut commands,
+    } = world;
+    let confirmed = confirms.read().count() > 0;
+    let answer = answers.read().last().copied();
+    match study.stage {
+        StudyStage::Before { index } if confirmed => {
+            let planned = study.plan[index];
+            let (_, _, _, in_scene) = grippers.single_mut()?;
+            let scene = in_scene.0;
+            // A fresh scene (and physics world) per run: the run's recording replays
+            // exactly. The new gripper's controller starts on the run's option.
+            settings.option = ControlOption::from_number(planned.option).unwrap_or_default();
+            respawn_scene(&mut commands, scene, planned.seed, planned.spikes);
+            if study.protocol().record
+                && let Some(recorder) = recorder.as_mut()
+            {
+                let scene_name = if planned.spikes { "spikes" } else { "square" };
+                let name = format!(
+                    "run{:02}-option{}-{scene_name}",
+                    planned.run, planned.option
+                );
+                recorder.start(Some(name), &settings, step_hz(&fixed));
+            }
+            time.unpause();
+            study.stage = StudyStage::Running { index };
+        }
+        StudyStage::Questionnaire { item } => {
+            if let Some(StudyAnswer(value @ 1..=5)) = answer {
+                let (option, question) = study.question(item);
+                let ratings = &mut study.record.ratings;
+                let at = match ratings.iter().position(|r| r.option == option) {
+                    Some(at) => at,
+                    None => {
+                        ratings.push(Rating {
+                            option,
+                            speed: 0,
+                            ease: 0,
+                        });
+                        ratings.len() - 1
+                    }
+                };
+                match question {
+                    Question::Speed => ratings[at].speed = value,
+                    Question::Ease => ratings[at].ease = value,
+                }
+                if item + 1 == 4 {
+                    study.finish();
+                } else {
+                    study.stage = StudyStage::Questionnaire { item: item + 1 };
+                }
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// While the study runs, the participant cannot restart, change the option or the spikes.
+fn hold_requests(mut inputs: Query<&mut DeviceInput>) {
+    for mut input in &mut inputs {
+        input.restart = false;
+        input.select_option = None;
+        input.toggle_spikes = false;
+    }
+}
+
+/// The run ends on completion or at the time limit: its row is written at once, the
+/// recording finished, the scene paused until the next confirmation.
+fn watch_run(
+    mut study: ResMut<Study>,
+    world: RunWorld,
+    progress: Query<(&SceneClock, &TaskProgress)>,
+) -> Result {
+    let StudyStage::Running { index } = study.stage else {
+        return Ok(());
+    };
+    let RunWorld {
+        fixed,
+        mut time,
+        mut recorder,
+        mut grippers,
+        mut commands,
+        ..
+    } = world;
+    let (gripper, controller, mut input, in_scene) = grippers.single_mut()?;
+    let (clock, task) = progress.get(in_scene.0)?;
+    let step_s = fixed.timestep().as_secs_f64();
+    let limit_steps = (study.protocol().time_limit_s / step_s).ceil() as u64;
+    if task.completed_at.is_none() && clock.steps < limit_steps {
+        return Ok(());
+    }
+    let planned = study.plan[index];
+    let (idle_s, total_s) = controller.selector().idle_and_total_s();
+    let result = RunResult {
+        run: planned.run,
+        block: planned.block,
+        option: planned.option,
+        spikes: planned.spikes,
+        seed: planned.seed,
+        success: task.completed_at.is_some(),
+        time_s: task.completed_at.unwrap_or(limit_steps) as f64 * step_s,
+        mode_switches: controller.selector().mode_switches(),
+        idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
+    };
+    info!(
+        "study run {} (option {}): {} in {:.1} s, {} mode switches",
+        result.run,
+        result.option,
+        if result.success { "done" } else { "time up" },
+        result.time_s,
+        result.mode_switches
+    );
+    study.runs_file.push(&result.to_csv());
+    study.error = study.runs_file.error().map(str::to_string);
+    study.results.push(result);
+    if let Some(recorder) = recorder.as_mut() {
+        recorder.stop();
+    }
+    commands.entity(gripper).remove::<SimulatedUser>();
+    *input = DeviceInput::default();
+    time.pause();
+    study.stage = if index + 1 < study.plan.len() {
+        StudyStage::Before { index: index + 1 }
+    } else if study.protocol().questionnaire {
+        StudyStage::Questionnaire { item: 0 }
+    } else {
+        study.finish();
+        StudyStage::Done
+    };
+    Ok(())
+}
+
+/// An app that quits mid-study keeps every finished run.
+fn keep_results_on_exit(mut exits: MessageReader<AppExit>, mut study: ResMut<Study>) {
+    if exits.read().next().is_some() {
+        study.close_early();
+    }
+}

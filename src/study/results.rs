@@ -1,0 +1,203 @@
+//! A participant's results: `runs.csv` (one row per run, written as each run ends) and
+//! `participant.json` (protocol, first method, ratings). Only the participant's ID, no
+//! personal data.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::study::protocol::StudyProtocol;
+
+/// The runs file's name in a participant's folder.
+pub const RUNS_FILE: &str = "runs.csv";
+/// The participant file's name.
+pub const PARTICIPANT_FILE: &str = "participant.json";
+
+/// The columns of `runs.csv`.
+pub const RUN_COLUMNS: [&str; 9] = [
+    "run",
+    "block",
+    "option",
+    "spikes",
+    "seed",
+    "success",
+    "time_s",
+    "mode_switches",
+    "idle_share",
+];
+
+/// One run's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// 1-based run number.
+    pub run: usize,
+    /// 1-based block.
+    pub block: usize,
+    /// The control option.
+    pub option: u8,
+    /// Boxes with spikes.
+    pub spikes: bool,
+    /// The layout's seed.
+    pub seed: u64,
+    /// Both boxes delivered within the time limit.
+    pub success: bool,
+    /// Scene seconds to completion (the time limit when unfinished).
+    pub time_s: f64,
+    /// Mode switches.
+    pub mode_switches: u64,
+    /// Share of the run without input.
+    pub idle_share: f64,
+}
+
+impl RunResult {
+    /// The CSV row (full precision).
+    pub fn to_csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{}",
+            self.run,
+            self.block,
+            self.option,
+            self.spikes,
+            self.seed,
+            self.success,
+            self.time_s,
+            self.mode_switches,
+            self.idle_share
+        )
+    }
+}
+
+/// One method's answers: 1 (slow, hard) to 5 (fast, easy).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Rating {
+    /// The control option rated.
+    pub option: u8,
+    /// "How fast could you solve the task?"
+    pub speed: u8,
+    /// "How easy was the control?"
+    pub ease: u8,
+}
+
+/// `participant.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParticipantRecord {
+    /// The ID given to `adof study --participant`.
+    pub participant: String,
+    /// The simulated user's preset, for a simulated participant.
+    pub simulated: Option<String>,
+    /// The protocol followed.
+    pub protocol: StudyProtocol,
+    /// The method of the first block (a control option).
+    pub first_option: u8,
+    /// Seconds since 1970 (UTC) when the study started.
+    pub started_unix_s: f64,
+    /// All runs were done (and the questionnaire, if asked).
+    pub finished: bool,
+    /// The questionnaire's answers, one per method.
+    pub ratings: Vec<Rating>,
+}
+
+/// Writes `participant.json` via a temporary file and a rename.
+pub fn write_participant(folder: &Path, record: &ParticipantRecord) -> Result<(), String> {
+    let path = folder.join(PARTICIPANT_FILE);
+    let temporary = folder.join(format!("{PARTICIPANT_FILE}.partial"));
+    let json = serde_json::to_string_pretty(record).map_err(|e| e.to_string())?;
+    std::fs::write(&temporary, json + "\n")
+        .and_then(|()| std::fs::rename(&temporary, &path))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// A participant read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParticipantResults {
+    /// The folder.
+    pub folder: PathBuf,
+    /// `participant.json`.
+    pub record: ParticipantRecord,
+    /// `runs.csv`.
+    pub runs: Vec<RunResult>,
+}
+
+/// Reads a participant's folder; errors name file, line and column.
+pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
+    let path = folder.join(PARTICIPANT_FILE);
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let record: ParticipantRecord =
+        serde_json::from_str(&text).map_err(|e| format!("{}:{}: {e}", path.display(), e.line()))?;
+    let runs = read_runs(&folder.join(RUNS_FILE))?;
+    Ok(ParticipantResults {
+        folder: folder.to_path_buf(),
+        record,
+        runs,
+    })
+}
+
+/// Reads `runs.csv`.
+pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, header)) if header == RUN_COLUMNS.join(",") => {}
+        _ => {
+            return Err(format!(
+                "{}:1: header must be {}",
+                path.display(),
+                RUN_COLUMNS.join(",")
+            ));
+        }
+    }
+    let mut runs = Vec::new();
+    for (index, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let at = |column: &str, message: String| {
+            format!(
+                "{}:{}: column {column}: {message}",
+                path.display(),
+                index + 1
+            )
+        };
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != RUN_COLUMNS.len() {
+            return Err(format!(
+                "{}:{}: expected {} columns, found {}",
+                path.display(),
+                index + 1,
+                RUN_COLUMNS.len(),
+                fields.len()
+            ));
+        }
+        fn field<T: std::str::FromStr>(
+            fields: &[&str],
+            column: usize,
+            at: &dyn Fn(&str, String) -> String,
+        ) -> Result<T, String> {
+            fields[column].trim().parse().map_err(|_| {
+                at(
+                    RUN_COLUMNS[column],
+                    format!("cannot read {:?}", fields[column]),
+                )
+            })
+        }
+        let time_s: f64 = field(&fields, 6, &at)?;
+        let idle_share: f64 = field(&fields, 8, &at)?;
+        if !time_s.is_finite() || !idle_share.is_finite() {
+            return Err(at("time_s", "not finite".into()));
+        }
+        runs.push(RunResult {
+            run: field(&fields, 0, &at)?,
+            block: field(&fields, 1, &at)?,
+            option: field(&fields, 2, &at)?,
+            spikes: field(&fields, 3, &at)?,
+            seed: field(&fields, 4, &at)?,
+            success: field(&fields, 5, &at)?,
+            time_s,
+            mode_switches: field(&fields, 7, &at)?,
+            idle_share,
+        });
+    }
+    Ok(runs)
+}
