@@ -59,12 +59,9 @@ pub struct DemoOptions {
     /// Start with the settings panel open (F2 toggles it).
     #[arg(long)]
     pub panel: bool,
-    /// Close the window after this many seconds.
-    #[arg(long)]
-    pub exit_after: Option<f64>,
-    /// Save a screenshot (PNG) just before closing (with --exit-after).
-    #[arg(long)]
-    pub screenshot: Option<PathBuf>,
+    /// Closing by itself, with a screenshot.
+    #[command(flatten)]
+    pub capture: crate::CaptureOptions,
     /// Start recording at once (F3 or the Record button start and stop it).
     #[arg(long)]
     pub record: bool,
@@ -258,10 +255,10 @@ impl Plugin for DemoPlugin {
                 });
             }
         }
-        if let Some(seconds) = self.options.exit_after {
+        if let Some(seconds) = self.options.capture.exit_after {
             app.insert_resource(ExitPlan {
                 after: Duration::from_secs_f64(seconds.max(0.0)),
-                screenshot: self.options.screenshot.clone(),
+                screenshot: self.options.capture.screenshot.clone(),
                 stage: ExitStage::Waiting,
             })
             .add_systems(Update, exit_when_due);

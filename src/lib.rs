@@ -34,6 +34,17 @@ pub fn assets_dir() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("assets"))
 }
 
+/// `--exit-after` and `--screenshot`: a window that closes by itself (scripts, docs).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct CaptureOptions {
+    /// Close the window after this many seconds.
+    #[arg(long)]
+    pub exit_after: Option<f64>,
+    /// Save a screenshot (PNG) just before closing (with --exit-after).
+    #[arg(long)]
+    pub screenshot: Option<PathBuf>,
+}
+
 /// Prints `value` as one line of JSON (what every `--json` flag prints).
 pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
     let json = serde_json::to_string(value).map_err(|e| e.to_string())?;

@@ -116,9 +116,12 @@ fn two_simulated_participants_give_the_report_and_their_recordings_train_a_model
     assert_eq!(report.methods[1].option, 4);
     assert_eq!(report.methods[0].runs, 12);
     assert_eq!(report.tests.len(), 3);
-    for test in &report.tests {
-        assert_eq!((test.pairs, test.df), (2, 1.0));
-        assert!((0.0..=1.0).contains(&test.p), "{test:?}");
+    for hypothesis in &report.tests {
+        assert_eq!((hypothesis.test.pairs, hypothesis.test.df), (2, 1.0));
+        assert!(
+            (0.0..=1.0).contains(&hypothesis.p_one_sided),
+            "{hypothesis:?}"
+        );
     }
     let AdofCommand::StudyReport(report_options) =
         parse(&["adof", "study-report", out.to_str().unwrap(), "--json"])

@@ -52,12 +52,9 @@ pub struct StudyOptions {
     /// Seed of the first method and the layouts (default: drawn from the participant ID).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Close the window after this many seconds (scripts; the results so far are kept).
-    #[arg(long)]
-    pub exit_after: Option<f64>,
-    /// Save a screenshot (PNG) just before closing (with --exit-after).
-    #[arg(long)]
-    pub screenshot: Option<PathBuf>,
+    /// Closing by itself, with a screenshot (scripts; the results so far are kept).
+    #[command(flatten)]
+    pub capture: crate::CaptureOptions,
 }
 
 impl StudyOptions {
@@ -224,8 +221,7 @@ fn run_windowed(
     let demo = crate::demo::DemoOptions {
         option: Some(settings.option.number()),
         settings: options.settings_path(),
-        exit_after: options.exit_after,
-        screenshot: options.screenshot.clone(),
+        capture: options.capture.clone(),
         ..default()
     };
     let mut app = App::new();

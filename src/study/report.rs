@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use adof_eval::stats::{mean, paired_t_test, sample_sd};
+use adof_eval::stats::{PairedTest, mean, paired_t_test, sample_sd};
 use plotters::style::RGBColor;
 use serde::Serialize;
 
@@ -52,18 +52,11 @@ pub struct HypothesisTest {
     pub hypothesis: String,
     /// The difference tested (first minus second).
     pub difference: String,
-    /// Participants in the test.
-    pub pairs: usize,
-    /// Mean of the differences.
-    pub mean_diff: f64,
-    /// Their standard deviation.
-    pub sd_diff: f64,
-    /// Student's t.
-    pub t: f64,
-    /// Degrees of freedom.
-    pub df: f64,
+    /// The paired t-test over participants (`p` two-sided).
+    #[serde(flatten)]
+    pub test: PairedTest,
     /// One-sided p in the hypothesis' direction.
-    pub p: f64,
+    pub p_one_sided: f64,
 }
 
 /// The report.
@@ -133,20 +126,16 @@ fn test(
         .zip(b)
         .filter_map(|(x, y)| Some(((*x)?, (*y)?)))
         .unzip();
-    let paired = paired_t_test(&a, &b)?;
+    let test = paired_t_test(&a, &b)?;
     Some(HypothesisTest {
         hypothesis: hypothesis.into(),
         difference: difference.into(),
-        pairs: paired.pairs,
-        mean_diff: paired.mean_diff,
-        sd_diff: paired.sd_diff,
-        t: paired.t,
-        df: paired.df,
-        p: if greater {
-            1.0 - paired.p_less
+        p_one_sided: if greater {
+            1.0 - test.p_less
         } else {
-            paired.p_less
+            test.p_less
         },
+        test,
     })
 }
 
@@ -310,12 +299,13 @@ pub fn print_report(report: &StudyReport) {
     }
     println!(
         "{:<42} {:>10} {:>8} {:>8} {:>4} {:>8}",
-        "hypothesis", "mean diff", "SD", "t", "df", "p"
+        "hypothesis", "mean diff", "SD", "t", "df", "p (one-sided)"
     );
-    for t in &report.tests {
+    for h in &report.tests {
+        let t = &h.test;
         println!(
             "{:<42} {:>10.3} {:>8.3} {:>8.3} {:>4} {:>8.4}",
-            t.hypothesis, t.mean_diff, t.sd_diff, t.t, t.df, t.p
+            h.hypothesis, t.mean_diff, t.sd_diff, t.t, t.df, h.p_one_sided
         );
     }
     if report.tests.len() < 3 {
