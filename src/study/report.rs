@@ -298,13 +298,13 @@ pub fn print_report(report: &StudyReport) {
         );
     }
     println!(
-        "{:<42} {:>10} {:>8} {:>8} {:>4} {:>8}",
+        "{:<42} {:>10} {:>8} {:>8} {:>4} {:>14}",
         "hypothesis", "mean diff", "SD", "t", "df", "p (one-sided)"
     );
     for h in &report.tests {
         let t = &h.test;
         println!(
-            "{:<42} {:>10.3} {:>8.3} {:>8.3} {:>4} {:>8.4}",
+            "{:<42} {:>10.3} {:>8.3} {:>8.3} {:>4} {:>14.4}",
             h.hypothesis, t.mean_diff, t.sd_diff, t.t, t.df, h.p_one_sided
         );
     }
