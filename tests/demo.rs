@@ -231,3 +231,48 @@ fn panel_rows_step_through_every_value_and_come_back() {
     assert_eq!(seen.len(), adof::panel::IDLE_TIMES_S.len());
     assert!(seen.contains(&start.idle_switch_s));
 }
+
+#[test]
+fn f3_starts_and_stops_recording_and_the_status_line_says_so() {
+    use adof_record::Recorder;
+    use bevy::input::ButtonState;
+    use bevy::input::keyboard::{Key, KeyboardInput};
+    let _turn = crate::common::async_pool_turn();
+    let dir = crate::common::scratch_dir("demo-record");
+    let mut app = demo_app(DemoOptions {
+        option: Some(2),
+        record_to: Some(dir.clone()),
+        ..default()
+    });
+    let press = |app: &mut App, state: ButtonState| {
+        app.world_mut().write_message(KeyboardInput {
+            key_code: KeyCode::F3,
+            logical_key: Key::F3,
+            state,
+            text: None,
+            repeat: false,
+            window: Entity::PLACEHOLDER,
+        });
+        app.update();
+    };
+    press(&mut app, ButtonState::Pressed);
+    press(&mut app, ButtonState::Released);
+    for _ in 0..10 {
+        app.update();
+    }
+    let recorder = app.world().resource::<Recorder>();
+    assert!(recorder.is_recording());
+    assert!(recorder.status_line().unwrap().starts_with("REC session-"));
+    let (runs, rows) = recorder.progress().unwrap();
+    assert_eq!(runs, 1);
+    assert!(rows >= 9, "{rows} rows");
+    press(&mut app, ButtonState::Pressed);
+    press(&mut app, ButtonState::Released);
+    let recorder = app.world().resource::<Recorder>();
+    assert!(!recorder.is_recording());
+    assert_eq!(recorder.saved().len(), 2);
+    assert!(recorder.status_line().unwrap().starts_with("saved "));
+    for file in recorder.saved() {
+        assert!(file.starts_with(&dir) && file.is_file(), "{file:?}");
+    }
+}
