@@ -126,10 +126,7 @@ impl DemoPlugin {
 
     /// The settings file: `--settings`, else `adof.toml` if it exists.
     fn settings_path(&self) -> Option<PathBuf> {
-        self.options.settings.clone().or_else(|| {
-            let default = PathBuf::from("adof.toml");
-            default.is_file().then_some(default)
-        })
+        crate::settings_file(self.options.settings.as_deref())
     }
 
     /// The fixed set of `--dofs`, if given.

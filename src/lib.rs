@@ -16,6 +16,7 @@ pub mod recording;
 pub mod replay;
 pub mod score;
 pub mod study;
+pub mod table;
 pub mod train;
 
 use std::path::{Path, PathBuf};
@@ -32,6 +33,15 @@ pub fn assets_dir() -> PathBuf {
     beside
         .filter(|p| p.is_dir())
         .unwrap_or_else(|| PathBuf::from("assets"))
+}
+
+/// The settings file: `given` (`--settings`), else `adof.toml` in the current folder if it
+/// exists.
+pub fn settings_file(given: Option<&Path>) -> Option<PathBuf> {
+    given.map(Path::to_path_buf).or_else(|| {
+        let default = PathBuf::from("adof.toml");
+        default.is_file().then_some(default)
+    })
 }
 
 /// `--exit-after` and `--screenshot`: a window that closes by itself (scripts, docs).

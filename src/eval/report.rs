@@ -176,61 +176,25 @@ pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> Result<(), String> {
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
 pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, header)) if header.trim() == CSV_HEADER => {}
-        _ => {
-            return Err(format!(
-                "{}:1: expected the header `{CSV_HEADER}`",
-                path.display()
-            ));
-        }
-    }
     let columns: Vec<&str> = CSV_HEADER.split(',').collect();
-    lines
-        .filter(|(_, line)| !line.trim().is_empty())
-        .map(|(index, line)| {
-            let fields: Vec<&str> = line.trim().split(',').collect();
-            let at = |column: usize| {
-                format!(
-                    "{}:{}: column {}",
-                    path.display(),
-                    index + 1,
-                    columns[column]
-                )
-            };
-            if fields.len() != columns.len() {
-                return Err(format!(
-                    "{}:{}: {} fields, expected {}",
-                    path.display(),
-                    index + 1,
-                    fields.len(),
-                    columns.len()
-                ));
-            }
-            fn parse<T: std::str::FromStr>(text: &str, at: String) -> Result<T, String> {
-                text.parse()
-                    .map_err(|_| format!("{at}: cannot read `{text}`"))
-            }
-            Ok(EpisodeResult {
-                option: parse(fields[0], at(0))?,
-                user: fields[1].to_string(),
-                seed: parse(fields[2], at(2))?,
-                success: parse(fields[3], at(3))?,
-                time_s: parse(fields[4], at(4))?,
-                first_delivery_s: match fields[5] {
-                    "" => None,
-                    text => Some(parse(text, at(5))?),
-                },
-                mode_switches: parse(fields[6], at(6))?,
-                idle_share: parse(fields[7], at(7))?,
-                button_presses: parse(fields[8], at(8))?,
-                path_length_px: parse(fields[9], at(9))?,
-                final_phase: fields[10].to_string(),
-            })
+    crate::table::read_table(path, &columns, |row| {
+        Ok(EpisodeResult {
+            option: row.parse(0)?,
+            user: row.text(1).to_string(),
+            seed: row.parse(2)?,
+            success: row.parse(3)?,
+            time_s: row.parse(4)?,
+            first_delivery_s: match row.text(5) {
+                "" => None,
+                _ => Some(row.parse(5)?),
+            },
+            mode_switches: row.parse(6)?,
+            idle_share: row.parse(7)?,
+            button_presses: row.parse(8)?,
+            path_length_px: row.parse(9)?,
+            final_phase: row.text(10).to_string(),
         })
-        .collect()
+    })
 }
 
 const COLOURS: [RGBColor; 5] = [

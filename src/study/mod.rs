@@ -59,10 +59,7 @@ pub struct StudyOptions {
 
 impl StudyOptions {
     fn settings_path(&self) -> Option<PathBuf> {
-        self.settings.clone().or_else(|| {
-            let default = PathBuf::from("adof.toml");
-            default.is_file().then_some(default)
-        })
+        crate::settings_file(self.settings.as_deref())
     }
 }
 

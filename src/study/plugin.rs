@@ -6,9 +6,9 @@ use std::path::PathBuf;
 
 use adof_control::{ControlOption, ControlSettings, ControlSystems, Controller, DeviceInput};
 use adof_eval::{SimulatedUser, UserProfile};
+use adof_record::Recorder;
 use adof_record::sink::LineFile;
-use adof_record::{Recorder, respawn_scene, step_hz};
-use adof_sim::{Gripper, InScene, SceneClock, SimSystems, TaskProgress};
+use adof_sim::{Gripper, InScene, SceneClock, SimSystems, StepRate, TaskProgress, respawn_scene};
 use bevy::prelude::*;
 
 use crate::study::protocol::{PlannedRun, StudyProtocol};
@@ -210,6 +210,7 @@ impl Plugin for StudyPlugin {
 struct RunWorld<'w, 's> {
     settings: ResMut<'w, ControlSettings>,
     fixed: Res<'w, Time<Fixed>>,
+    step_rate: Res<'w, StepRate>,
     time: ResMut<'w, Time<Virtual>>,
     recorder: Option<ResMut<'w, Recorder>>,
     grippers: Query<
@@ -231,38 +232,30 @@ fn advance(
     mut study: ResMut<Study>,
     mut confirms: MessageReader<StudyConfirm>,
     mut answers: MessageReader<StudyAnswer>,
-    world: RunWorld,
+    mut world: RunWorld,
 ) -> Result {
-    let RunWorld {
-        mut settings,
-        fixed,
-        mut time,
-        mut recorder,
-        mut grippers,
-        mut commands,
-    } = world;
     let confirmed = confirms.read().count() > 0;
     let answer = answers.read().last().copied();
     match study.stage {
         StudyStage::Before { index } if confirmed => {
             let planned = study.plan[index];
-            let (_, _, _, in_scene) = grippers.single_mut()?;
+            let (_, _, _, in_scene) = world.grippers.single()?;
             let scene = in_scene.0;
             // A fresh scene (and physics world) per run: the run's recording replays
             // exactly. The new gripper's controller starts on the run's option.
-            settings.option = ControlOption::from_number(planned.option).unwrap_or_default();
-            respawn_scene(&mut commands, scene, planned.seed, planned.spikes);
+            world.settings.option = ControlOption::from_number(planned.option).unwrap_or_default();
+            respawn_scene(&mut world.commands, scene, planned.seed, planned.spikes);
             if study.protocol().record
-                && let Some(recorder) = recorder.as_mut()
+                && let Some(recorder) = world.recorder.as_mut()
             {
                 let scene_name = if planned.spikes { "spikes" } else { "square" };
                 let name = format!(
                     "run{:02}-option{}-{scene_name}",
                     planned.run, planned.option
                 );
-                recorder.start(Some(name), &settings, step_hz(&fixed));
+                recorder.start(Some(name), &world.settings, world.step_rate.0);
             }
-            time.unpause();
+            world.time.unpause();
             study.stage = StudyStage::Running { index };
         }
         StudyStage::Questionnaire { item } => {
@@ -299,9 +292,12 @@ fn advance(
 /// While the study runs, the participant cannot restart, change the option or the spikes.
 fn hold_requests(mut inputs: Query<&mut DeviceInput>) {
     for mut input in &mut inputs {
-        input.restart = false;
-        input.select_option = None;
-        input.toggle_spikes = false;
+        let asks = input.restart || input.select_option.is_some() || input.toggle_spikes;
+        if asks {
+            input.restart = false;
+            input.select_option = None;
+            input.toggle_spikes = false;
+        }
     }
 }
 
@@ -309,23 +305,15 @@ fn hold_requests(mut inputs: Query<&mut DeviceInput>) {
 /// recording finished, the scene paused until the next confirmation.
 fn watch_run(
     mut study: ResMut<Study>,
-    world: RunWorld,
+    mut world: RunWorld,
     progress: Query<(&SceneClock, &TaskProgress)>,
 ) -> Result {
     let StudyStage::Running { index } = study.stage else {
         return Ok(());
     };
-    let RunWorld {
-        fixed,
-        mut time,
-        mut recorder,
-        mut grippers,
-        mut commands,
-        ..
-    } = world;
-    let (gripper, controller, mut input, in_scene) = grippers.single_mut()?;
+    let (gripper, controller, mut input, in_scene) = world.grippers.single_mut()?;
     let (clock, task) = progress.get(in_scene.0)?;
-    let step_s = fixed.timestep().as_secs_f64();
+    let step_s = world.fixed.timestep().as_secs_f64();
     let limit_steps = (study.protocol().time_limit_s / step_s).ceil() as u64;
     if task.completed_at.is_none() && clock.steps < limit_steps {
         return Ok(());
@@ -354,20 +342,19 @@ fn watch_run(
     study.runs_file.push(&result.to_csv());
     study.error = study.runs_file.error().map(str::to_string);
     study.results.push(result);
-    if let Some(recorder) = recorder.as_mut() {
+    *input = DeviceInput::default();
+    if let Some(recorder) = world.recorder.as_mut() {
         recorder.stop();
     }
-    commands.entity(gripper).remove::<SimulatedUser>();
-    *input = DeviceInput::default();
-    time.pause();
-    study.stage = if index + 1 < study.plan.len() {
-        StudyStage::Before { index: index + 1 }
+    world.commands.entity(gripper).remove::<SimulatedUser>();
+    world.time.pause();
+    if index + 1 < study.plan.len() {
+        study.stage = StudyStage::Before { index: index + 1 };
     } else if study.protocol().questionnaire {
-        StudyStage::Questionnaire { item: 0 }
+        study.stage = StudyStage::Questionnaire { item: 0 };
     } else {
         study.finish();
-        StudyStage::Done
-    };
+    }
     Ok(())
 }
 

@@ -133,71 +133,19 @@ pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
     })
 }
 
-/// Reads `runs.csv`.
+/// Reads `runs.csv`; errors name the file, line and column.
 pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, header)) if header == RUN_COLUMNS.join(",") => {}
-        _ => {
-            return Err(format!(
-                "{}:1: header must be {}",
-                path.display(),
-                RUN_COLUMNS.join(",")
-            ));
-        }
-    }
-    let mut runs = Vec::new();
-    for (index, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let at = |column: &str, message: String| {
-            format!(
-                "{}:{}: column {column}: {message}",
-                path.display(),
-                index + 1
-            )
-        };
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != RUN_COLUMNS.len() {
-            return Err(format!(
-                "{}:{}: expected {} columns, found {}",
-                path.display(),
-                index + 1,
-                RUN_COLUMNS.len(),
-                fields.len()
-            ));
-        }
-        fn field<T: std::str::FromStr>(
-            fields: &[&str],
-            column: usize,
-            at: &dyn Fn(&str, String) -> String,
-        ) -> Result<T, String> {
-            fields[column].trim().parse().map_err(|_| {
-                at(
-                    RUN_COLUMNS[column],
-                    format!("cannot read {:?}", fields[column]),
-                )
-            })
-        }
-        let time_s: f64 = field(&fields, 6, &at)?;
-        let idle_share: f64 = field(&fields, 8, &at)?;
-        if !time_s.is_finite() || !idle_share.is_finite() {
-            return Err(at("time_s", "not finite".into()));
-        }
-        runs.push(RunResult {
-            run: field(&fields, 0, &at)?,
-            block: field(&fields, 1, &at)?,
-            option: field(&fields, 2, &at)?,
-            spikes: field(&fields, 3, &at)?,
-            seed: field(&fields, 4, &at)?,
-            success: field(&fields, 5, &at)?,
-            time_s,
-            mode_switches: field(&fields, 7, &at)?,
-            idle_share,
-        });
-    }
-    Ok(runs)
+    crate::table::read_table(path, &RUN_COLUMNS, |row| {
+        Ok(RunResult {
+            run: row.parse(0)?,
+            block: row.parse(1)?,
+            option: row.parse(2)?,
+            spikes: row.parse(3)?,
+            seed: row.parse(4)?,
+            success: row.parse(5)?,
+            time_s: row.finite(6)?,
+            mode_switches: row.parse(7)?,
+            idle_share: row.finite(8)?,
+        })
+    })
 }

@@ -27,7 +27,6 @@ pub use recorder::{Recorder, RecordingRequest, utc_stamp};
 pub use replay::{
     ReplayPlugin, ReplayReport, ReplaySystems, ReplayTolerance, layout_of, replay_headless,
 };
-pub use systems::{respawn_scene, step_hz};
 
 /// Ordering of the recorder's systems.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -52,7 +51,7 @@ pub struct RecordPlugin {
     pub retry_interval: Duration,
     /// A new session starts a new run in a fresh scene (so its first run starts at rest in
     /// a fresh physics world and replays exactly); off where the app starts runs itself
-    /// (study mode, with [`respawn_scene`]).
+    /// (study mode, with `adof_sim::respawn_scene`).
     pub restart_on_start: bool,
 }
 

@@ -5,7 +5,7 @@ use adof_control::{ControlSettings, Controller, DeviceInput};
 use adof_sim::frames::Pose2;
 use adof_sim::{
     BoxDelivered, BoxGrasped, BoxReleased, EpisodeComplete, GripperCommand, GripperState, InScene,
-    SceneClock, SceneEntities, SimScene, Spikes,
+    SceneClock, SceneEntities, SimScene, Spikes, StepRate, respawn_scene,
 };
 use bevy::prelude::*;
 
@@ -18,28 +18,13 @@ fn world_pose(pose: Pose2) -> WorldPose {
     [pose.position.x, pose.position.y, pose.angle]
 }
 
-/// The fixed step rate as configured: `Time<Fixed>` keeps whole nanoseconds (30 Hz is
-/// 33,333,333 ns), so the rate is rounded back to a thousandth of a hertz.
-pub fn step_hz(fixed: &Time<Fixed>) -> f64 {
-    (1000.0 / fixed.timestep().as_secs_f64()).round() / 1000.0
-}
-
-/// Replaces `scene` by a new one with `seed` and `spikes`: a fresh physics world, laid out
-/// from the seed. Physics state carried over from earlier play (contact caches, sleeping,
-/// solver order) would make a replay from the recorded layout drift; a fresh world does
-/// not.
-pub fn respawn_scene(commands: &mut Commands, scene: Entity, seed: u64, spikes: bool) {
-    commands.entity(scene).despawn();
-    commands.spawn((SimScene { seed }, Spikes(spikes)));
-}
-
 /// `PreUpdate`: starts and stops sessions; a new session starts a new run in a fresh
 /// scene (when so set), keeping the control option in use.
 pub(crate) fn handle_requests(
     mut requests: MessageReader<RecordingRequest>,
     mut recorder: ResMut<Recorder>,
     mut settings: ResMut<ControlSettings>,
-    fixed: Res<Time<Fixed>>,
+    step_rate: Res<StepRate>,
     scenes: Query<(Entity, &SimScene, &Spikes)>,
     controllers: Query<&Controller>,
     mut commands: Commands,
@@ -66,7 +51,7 @@ pub(crate) fn handle_requests(
                         spikes.0,
                     );
                 }
-                recorder.start(name, &settings, step_hz(&fixed));
+                recorder.start(name, &settings, step_rate.0);
             }
             Some(_) => {}
             None => recorder.stop(),

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use crate::frames::{Pose2, mirror};
-use crate::scene::{GripperCommand, SceneClock, SceneEntities, finger_pose};
+use crate::scene::{GripperCommand, SceneClock, SceneEntities, SimScene, Spikes, finger_pose};
 use crate::task::TaskProgress;
 
 /// Where the goal, the gripper and the boxes are, in the world frame.
@@ -87,6 +87,15 @@ pub struct ResetScene {
     pub entity: Entity,
     /// Where to put everything.
     pub layout: Layout,
+}
+
+/// Replaces `scene` by a new one with `seed` and `spikes`: a fresh physics world, laid out
+/// from the seed. Unlike [`ResetScene`], nothing carries over from earlier play (rapier's
+/// contact caches, sleep state and solver order), so a run started this way replays
+/// exactly in another app.
+pub fn respawn_scene(commands: &mut Commands, scene: Entity, seed: u64, spikes: bool) {
+    commands.entity(scene).despawn();
+    commands.spawn((SimScene { seed }, Spikes(spikes)));
 }
 
 pub(crate) fn reset_scene(

@@ -28,7 +28,7 @@ use bevy_rapier2d::prelude::*;
 
 pub use arena::ARENA_LIMIT;
 pub use hash::{hash_floats, scene_hash, scene_poses};
-pub use layout::{Layout, ResetScene};
+pub use layout::{Layout, ResetScene, respawn_scene};
 pub use observation::{
     GripperObservation, ObservationRequest, ObservationSettings, ObservationSource,
 };
@@ -64,6 +64,12 @@ pub enum SimSystems {
     /// [`GripperState`], task progress and the scene clock are updated.
     Observe,
 }
+
+/// The physics step rate the [`SimPlugin`] was built with, steps per second, as given
+/// (`Time<Fixed>` keeps whole nanoseconds and cannot give 30 Hz back exactly; a replay
+/// needs the very rate to step rapier with the same f32 step).
+#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+pub struct StepRate(pub f64);
 
 /// The 2D scene: rapier physics in `FixedUpdate` at a fixed rate, the scene's systems, and
 /// optionally some scenes spawned at startup.
@@ -121,6 +127,7 @@ impl Plugin for SimPlugin {
             substeps: 1,
         })
         .insert_resource(Time::<Fixed>::from_hz(self.step_hz))
+        .insert_resource(StepRate(self.step_hz))
         .insert_resource(DeliveryRadius(self.delivery_radius))
         .insert_resource(self.completion)
         .add_message::<BoxGrasped>()
