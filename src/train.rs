@@ -25,7 +25,8 @@ pub struct TrainOptions {
     /// CSV files or folders (read recursively) in the reference format.
     #[arg(long = "data", required = true, num_args = 1..)]
     pub data: Vec<PathBuf>,
-    /// Network input: `cnn` (gripper-centric image) or `mlp` (8 polar features).
+    /// Network input: `cnn` (gripper-centric image) or `mlp` (8 polar features); with
+    /// `--fingers` either also reads the fingers' closure.
     #[arg(long, value_parser = parse_input)]
     pub input: InputKind,
     /// The model folder to write, e.g. `assets/models/square-cnn`.
@@ -85,6 +86,14 @@ pub struct TrainOptions {
     /// Train this many members (seeds `seed`, `seed + 1`, ...) and average their S.
     #[arg(long, default_value_t = 1)]
     pub members: usize,
+    /// Give the network the fingers' closure as well (estimated from the recorded grasp
+    /// commands; measured in a live scene).
+    #[arg(long)]
+    pub fingers: bool,
+    /// Start every member from this model's weights (a folder or a shipped model's name of
+    /// the same architecture): fine-tuning.
+    #[arg(long)]
+    pub init: Option<String>,
     /// Stop starting epochs after this many seconds (0: no limit).
     #[arg(long, default_value_t = 540.0)]
     pub time_limit: f64,
@@ -116,7 +125,8 @@ impl TrainOptions {
             .with_eps(self.eps)
             .with_hidden(self.hidden.clone())
             .with_conv_channels(self.conv_channels.clone())
-            .with_members(self.members);
+            .with_members(self.members)
+            .with_fingers(self.fingers);
         TrainingConfig::new(model)
             .with_max_epochs(self.epochs)
             .with_batch_size(self.batch_size)
@@ -127,6 +137,11 @@ impl TrainOptions {
             .with_mirror(!self.no_mirror)
             .with_seed(self.seed)
             .with_time_limit_s(self.time_limit)
+            .with_init(self.init.as_ref().map(|name| {
+                adof_learn::resolve_model(name, &crate::assets_dir().join("models"))
+                    .display()
+                    .to_string()
+            }))
     }
 }
 

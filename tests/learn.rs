@@ -406,3 +406,69 @@ fn mirrored_example_is_the_flipped_image_and_label() {
         "{differing} of {lit} lit pixels differ"
     );
 }
+
+#[test]
+fn fine_tuning_starts_from_the_given_model_and_checks_its_architecture() {
+    let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
+    let split = fixture_split(2);
+    let mut config = quick_config(InputKind::Mlp).with_max_epochs(4);
+    config.model = config.model.with_fingers(true);
+    let trained = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    let dir = scratch("fine-tune-init");
+    spec_model(&config, trained.model).save(&dir).unwrap();
+    let first_epoch = |config: &TrainingConfig| {
+        let outcome = train(config, &split.train, &split.test, &mut ()).unwrap();
+        outcome.members[0].epochs[0]
+    };
+    let one_epoch = config.clone().with_max_epochs(1).with_seed(9);
+    let fresh = first_epoch(&one_epoch);
+    let tuned = first_epoch(&one_epoch.clone().with_init(Some(dir.display().to_string())));
+    assert!(
+        tuned.train_loss < fresh.train_loss - 0.3,
+        "fine-tuned {tuned:?} against fresh {fresh:?}"
+    );
+    let mut other = one_epoch.with_init(Some(dir.display().to_string()));
+    other.model = other.model.with_hidden(vec![8]);
+    let error = train(&other, &split.train, &split.test, &mut ()).unwrap_err();
+    assert!(
+        error.contains("fine-tune-init") && error.contains("another architecture"),
+        "{error}"
+    );
+}
+
+#[test]
+fn shipped_models_take_the_fingers_and_the_mlps_offer_the_grasp_only_while_open() {
+    // The small box between the fingers, the goal and the other box away from them.
+    let state = |fingers: f64| ReferenceRow {
+        command: [0.0; 4],
+        target: [250.0, -150.0],
+        box1: [f64::from(adof_core::scene::FINGER_OFFSET_X), 0.0, 0.0],
+        box2: [-150.0, 220.0, 0.4],
+        fingers,
+    };
+    // Closing but not yet on the box (2/3 for the small box), and closed on it.
+    let (open, closed) = (state(0.3), state(2.0 / 3.0));
+    for name in ["square-cnn", "square-mlp", "spikes-cnn", "spikes-mlp"] {
+        let model = TrainedModel::load(&shipped(name)).unwrap();
+        assert!(model.spec().model.fingers, "{name} reads the fingers");
+        // The CNNs take the closure but learned little from it (S moves by 0.003 on the
+        // spikes scene): only the MLPs are held to using it.
+        if model.spec().model.input == InputKind::Mlp {
+            let s = model.covariances(&[open, closed]).unwrap();
+            let change = (s[0].matrix() - s[1].matrix()).abs().max();
+            assert!(change > 0.1, "{name}: S moved by {change} only");
+            // The grasp's share of the first offered DoF.
+            let grasp_first = |row: ReferenceRow| {
+                let dofs = model
+                    .predict_dofs(&adof_learn::ModelInput::State(row))
+                    .unwrap();
+                dofs.dof(0).unwrap()[3].powi(2)
+            };
+            let (when_open, when_closed) = (grasp_first(open), grasp_first(closed));
+            assert!(
+                when_open > 0.5 && when_closed < 0.5,
+                "{name}: grasp share of DoF 1 open {when_open:.2}, closed {when_closed:.2}"
+            );
+        }
+    }
+}

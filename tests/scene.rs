@@ -1,6 +1,8 @@
 //! The 2D scene under the plugins: spawning, determinism, grasping, arena bounds, zero
-//! command, delivery and spikes, all headless with manual fixed steps.
+//! command, delivery, spikes and the measured finger closure, all headless with manual fixed steps.
 
+use adof_core::fingers::estimate_finger_closure;
+use adof_core::reference_data::ReferenceRow;
 use adof_sim::constants::{BOX_SIZES, FINGER_OFFSET_X};
 use adof_sim::frames::Pose2;
 use adof_sim::random_commands::{RandomCommandPlugin, RandomCommander};
@@ -357,4 +359,65 @@ fn gripper_state_uses_the_datasets_frame_and_features() {
     );
     assert!((features[6] - 0.3 / std::f32::consts::PI).abs() < 1e-4);
     assert_eq!(state.to_reference_row().to_array()[4] as f32, row[4]);
+}
+
+/// Runs `commands` (each for its number of steps) and returns the rows the data would
+/// hold (each step's poses with the command given next) and the measured finger closure.
+fn rows_with_measured_fingers(
+    app: &mut App,
+    parts: &adof_sim::SceneEntities,
+    commands: &[([f32; 4], usize)],
+) -> (Vec<ReferenceRow>, Vec<f64>) {
+    let mut rows = Vec::new();
+    let mut measured = Vec::new();
+    for &(next, steps) in commands {
+        for _ in 0..steps {
+            let state = *app.world().get::<GripperState>(parts.gripper).unwrap();
+            let mut row = state.to_reference_row();
+            row.command = next.map(f64::from);
+            measured.push(row.fingers);
+            rows.push(row);
+            command(app, parts, next);
+            step(app, 1);
+        }
+    }
+    (rows, measured)
+}
+
+#[test]
+fn measured_finger_closure_matches_the_estimate_the_models_learn_from() {
+    let mut app = one_scene_app(0);
+    let (scene, parts) = first_scene(&mut app);
+    reset(&mut app, scene, box_in_gripper_layout());
+    step(&mut app, 1);
+    // Close on the small box, hold, open again; then close on nothing.
+    let (rows, measured) = rows_with_measured_fingers(
+        &mut app,
+        &parts,
+        &[
+            ([0.0, 0.0, 0.0, 1.0], 90),
+            ([0.0, 0.0, 0.0, -1.0], 75),
+            ([-1.0, 0.0, 0.0, 0.0], 30),
+            ([0.0, 0.0, 0.0, 0.5], 150),
+        ],
+    );
+    let mut estimated = rows.clone();
+    estimate_finger_closure(&mut estimated, 1.0 / 30.0);
+    // The small box (20 px) stops both fingers at 2/3 of their travel.
+    let on_box = (30.0 - 10.0) / 30.0;
+    assert!(
+        measured[0] < 0.01,
+        "a new scene starts open: {}",
+        measured[0]
+    );
+    assert!((measured[89] - on_box).abs() < 0.05, "{}", measured[89]);
+    assert!(measured[164] < 0.01, "opened again: {}", measured[164]);
+    assert!(measured[344] > 0.97, "closed on nothing: {}", measured[344]);
+    for (i, (m, e)) in measured.iter().zip(&estimated).enumerate() {
+        assert!(
+            (m - e.fingers).abs() < 0.05,
+            "step {i}: measured {m:.3}, estimated {:.3}",
+            e.fingers
+        );
+    }
 }

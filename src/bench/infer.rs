@@ -76,6 +76,7 @@ fn random_row(rng: &mut ChaCha8Rng) -> ReferenceRow {
         target: [target[0], target[1]],
         box1,
         box2,
+        fingers: rng.random_range(0.0..1.0),
     }
 }
 

@@ -21,6 +21,7 @@ pub mod dataset;
 mod dof_map;
 mod dof_set;
 mod error;
+pub mod fingers;
 pub mod observation;
 pub mod reference_data;
 pub mod scene;

@@ -6,6 +6,8 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use crate::fingers::{NOMINAL_FRAME_S, estimate_finger_closure, estimate_frame_time};
+
 /// Column names of the reference format, in order.
 pub const COLUMNS: [&str; 12] = [
     "gripperX",
@@ -34,6 +36,10 @@ pub struct ReferenceRow {
     pub box1: [f64; 3],
     /// Large box (30 px): x, y, angle relative to the gripper.
     pub box2: [f64; 3],
+    /// How far the fingers are closed, 0 (open) to 1 (closed): not a column of the format.
+    /// The reader estimates it from the grasp commands before the row
+    /// ([`crate::fingers::estimate_finger_closure`]); a live scene measures it.
+    pub fingers: f64,
 }
 
 impl ReferenceRow {
@@ -53,6 +59,7 @@ impl ReferenceRow {
             target: [v[4], v[5]],
             box1: [v[6], v[7], v[8]],
             box2: [v[9], v[10], v[11]],
+            fingers: 0.0,
         }
     }
 
@@ -244,6 +251,10 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
     }
     if sequences.is_empty() {
         return Err(error(0, None, "no data rows".into()));
+    }
+    let frame_s = estimate_frame_time(&sequences).unwrap_or(NOMINAL_FRAME_S);
+    for sequence in &mut sequences {
+        estimate_finger_closure(&mut sequence.rows, frame_s);
     }
     Ok(sequences)
 }

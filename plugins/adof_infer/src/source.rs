@@ -177,7 +177,10 @@ impl ModelSource {
                     ));
                 }
                 self.last_revision = observation.revision;
-                ModelInput::Image(observation.image.clone())
+                ModelInput::Image {
+                    image: observation.image.clone(),
+                    fingers: f64::from(input.state.fingers),
+                }
             }
             None => {
                 // The command does not enter the features: a state differs by its poses.

@@ -83,6 +83,11 @@ impl ModelCard {
     /// Reads a card.
     pub fn load(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+        let error = |e: serde_json::Error| format!("{}: {e}", path.display());
+        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(error)?;
+        if let Some(model) = value.pointer_mut("/training/model") {
+            crate::inference::fill_config_defaults(model);
+        }
+        serde_json::from_value(value).map_err(error)
     }
 }

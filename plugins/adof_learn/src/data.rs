@@ -38,6 +38,7 @@ impl Example {
                 target: [row.target[0], -row.target[1]],
                 box1: flip(row.box1),
                 box2: flip(row.box2),
+                fingers: row.fingers,
             },
             label: [l0, -l1, -l2, l3],
         }
@@ -139,6 +140,7 @@ pub fn is_held_out(file: &Path, held_out: &[PathBuf]) -> bool {
 pub struct InputEncoder {
     kind: InputKind,
     rasterizer: Rasterizer,
+    fingers: bool,
     input_len: usize,
 }
 
@@ -151,16 +153,21 @@ impl InputEncoder {
                 size: config.image_size,
                 spikes: config.spikes,
             },
+            fingers: config.fingers,
             input_len: config.input_len(),
         }
     }
 
     /// The flattened input of one state.
     pub fn encode(&self, row: &ReferenceRow) -> Vec<f32> {
-        match self.kind {
+        let mut values = match self.kind {
             InputKind::Cnn => self.rasterizer.render(row).data,
             InputKind::Mlp => row.polar_features().map(|v| v as f32).to_vec(),
+        };
+        if self.fingers {
+            values.push(row.fingers as f32);
         }
+        values
     }
 
     /// The inputs of `rows` as one tensor `[rows, input_len]` (encoded in parallel).

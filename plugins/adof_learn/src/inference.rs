@@ -35,6 +35,25 @@ pub struct ModelSpec {
     pub weighting: LabelWeighting,
 }
 
+/// Reads a [`SPEC_FILE`].
+fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
+    let mut value: serde_json::Value = serde_json::from_str(text)?;
+    if let Some(model) = value.get_mut("model") {
+        fill_config_defaults(model);
+    }
+    serde_json::from_value(value)
+}
+
+/// Gives a [`ModelConfig`] written before an option existed that option's default (burn's
+/// `Config` has no serde defaults): model files of earlier versions keep loading.
+pub(crate) fn fill_config_defaults(model: &mut serde_json::Value) {
+    if let Some(model) = model.as_object_mut() {
+        model
+            .entry("fingers")
+            .or_insert(serde_json::Value::Bool(false));
+    }
+}
+
 /// Why a model cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
@@ -71,8 +90,14 @@ pub enum ModelInput {
     /// A gripper-relative state: the model encodes it itself (rasterized image or polar
     /// features).
     State(ReferenceRow),
-    /// A ready gripper-centric image (e.g. a camera's readback), for image models.
-    Image(Observation),
+    /// A ready gripper-centric image (e.g. a camera's readback), for image models, with
+    /// the fingers' closure (0 open, 1 closed) for models that read it.
+    Image {
+        /// The picture.
+        image: Observation,
+        /// The fingers' closure.
+        fingers: f64,
+    },
 }
 
 /// A loaded model: network on the CPU device, its input encoder and label space.
@@ -118,8 +143,7 @@ impl TrainedModel {
         };
         let text = std::fs::read_to_string(&spec_path)
             .map_err(|e| unreadable(&spec_path, e.to_string()))?;
-        let spec: ModelSpec =
-            serde_json::from_str(&text).map_err(|e| unreadable(&spec_path, e.to_string()))?;
+        let spec = parse_spec(&text).map_err(|e| unreadable(&spec_path, e.to_string()))?;
         if spec.format != FORMAT {
             return Err(unreadable(
                 &spec_path,
@@ -177,6 +201,11 @@ impl TrainedModel {
         &self.device
     }
 
+    /// The network.
+    pub fn network(&self) -> &CovarianceNet {
+        &self.network
+    }
+
     /// The input encoder of this model.
     pub fn encoder(&self) -> &InputEncoder {
         &self.encoder
@@ -229,19 +258,23 @@ impl TrainedModel {
         let config = &self.spec.model;
         let values = match input {
             ModelInput::State(row) => self.encoder.encode(row),
-            ModelInput::Image(image) => {
+            ModelInput::Image { image, fingers } => {
                 if config.input != InputKind::Cnn {
                     return Err(ModelError::BadInput(
                         "an MLP model reads the state, not an image".into(),
                     ));
                 }
-                if image.size != config.image_size || image.data.len() != config.input_len() {
+                if image.size != config.image_size || image.data.len() != config.observation_len() {
                     return Err(ModelError::BadInput(format!(
                         "the model takes {0} x {0} images, the observation is {1} x {1}",
                         config.image_size, image.size
                     )));
                 }
-                image.data.clone()
+                let mut values = image.data.clone();
+                if config.fingers {
+                    values.push(*fingers as f32);
+                }
+                values
             }
         };
         let inputs = Tensor::from_data(

@@ -1,5 +1,6 @@
 //! The covariance networks: a CNN on the gripper-centric image or an MLP on the 8 polar
-//! features, both ending in the paper's covariance layer, and the loss v^T S^-1 v.
+//! features (either optionally with the fingers' closure), both ending in the paper's
+//! covariance layer, and the loss v^T S^-1 v.
 
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
@@ -63,26 +64,42 @@ pub struct ModelConfig {
     /// member has its own encoder, dense layers and k vectors).
     #[config(default = 1)]
     pub members: usize,
+    /// Whether the network also reads the fingers' closure (0 open, 1 closed; appended to
+    /// the image or the features, and fed to the dense layers).
+    #[config(default = false)]
+    pub fingers: bool,
 }
 
 impl ModelConfig {
     /// Length of one flattened input: `[3 * size * size]` for images, `[POLAR_FEATURES]` for features.
     pub fn input_len(&self) -> usize {
+        self.observation_len() + self.extra_len()
+    }
+
+    /// Length of the image or the features alone: `[3 * size * size]` or `[POLAR_FEATURES]`.
+    pub fn observation_len(&self) -> usize {
         match self.input {
             InputKind::Cnn => CHANNELS * self.image_size * self.image_size,
             InputKind::Mlp => POLAR_FEATURES,
         }
     }
 
-    /// Width of the flattened conv output feeding the dense layers.
+    /// Inputs after the observation that go straight to the dense layers (the finger closure).
+    fn extra_len(&self) -> usize {
+        usize::from(self.fingers)
+    }
+
+    /// Width of the dense layers' input: the flattened conv output (or the features) and
+    /// the extra inputs.
     fn encoded_len(&self) -> usize {
-        match self.input {
+        let observation = match self.input {
             InputKind::Cnn => {
                 let side = self.image_size >> self.conv_channels.len();
                 self.conv_channels.last().copied().unwrap_or(CHANNELS) * side * side
             }
             InputKind::Mlp => POLAR_FEATURES,
-        }
+        };
+        observation + self.extra_len()
     }
 
     /// Checks the sizes before any tensor is made.
@@ -116,6 +133,7 @@ impl ModelConfig {
                 .collect(),
             input: self.input,
             image_size: self.image_size,
+            extra_inputs: self.extra_len(),
             vectors: self.vectors,
             eps: self.eps,
         }
@@ -191,6 +209,8 @@ pub struct CovarianceNet {
     #[module(skip)]
     image_size: usize,
     #[module(skip)]
+    extra_inputs: usize,
+    #[module(skip)]
     vectors: usize,
     #[module(skip)]
     eps: f64,
@@ -213,6 +233,21 @@ impl CovarianceNet {
         self.members.len()
     }
 
+    /// Each member as a network of its own.
+    pub fn members(&self) -> Vec<CovarianceNet> {
+        self.members
+            .iter()
+            .map(|member| CovarianceNet {
+                members: vec![member.clone()],
+                input: self.input,
+                image_size: self.image_size,
+                extra_inputs: self.extra_inputs,
+                vectors: self.vectors,
+                eps: self.eps,
+            })
+            .collect()
+    }
+
     /// The raw output vectors of every member: `[batch, input_len]` -> `[batch, M * k, 4]`.
     pub fn vectors(&self, input: Tensor<2>) -> Tensor<3> {
         let outputs: Vec<Tensor<3>> = self
@@ -225,17 +260,26 @@ impl CovarianceNet {
 
     /// One member's k vectors: `[batch, input_len]` -> `[batch, k, 4]`.
     fn member_vectors(&self, member: &Member, input: Tensor<2>) -> Tensor<3> {
-        let [batch, _] = input.dims();
+        let [batch, width] = input.dims();
         let mut x = match self.input {
             InputKind::Cnn => {
                 let size = self.image_size;
+                let pixels = width - self.extra_inputs;
                 // [batch, 3, size, size]
-                let mut image = input.reshape([batch, CHANNELS, size, size]);
+                let mut image = input
+                    .clone()
+                    .narrow(1, 0, pixels)
+                    .reshape([batch, CHANNELS, size, size]);
                 for block in &member.blocks {
                     image = block.forward(image);
                 }
-                // [batch, c * side * side]
-                image.flatten(1, 3)
+                // [batch, c * side * side + extra]
+                let encoded = image.flatten(1, 3);
+                if self.extra_inputs == 0 {
+                    encoded
+                } else {
+                    Tensor::cat(vec![encoded, input.narrow(1, pixels, self.extra_inputs)], 1)
+                }
             }
             InputKind::Mlp => input,
         };

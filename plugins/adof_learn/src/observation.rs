@@ -148,6 +148,7 @@ mod tests {
             target,
             box1,
             box2,
+            fingers: 0.0,
         }
     }
 

@@ -48,6 +48,11 @@ pub struct TrainingConfig {
     /// Wall-clock budget in seconds: no epoch starts after it (0: none).
     #[config(default = 540.0)]
     pub time_limit_s: f64,
+    /// A model folder of the same architecture whose weights each member starts from
+    /// (member i from its member i modulo its count) instead of a fresh initialisation:
+    /// fine-tuning, e.g. the spikes scene from the square scene's model.
+    #[config(default = "None")]
+    pub init: Option<String>,
 }
 
 /// Losses after one epoch.
@@ -174,10 +179,15 @@ pub fn train(
         ));
     }
     let start = Instant::now();
+    let init = match &config.init {
+        Some(dir) => Some(initial_weights(config, std::path::Path::new(dir))?),
+        None => None,
+    };
     let mut nets = Vec::new();
     let mut members = Vec::new();
     for member in 0..config.model.members {
-        let (net, run) = train_member(config, member, start, train, validation, observer)?;
+        let init = init.as_ref().map(|nets| nets[member % nets.len()].clone());
+        let (net, run) = train_member(config, member, init, start, train, validation, observer)?;
         nets.push(net);
         members.push(run);
     }
@@ -188,11 +198,36 @@ pub fn train(
     })
 }
 
+/// The members of the model folder `dir` as one-member networks, checked against
+/// `config`'s architecture.
+fn initial_weights(
+    config: &TrainingConfig,
+    dir: &std::path::Path,
+) -> Result<Vec<CovarianceNet>, String> {
+    let model = crate::TrainedModel::load(dir).map_err(|e| e.to_string())?;
+    let theirs = model
+        .spec()
+        .model
+        .clone()
+        .with_members(1)
+        .with_spikes(false);
+    let ours = config.model.clone().with_members(1).with_spikes(false);
+    if theirs != ours {
+        return Err(format!(
+            "{}: another architecture than the one to train ({theirs:?} against {ours:?})",
+            dir.display()
+        ));
+    }
+    Ok(model.network().members())
+}
+
 /// Trains member `member` of `config`'s architecture as a one-member network, from
-/// seed `config.seed + member`; no epoch starts after the budget counted from `start`.
+/// seed `config.seed + member` (its weights from `init` when given); no epoch starts after
+/// the budget counted from `start`.
 fn train_member(
     config: &TrainingConfig,
     member: usize,
+    init: Option<CovarianceNet>,
     start: Instant,
     train: &[Example],
     validation: &[Example],
@@ -206,6 +241,9 @@ fn train_member(
     device.seed(seed);
     let encoder = InputEncoder::new(architecture);
     let mut model = architecture.init(&device);
+    if let Some(init) = init {
+        model = model.load_record(init.into_record());
+    }
     let mut optimizer = AdamConfig::new().init();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut order: Vec<usize> = (0..train.len()).collect();

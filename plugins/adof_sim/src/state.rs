@@ -1,10 +1,11 @@
 //! [`GripperState`]: what a learner or a recorder sees each step, in the dataset's format
-//! (the last command and the goal and box poses relative to the gripper) plus the 8 polar
-//! features of the original's small model.
+//! (the last command, the goal and box poses relative to the gripper), the fingers'
+//! closure, and the 8 polar features of the original's small model.
 
 use adof_core::reference_data::ReferenceRow;
 use bevy::prelude::*;
 
+use crate::constants::FINGER_TRAVEL;
 use crate::frames::{Pose2, mirror};
 use crate::scene::{GripperCommand, SceneEntities};
 
@@ -19,6 +20,8 @@ pub struct GripperState {
     pub target: Vec2,
     /// Small and large box poses relative to the gripper.
     pub boxes: [Pose2; 2],
+    /// How far the fingers are closed, 0 (open) to 1 (closed) ([`finger_closure`]).
+    pub fingers: f32,
 }
 
 impl GripperState {
@@ -28,6 +31,15 @@ impl GripperState {
             command,
             target: mirror(gripper.relative(&Pose2::new(goal, gripper.angle))).position,
             boxes: boxes.map(|b| mirror(gripper.relative(&b))),
+            fingers: 0.0,
+        }
+    }
+
+    /// The state with the fingers' closure measured from their poses.
+    pub fn with_fingers(self, gripper: Pose2, fingers: [Pose2; 2]) -> Self {
+        Self {
+            fingers: finger_closure(gripper, fingers),
+            ..self
         }
     }
 
@@ -53,7 +65,10 @@ impl GripperState {
 
     /// As a [`ReferenceRow`] (for recording and comparison with the data).
     pub fn to_reference_row(&self) -> ReferenceRow {
-        ReferenceRow::from_array(self.to_row().map(f64::from))
+        ReferenceRow {
+            fingers: f64::from(self.fingers),
+            ..ReferenceRow::from_array(self.to_row().map(f64::from))
+        }
     }
 
     /// The original's 8 features: 10 / distance and bearing / pi of the goal and each box,
@@ -63,6 +78,17 @@ impl GripperState {
     }
 }
 
+/// The fingers' mean closure: 0 where both sit at the far end of their travel
+/// ([`FINGER_TRAVEL`]), 1 where both touch the centre line's limit.
+pub fn finger_closure(gripper: Pose2, fingers: [Pose2; 2]) -> f32 {
+    let [near, far] = FINGER_TRAVEL;
+    let closure = |finger: Pose2| {
+        let distance = gripper.relative(&finger).position.y.abs();
+        ((far - distance) / (far - near)).clamp(0.0, 1.0)
+    };
+    (closure(fingers[0]) + closure(fingers[1])) / 2.0
+}
+
 pub(crate) fn observe_state(
     scenes: Query<&SceneEntities>,
     transforms: Query<&Transform>,
@@ -70,16 +96,19 @@ pub(crate) fn observe_state(
 ) {
     for parts in &scenes {
         let pose = |e: Entity| transforms.get(e).map(Pose2::from_transform);
-        let (Ok(gripper), Ok(goal), Ok(small), Ok(large)) = (
+        let (Ok(gripper), Ok(goal), Ok(small), Ok(large), Ok(first), Ok(second)) = (
             pose(parts.gripper),
             pose(parts.goal),
             pose(parts.boxes[0]),
             pose(parts.boxes[1]),
+            pose(parts.fingers[0]),
+            pose(parts.fingers[1]),
         ) else {
             continue;
         };
         if let Ok((command, mut state)) = grippers.get_mut(parts.gripper) {
-            *state = GripperState::from_world(command.0, gripper, goal.position, [small, large]);
+            *state = GripperState::from_world(command.0, gripper, goal.position, [small, large])
+                .with_fingers(gripper, [first, second]);
         }
     }
 }
