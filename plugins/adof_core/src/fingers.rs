@@ -14,7 +14,7 @@ pub const NOMINAL_FRAME_S: f64 = 1.0 / 30.0;
 /// A file's frame time, s, measured on its frames with a pure forward command (the goal's
 /// relative x drops by [`TRANSLATION_SPEED`] times the frame time): the median over those
 /// frames, `None` without any. The browser's frame time differed between files (about
-/// 0.032 to 0.047 s), so the finger estimate needs it.
+/// 0.032 to 0.048 s), so the finger estimate needs it.
 pub fn estimate_frame_time(sequences: &[Sequence]) -> Option<f64> {
     let mut estimates: Vec<f64> = sequences
         .iter()
@@ -55,10 +55,17 @@ pub fn estimate_finger_closure(rows: &mut [ReferenceRow], frame_s: f64) {
     }
 }
 
+/// The closure of a finger whose centre is `distance` px from the gripper's centre line:
+/// 0 at the far end of its travel ([`FINGER_TRAVEL`]), 1 at the near end.
+pub fn closure_at(distance: f64) -> f64 {
+    let [near, far] = FINGER_TRAVEL.map(f64::from);
+    ((far - distance) / (far - near)).clamp(0.0, 1.0)
+}
+
 /// The largest closure the boxes of `row` allow: a box between the fingers stops them
 /// where they touch its sides (the box pushed to the middle); 1 without one.
 pub fn closure_limit(row: &ReferenceRow) -> f64 {
-    let [near, far] = FINGER_TRAVEL.map(f64::from);
+    let far = f64::from(FINGER_TRAVEL[1]);
     let reach_x = f64::from(FINGER_OFFSET_X + FINGER_SIZE[0] / 2.0);
     let finger_half = f64::from(FINGER_SIZE[1]) / 2.0;
     [(row.box1, BOX_SIZES[0]), (row.box2, BOX_SIZES[1])]
@@ -69,7 +76,7 @@ pub fn closure_limit(row: &ReferenceRow) -> f64 {
             let between = x + half > f64::from(GRIPPER_SIZE[0]) / 2.0
                 && x - half < reach_x
                 && y.abs() < far - finger_half;
-            between.then(|| ((far - (half + finger_half)) / (far - near)).clamp(0.0, 1.0))
+            between.then(|| closure_at(half + finger_half))
         })
         .fold(1.0, f64::min)
 }

@@ -2,10 +2,10 @@
 //! (the last command, the goal and box poses relative to the gripper), the fingers'
 //! closure, and the 8 polar features of the original's small model.
 
+use adof_core::fingers::closure_at;
 use adof_core::reference_data::ReferenceRow;
 use bevy::prelude::*;
 
-use crate::constants::FINGER_TRAVEL;
 use crate::frames::{Pose2, mirror};
 use crate::scene::{GripperCommand, SceneEntities};
 
@@ -78,15 +78,11 @@ impl GripperState {
     }
 }
 
-/// The fingers' mean closure: 0 where both sit at the far end of their travel
-/// ([`FINGER_TRAVEL`]), 1 where both touch the centre line's limit.
+/// The fingers' mean closure ([`closure_at`] of each finger's distance from the
+/// gripper's centre line).
 pub fn finger_closure(gripper: Pose2, fingers: [Pose2; 2]) -> f32 {
-    let [near, far] = FINGER_TRAVEL;
-    let closure = |finger: Pose2| {
-        let distance = gripper.relative(&finger).position.y.abs();
-        ((far - distance) / (far - near)).clamp(0.0, 1.0)
-    };
-    (closure(fingers[0]) + closure(fingers[1])) / 2.0
+    let closure = |finger: Pose2| closure_at(f64::from(gripper.relative(&finger).position.y.abs()));
+    ((closure(fingers[0]) + closure(fingers[1])) / 2.0) as f32
 }
 
 pub(crate) fn observe_state(
