@@ -213,6 +213,19 @@ fn cnn_model_folder_round_trips_and_failures_are_named() {
     for (x, y) in a.iter().zip(&b) {
         assert!((x.matrix() - y.matrix()).abs().max() < 1e-6);
     }
+    // A spec written before `fingers` and `members` existed loads with their defaults.
+    let mut older: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(SPEC_FILE)).unwrap()).unwrap();
+    let fields = older["model"].as_object_mut().unwrap();
+    fields.remove("fingers");
+    fields.remove("members");
+    let older_dir = scratch("older-spec");
+    std::fs::create_dir_all(&older_dir).unwrap();
+    std::fs::write(older_dir.join(SPEC_FILE), older.to_string()).unwrap();
+    std::fs::copy(dir.join(WEIGHTS_FILE), older_dir.join(WEIGHTS_FILE)).unwrap();
+    let older = TrainedModel::load(&older_dir).unwrap();
+    assert_eq!(older.spec(), model.spec(), "defaults filled in");
+    let _ = std::fs::remove_dir_all(&older_dir);
 
     // Missing folder or weights.
     let missing = TrainedModel::load(&dir.join("nothing")).unwrap_err();

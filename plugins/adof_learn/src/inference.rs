@@ -44,13 +44,21 @@ fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
     serde_json::from_value(value)
 }
 
-/// Gives a [`ModelConfig`] written before an option existed that option's default (burn's
-/// `Config` has no serde defaults): model files of earlier versions keep loading.
+/// Gives a [`ModelConfig`] written before an option existed that option's default: every
+/// key a file lacks is taken from `ModelConfig::new(input)` (burn's `Config` has no serde
+/// defaults), so model files of earlier versions keep loading.
 pub(crate) fn fill_config_defaults(model: &mut serde_json::Value) {
-    if let Some(model) = model.as_object_mut() {
-        model
-            .entry("fingers")
-            .or_insert(serde_json::Value::Bool(false));
+    let Some(fields) = model.as_object_mut() else {
+        return;
+    };
+    let input = fields.get("input").cloned().map(serde_json::from_value);
+    let Some(Ok(input)) = input else {
+        return;
+    };
+    if let Ok(serde_json::Value::Object(defaults)) = serde_json::to_value(ModelConfig::new(input)) {
+        for (key, value) in defaults {
+            fields.entry(key).or_insert(value);
+        }
     }
 }
 
