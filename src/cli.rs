@@ -1,6 +1,6 @@
 //! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
-//! `adof dofs pca`, `adof train`, `adof score`, `adof eval`, `adof replay`, `adof study`,
-//! `adof study-report`.
+//! `adof dofs pca`, `adof train`, `adof crossval`, `adof score`, `adof eval`,
+//! `adof replay`, `adof study`, `adof study-report`.
 
 use std::process::ExitCode;
 
@@ -28,6 +28,8 @@ pub enum Command {
     Demo(crate::demo::DemoOptions),
     /// Train a covariance model on recorded demonstrations.
     Train(TrainOptions),
+    /// Cross-validate a training setup by whole files: one model per fold, figures per fold.
+    Crossval(crate::crossval::CrossvalOptions),
     /// L, C1, C2 of a model on CSV files or folders, next to the baselines.
     Score(ScoreOptions),
     /// Simulated users over seeded episodes per control option: success, times, paired tests.
@@ -110,6 +112,7 @@ pub fn run() -> ExitCode {
             which: BenchCommand::Infer(options),
         }) => bench::run_infer_bench(&options),
         Some(Command::Train(options)) => run_train(&options),
+        Some(Command::Crossval(options)) => crate::crossval::run_crossval(&options),
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
         Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),

@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod crossval;
 #[cfg(feature = "window")]
 pub mod demo;
 pub mod dofs;

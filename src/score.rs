@@ -25,6 +25,10 @@ pub struct ScoreOptions {
     /// Only the files the model's card lists as held out from training.
     #[arg(long)]
     pub held_out: bool,
+    /// Stick commands of a smaller magnitude read as no input (gamepad drift; 0: the
+    /// commands as recorded, whatever the model was trained with).
+    #[arg(long, default_value_t = 0.0)]
+    pub dead_zone: f64,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -132,7 +136,11 @@ pub fn score_report(options: &ScoreOptions) -> Result<ScoreReport, String> {
     let rows: Vec<ReferenceRow> = files
         .iter()
         .flat_map(|f| &f.sequences)
-        .flat_map(|s| s.rows.iter().copied())
+        .flat_map(|s| {
+            s.rows
+                .iter()
+                .map(|row| row.with_dead_zone(options.dead_zone))
+        })
         .collect();
     let scores = score_rows(&model, &rows)?;
     let baselines = card

@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use adof_core::dataset::LabelWeighting;
-use adof_core::reference_data::read_paths;
+use adof_core::dataset::{Fold, LabelWeighting};
+use adof_core::reference_data::{DataFile, read_paths};
 use adof_learn::card::{BaselineScores, DataSummary};
 use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
 use adof_learn::metrics::score_fixed;
@@ -50,9 +50,16 @@ pub struct TrainOptions {
     /// Keep every k-th row (the original: 10).
     #[arg(long, default_value_t = 5)]
     pub step: usize,
+    /// Stick commands (forward, sideways, rotation) of a smaller magnitude read as no input
+    /// in all three parts: a drifting gamepad stick (0: the commands as recorded).
+    #[arg(long, default_value_t = 0.0)]
+    pub dead_zone: f64,
     /// Share of the files held out for testing.
     #[arg(long, default_value_t = 0.1)]
     pub test_fraction: f64,
+    /// Hold out fold K of N of the files instead (`--fold 3/12`; `adof crossval` runs all).
+    #[arg(long, value_parser = parse_fold)]
+    pub fold: Option<Fold>,
     /// Share of the training sequences used for early stopping.
     #[arg(long, default_value_t = 0.1)]
     pub validation_fraction: f64,
@@ -94,9 +101,28 @@ pub struct TrainOptions {
     /// the same architecture): fine-tuning.
     #[arg(long)]
     pub init: Option<String>,
-    /// Stop starting epochs after this many seconds (0: no limit).
+    /// Time budget in seconds for all members: no epoch starts that would end past it,
+    /// judged by the slowest epoch so far (0: no limit).
     #[arg(long, default_value_t = 540.0)]
     pub time_limit: f64,
+    /// L2 weight decay added to Adam's gradients (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    pub weight_decay: f64,
+}
+
+/// Parses `K/N` (fold K of N, from 1).
+fn parse_fold(text: &str) -> Result<Fold, String> {
+    let invalid = || format!("`{text}` is not a fold K/N with 1 <= K <= N");
+    let (index, count) = text.split_once('/').ok_or_else(invalid)?;
+    let index: usize = index.trim().parse().map_err(|_| invalid())?;
+    let count: usize = count.trim().parse().map_err(|_| invalid())?;
+    if index == 0 || index > count {
+        return Err(invalid());
+    }
+    Ok(Fold {
+        index: index - 1,
+        count,
+    })
 }
 
 fn parse_input(text: &str) -> Result<InputKind, String> {
@@ -137,6 +163,7 @@ impl TrainOptions {
             .with_mirror(!self.no_mirror)
             .with_seed(self.seed)
             .with_time_limit_s(self.time_limit)
+            .with_weight_decay(self.weight_decay)
             .with_init(self.init.as_ref().map(|name| {
                 adof_learn::resolve_model(name, &crate::assets_dir().join("models"))
                     .display()
@@ -193,15 +220,24 @@ impl TrainingObserver for EpochBars {
 
 /// Runs `adof train`.
 pub fn run_train(options: &TrainOptions) -> Result<(), String> {
+    options.training_config().model.validate()?;
+    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    train_on(options, files).map(|_| ())
+}
+
+/// Trains on `files` (read from `options.data`) as `options` say, writes the model folder
+/// and returns its card.
+pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCard, String> {
     let config = options.training_config();
     config.model.validate()?;
-    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
     let file_count = files.len();
     let split_options = SplitOptions {
         test_fraction: options.test_fraction,
+        fold: options.fold,
         validation_fraction: options.validation_fraction,
         seed: options.seed,
         step: options.step,
+        dead_zone: options.dead_zone,
     };
     let split = DataSplit::new(files, &split_options, &config.weighting);
     println!(
@@ -305,7 +341,7 @@ pub fn run_train(options: &TrainOptions) -> Result<(), String> {
         test_baselines.cardinal.c2,
         test_baselines.static_root.map_or(f64::NAN, |s| s.loss)
     );
-    Ok(())
+    Ok(card)
 }
 
 /// `file` relative to the source folder it was found under (cards name held-out files

@@ -14,6 +14,16 @@ pub fn fixture(relative: &str) -> PathBuf {
         .join(relative)
 }
 
+/// Every row of the fixture file or folder `relative`, in order.
+pub fn fixture_rows(relative: &str) -> Vec<adof_core::reference_data::ReferenceRow> {
+    adof_core::reference_data::read_paths(&[fixture(relative)])
+        .unwrap()
+        .into_iter()
+        .flat_map(|f| f.sequences)
+        .flat_map(|s| s.rows)
+        .collect()
+}
+
 /// A headless app with `plugins`, one fixed step per `app.update()`, after its first
 /// update (scenes spawned and populated).
 pub fn app<M>(plugins: impl Plugins<M>) -> App {

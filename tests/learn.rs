@@ -2,7 +2,7 @@
 //! fixture (loss falls, same seed same run), model folders (round trip and every failure
 //! mode), the split, and the shipped models.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::{ReferenceRow, read_paths};
@@ -16,16 +16,7 @@ use adof_learn::{
 use burn::prelude::*;
 use proptest::prelude::*;
 
-use crate::common::fixture;
-
-fn fixture_rows(relative: &str) -> Vec<ReferenceRow> {
-    read_paths(&[fixture(relative)])
-        .unwrap()
-        .into_iter()
-        .flat_map(|f| f.sequences)
-        .flat_map(|s| s.rows)
-        .collect()
-}
+use crate::common::{fixture, fixture_rows};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("adof-learn-{}-{name}", std::process::id()));
@@ -96,9 +87,11 @@ fn fixture_split(step: usize) -> DataSplit {
     let files = read_paths(&[fixture("square")]).unwrap();
     let options = SplitOptions {
         test_fraction: 0.5,
+        fold: None,
         validation_fraction: 0.2,
         seed: 3,
         step,
+        dead_zone: 0.0,
     };
     DataSplit::new(files, &options, &LabelWeighting::ORIGINAL)
 }
@@ -118,7 +111,7 @@ fn split_holds_out_whole_files_and_is_seeded() {
     assert!(!is_held_out(&other.path, &split.test_files));
     // Test examples are exactly the held-out file's labelled rows, every 10th.
     let held_file = read_paths(std::slice::from_ref(held)).unwrap();
-    let expected = examples(&held_file[0].sequences, 10, &LabelWeighting::ORIGINAL);
+    let expected = examples(&held_file[0].sequences, 10, 0.0, &LabelWeighting::ORIGINAL);
     assert_eq!(split.test, expected);
     assert_eq!(fixture_split(10).train, split.train);
     assert!(split.train.iter().all(|e| {
@@ -145,6 +138,27 @@ fn mlp_training_lowers_the_loss_and_is_deterministic() {
         "{epochs:?}"
     );
     assert!(epochs.iter().all(|e| e.validation_loss.is_finite()));
+}
+
+#[test]
+fn the_time_budget_ends_training_before_an_epoch_that_would_overrun_it() {
+    let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
+    let split = fixture_split(2);
+    let config = quick_config(InputKind::Mlp)
+        .with_max_epochs(5)
+        .with_time_limit_s(1e-6);
+    let outcome = train(&config, &split.train, &split.test, &mut ()).unwrap();
+    let run = &outcome.members[0];
+    // The first epoch always runs; the second would end past the budget.
+    assert_eq!(run.epochs.len(), 1, "{run:?}");
+    assert_eq!(run.stop_reason, adof_learn::StopReason::TimeLimit);
+    let unlimited = train(
+        &config.with_time_limit_s(0.0),
+        &split.train,
+        &split.test,
+        &mut (),
+    );
+    assert!(unlimited.unwrap().members[0].epochs.len() > 1);
 }
 
 #[test]
@@ -265,96 +279,6 @@ fn cnn_model_folder_round_trips_and_failures_are_named() {
     let _ = std::fs::remove_dir_all(&no_weights);
 }
 
-fn shipped(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/models")
-        .join(name)
-}
-
-#[test]
-fn shipped_models_decode_and_give_unit_trace_covariances() {
-    for (name, fixture_dir, spikes) in [
-        ("square-cnn", "square", false),
-        ("square-mlp", "square", false),
-        ("spikes-cnn", "spikes", true),
-        ("spikes-mlp", "spikes", true),
-    ] {
-        let model = TrainedModel::load(&shipped(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        if model.spec().model.input == InputKind::Cnn {
-            assert_eq!(model.spec().model.spikes, spikes, "{name}");
-        }
-        let rows = fixture_rows(fixture_dir);
-        let state = rows.iter().find(|r| r.is_labelled()).unwrap();
-        let covariances = model.covariances(std::slice::from_ref(state)).unwrap();
-        let s = covariances[0].matrix();
-        assert!(
-            (s.trace() - 1.0).abs() < 1e-4,
-            "{name}: trace {}",
-            s.trace()
-        );
-        assert!((s - s.transpose()).abs().max() < 1e-6, "{name}: symmetric");
-        assert!(s.clone().cholesky().is_some(), "{name}: positive definite");
-        let dofs = model
-            .predict_dofs(&adof_learn::ModelInput::State(*state))
-            .unwrap();
-        let labels = covariances[0].dof_set(adof_core::SignRule::default(), None);
-        assert_eq!(
-            dofs.weights(),
-            labels.weights(),
-            "{name}: the model's order"
-        );
-        for j in 0..4 {
-            assert!((dofs.dof(j).unwrap().norm() - 1.0).abs() < 1e-9, "{name}");
-        }
-        let card = adof_learn::ModelCard::load(&shipped(name).join("card.json")).unwrap();
-        assert_eq!(card.parameters, model.parameters(), "{name}");
-    }
-}
-
-#[test]
-fn shipped_models_beat_the_uninformed_covariance_on_the_fixture() {
-    for (name, fixture_dir) in [("square-mlp", "square"), ("spikes-cnn", "spikes")] {
-        let model = TrainedModel::load(&shipped(name)).unwrap();
-        let rows = fixture_rows(fixture_dir);
-        let scores = adof::score::score_rows(&model, &rows).unwrap();
-        assert!(scores.rows > 1000, "{name}: {scores:?}");
-        assert!(
-            scores.loss < 4.0 && scores.c1 > 0.25 && scores.c2 > 0.5,
-            "{name}: {scores:?}"
-        );
-    }
-}
-
-#[test]
-fn score_report_has_the_documented_keys() {
-    let options = adof::score::ScoreOptions {
-        model: "square-cnn".into(),
-        data: vec![fixture("square/sDJRPFA_100-72.csv")],
-        held_out: false,
-        json: true,
-    };
-    let report = adof::score::score_report(&options).unwrap();
-    let json: serde_json::Value = serde_json::to_value(&report).unwrap();
-    for key in ["rows", "L", "C1", "C2"] {
-        assert!(json[key].is_number(), "{key} in {json}");
-    }
-    for baseline in ["cardinal", "static"] {
-        assert!(json["baselines"][baseline]["C2"].is_number(), "{json}");
-    }
-    // The model offers more of the label than the best fixed cardinal pair.
-    let baselines = report.baselines.unwrap();
-    assert!(report.scores.c2 > baselines.cardinal.c2, "{json}");
-    // --held-out keeps only the files the card lists as held out.
-    let card = adof_learn::ModelCard::load(&shipped("square-cnn").join("card.json")).unwrap();
-    let listed: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
-    let is_listed = is_held_out(&options.data[0], &listed);
-    let held_out = adof::score::ScoreOptions {
-        held_out: true,
-        ..options
-    };
-    assert_eq!(adof::score::score_report(&held_out).is_ok(), is_listed);
-}
-
 #[test]
 fn bench_infer_times_every_stage_and_the_live_path() {
     let _turn = crate::common::async_pool_turn();
@@ -447,41 +371,4 @@ fn fine_tuning_starts_from_the_given_model_and_checks_its_architecture() {
         error.contains("fine-tune-init") && error.contains("another architecture"),
         "{error}"
     );
-}
-
-#[test]
-fn shipped_models_take_the_fingers_and_the_mlps_offer_the_grasp_only_while_open() {
-    // The small box between the fingers, the goal and the other box away from them.
-    let state = |fingers: f64| ReferenceRow {
-        command: [0.0; 4],
-        target: [250.0, -150.0],
-        box1: [f64::from(adof_core::scene::FINGER_OFFSET_X), 0.0, 0.0],
-        box2: [-150.0, 220.0, 0.4],
-        fingers,
-    };
-    // Closing but not yet on the box (2/3 for the small box), and closed on it.
-    let (open, closed) = (state(0.3), state(2.0 / 3.0));
-    for name in ["square-cnn", "square-mlp", "spikes-cnn", "spikes-mlp"] {
-        let model = TrainedModel::load(&shipped(name)).unwrap();
-        assert!(model.spec().model.fingers, "{name} reads the fingers");
-        // The CNNs take the closure but learned little from it (S moves by 0.003 on the
-        // spikes scene): only the MLPs are held to using it.
-        if model.spec().model.input == InputKind::Mlp {
-            let s = model.covariances(&[open, closed]).unwrap();
-            let change = (s[0].matrix() - s[1].matrix()).abs().max();
-            assert!(change > 0.1, "{name}: S moved by {change} only");
-            // The grasp's share of the first offered DoF.
-            let grasp_first = |row: ReferenceRow| {
-                let dofs = model
-                    .predict_dofs(&adof_learn::ModelInput::State(row))
-                    .unwrap();
-                dofs.dof(0).unwrap()[3].powi(2)
-            };
-            let (when_open, when_closed) = (grasp_first(open), grasp_first(closed));
-            assert!(
-                when_open > 0.5 && when_closed < 0.5,
-                "{name}: grasp share of DoF 1 open {when_open:.2}, closed {when_closed:.2}"
-            );
-        }
-    }
 }

@@ -4,6 +4,7 @@ mod bench;
 mod common;
 mod control;
 mod core_props;
+mod crossval;
 #[cfg(feature = "window")]
 mod demo;
 mod devices;
@@ -14,6 +15,7 @@ mod recording;
 mod reference_data;
 mod replay;
 mod scene;
+mod shipped_models;
 mod study;
 #[cfg(feature = "window")]
 mod vision;

@@ -66,6 +66,9 @@ pub struct SampleOptions {
     pub step: usize,
     /// Drop rows without input (they carry no label; the original dropped them).
     pub drop_unlabelled: bool,
+    /// Command components of a smaller magnitude read as 0 before labelling
+    /// ([`ReferenceRow::with_dead_zone`]; 0: the commands as recorded).
+    pub dead_zone: f64,
 }
 
 impl Default for SampleOptions {
@@ -73,6 +76,7 @@ impl Default for SampleOptions {
         Self {
             step: 1,
             drop_unlabelled: true,
+            dead_zone: 0.0,
         }
     }
 }
@@ -83,8 +87,8 @@ pub fn sample_rows(sequence: &Sequence, options: SampleOptions) -> Vec<Reference
         .rows
         .iter()
         .step_by(options.step.max(1))
+        .map(|row| row.with_dead_zone(options.dead_zone))
         .filter(|row| !options.drop_unlabelled || row.is_labelled())
-        .copied()
         .collect()
 }
 
@@ -93,8 +97,43 @@ pub fn sample_rows(sequence: &Sequence, options: SampleOptions) -> Vec<Reference
 /// seed gives the same split. Used with whole sequences or whole files.
 pub fn split_by_seed<T>(items: Vec<T>, test_fraction: f64, seed: u64) -> (Vec<T>, Vec<T>) {
     let count = items.len();
+    let fraction = test_fraction.clamp(0.0, 1.0);
+    let mut tests = (count as f64 * fraction).round() as usize;
+    if count >= 2 && fraction > 0.0 {
+        tests = tests.clamp(1, count - 1);
+    }
+    let order = seeded_order(count, seed);
+    partition(items, &order[..tests])
+}
+
+/// One part of a k-fold split: fold `index` (0-based) of `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Fold {
+    /// Which fold is held out, from 0.
+    pub index: usize,
+    /// Number of folds.
+    pub count: usize,
+}
+
+/// Splits items into (train, test) for cross-validation: after the seeded shuffle of
+/// [`split_by_seed`], the item at shuffled position p belongs to fold p mod `fold.count`,
+/// and fold `fold.index` is the test part. The folds of one seed cover every item once;
+/// with a test share of 1 / count, fold 0 holds out what [`split_by_seed`] holds out.
+pub fn split_by_fold<T>(items: Vec<T>, fold: Fold, seed: u64) -> (Vec<T>, Vec<T>) {
+    let order = seeded_order(items.len(), seed);
+    let held: Vec<usize> = order
+        .into_iter()
+        .enumerate()
+        .filter(|(position, _)| position % fold.count.max(1) == fold.index)
+        .map(|(_, item)| item)
+        .collect();
+    partition(items, &held)
+}
+
+/// The indices `0..count` in a seeded order (SplitMix64 driving a Fisher-Yates shuffle:
+/// stable across platforms and versions).
+fn seeded_order(count: usize, seed: u64) -> Vec<usize> {
     let mut order: Vec<usize> = (0..count).collect();
-    // SplitMix64 drives a Fisher-Yates shuffle: stable across platforms and versions.
     let mut state = seed;
     let mut next = || {
         state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -107,12 +146,12 @@ pub fn split_by_seed<T>(items: Vec<T>, test_fraction: f64, seed: u64) -> (Vec<T>
         let j = (next() % (i as u64 + 1)) as usize;
         order.swap(i, j);
     }
-    let fraction = test_fraction.clamp(0.0, 1.0);
-    let mut tests = (count as f64 * fraction).round() as usize;
-    if count >= 2 && fraction > 0.0 {
-        tests = tests.clamp(1, count - 1);
-    }
-    let test_set: std::collections::HashSet<usize> = order[..tests].iter().copied().collect();
+    order
+}
+
+/// (items not in `held`, items in `held`), each in the original order.
+fn partition<T>(items: Vec<T>, held: &[usize]) -> (Vec<T>, Vec<T>) {
+    let test_set: std::collections::HashSet<usize> = held.iter().copied().collect();
     let (mut train, mut test) = (Vec::new(), Vec::new());
     for (index, item) in items.into_iter().enumerate() {
         if test_set.contains(&index) {
@@ -179,7 +218,7 @@ mod tests {
             &sequence,
             SampleOptions {
                 step: 2,
-                drop_unlabelled: true,
+                ..SampleOptions::default()
             },
         );
         assert_eq!(
@@ -189,11 +228,51 @@ mod tests {
         let all = sample_rows(
             &sequence,
             SampleOptions {
-                step: 1,
                 drop_unlabelled: false,
+                ..SampleOptions::default()
             },
         );
         assert_eq!(all.len(), 6);
+    }
+
+    #[test]
+    fn a_dead_zone_turns_drift_into_no_input_and_keeps_the_rest() {
+        let row = |command: [f64; 4]| ReferenceRow {
+            command,
+            fingers: 0.4,
+            ..Default::default()
+        };
+        let sequence = Sequence {
+            first_line: 2,
+            rows: vec![
+                row([0.0, 0.09, 0.0, 0.0]),
+                row([1.0, -0.15, 0.0, 0.0]),
+                row([0.0, 0.2, -0.05, 0.0]),
+                row([0.0, 0.0, 0.0, -0.1]),
+            ],
+        };
+        let sampled = |dead_zone| {
+            let options = SampleOptions {
+                dead_zone,
+                ..SampleOptions::default()
+            };
+            sample_rows(&sequence, options)
+        };
+        assert_eq!(sampled(0.0), sequence.rows, "no dead zone: as recorded");
+        let kept = sampled(0.2);
+        let commands: Vec<[f64; 4]> = kept.iter().map(|r| r.command).collect();
+        // Drift alone is no input; with a real command it is dropped from the command; a
+        // component at the dead zone's edge stays; the grasp (triggers) is not touched.
+        assert_eq!(
+            commands,
+            [
+                [1.0, 0.0, 0.0, 0.0],
+                [0.0, 0.2, 0.0, 0.0],
+                [0.0, 0.0, 0.0, -0.1]
+            ],
+            "{kept:?}"
+        );
+        assert!(kept.iter().all(|r| r.fingers == 0.4));
     }
 
     #[test]
@@ -210,5 +289,36 @@ mod tests {
         assert_eq!(joined, items);
         let (one_train, one_test) = split_by_seed(vec![1, 2], 0.01, 0);
         assert_eq!((one_train.len(), one_test.len()), (1, 1));
+    }
+
+    #[test]
+    fn folds_cover_every_item_once_and_fold_zero_is_the_default_hold_out() {
+        let items: Vec<u32> = (0..23).collect();
+        let mut held_out = Vec::new();
+        for index in 0..5 {
+            let fold = Fold { index, count: 5 };
+            let (train, test) = split_by_fold(items.clone(), fold, 3);
+            assert_eq!(train.len() + test.len(), items.len());
+            assert!(
+                test.len() == 4 || test.len() == 5,
+                "{} in fold {index}",
+                test.len()
+            );
+            assert!(test.iter().all(|item| !train.contains(item)));
+            held_out.extend(test);
+        }
+        held_out.sort();
+        assert_eq!(held_out, items);
+        let twelve: Vec<u32> = (0..12).collect();
+        let (_, first_fold) = split_by_fold(
+            twelve.clone(),
+            Fold {
+                index: 0,
+                count: 12,
+            },
+            42,
+        );
+        let (_, default_test) = split_by_seed(twelve, 0.1, 42);
+        assert_eq!(first_fold, default_test);
     }
 }

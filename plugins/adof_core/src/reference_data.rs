@@ -74,6 +74,20 @@ impl ReferenceRow {
         [t0, t1, a0, a1, b0, b1, self.box1[2] / PI, self.box2[2] / PI]
     }
 
+    /// The row with each stick component of the command (forward, sideways, rotation) of
+    /// magnitude below `dead_zone` set to 0: a gamepad stick resting off centre (drift) is
+    /// no input. The grasp (the triggers, which do not drift), the poses and the fingers'
+    /// closure, which the recorded commands moved, stay as they are.
+    pub fn with_dead_zone(&self, dead_zone: f64) -> Self {
+        let mut command = self.command;
+        for value in &mut command[..3] {
+            if value.abs() < dead_zone {
+                *value = 0.0;
+            }
+        }
+        Self { command, ..*self }
+    }
+
     /// Whether the user gave input in this frame (rows without input carry no label).
     pub fn is_labelled(&self) -> bool {
         self.command.iter().any(|&c| c != 0.0)

@@ -85,8 +85,8 @@ impl ModelCard {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let error = |e: serde_json::Error| format!("{}: {e}", path.display());
         let mut value: serde_json::Value = serde_json::from_str(&text).map_err(error)?;
-        if let Some(model) = value.pointer_mut("/training/model") {
-            crate::inference::fill_config_defaults(model);
+        if let Some(training) = value.get_mut("training") {
+            crate::training::fill_training_defaults(training);
         }
         serde_json::from_value(value).map_err(error)
     }

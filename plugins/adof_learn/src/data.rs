@@ -4,7 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use adof_core::dataset::{LabelWeighting, SampleOptions, sample_rows, split_by_seed};
+use adof_core::dataset::{
+    Fold, LabelWeighting, SampleOptions, sample_rows, split_by_fold, split_by_seed,
+};
 use adof_core::reference_data::{DataFile, ReferenceRow, Sequence};
 use burn::prelude::*;
 use rayon::prelude::*;
@@ -45,15 +47,18 @@ impl Example {
     }
 }
 
-/// The examples of `sequences`: every `step`-th row, unlabelled rows dropped.
+/// The examples of `sequences`: every `step`-th row, commands within `dead_zone` of 0
+/// read as 0, unlabelled rows dropped.
 pub fn examples<'a>(
     sequences: impl IntoIterator<Item = &'a Sequence>,
     step: usize,
+    dead_zone: f64,
     weighting: &LabelWeighting,
 ) -> Vec<Example> {
     let options = SampleOptions {
         step,
         drop_unlabelled: true,
+        dead_zone,
     };
     sequences
         .into_iter()
@@ -72,12 +77,19 @@ pub fn examples<'a>(
 pub struct SplitOptions {
     /// Share of the files held out as the test set (at least one file of two or more).
     pub test_fraction: f64,
+    /// Hold out this fold of the files instead (cross-validation; `test_fraction` unused).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fold: Option<Fold>,
     /// Share of the remaining sequences used for early stopping.
     pub validation_fraction: f64,
     /// Seed of both shuffles.
     pub seed: u64,
     /// Keep every k-th row (the original: 10).
     pub step: usize,
+    /// Command components of a smaller magnitude read as no input (gamepad drift; 0:
+    /// the commands as recorded). Applies to all three parts.
+    #[serde(default)]
+    pub dead_zone: f64,
 }
 
 /// Train, validation and test examples, and which files were held out.
@@ -96,10 +108,13 @@ pub struct DataSplit {
 }
 
 impl DataSplit {
-    /// Splits `files`: whole files to the test set, then whole sequences of the rest to
-    /// validation, with the same seed giving the same split.
+    /// Splits `files`: whole files to the test set (a share of them, or one fold), then
+    /// whole sequences of the rest to validation, with the same seed giving the same split.
     pub fn new(files: Vec<DataFile>, options: &SplitOptions, weighting: &LabelWeighting) -> Self {
-        let (train_files, test_files) = split_by_seed(files, options.test_fraction, options.seed);
+        let (train_files, test_files) = match options.fold {
+            Some(fold) => split_by_fold(files, fold, options.seed),
+            None => split_by_seed(files, options.test_fraction, options.seed),
+        };
         let sequences: Vec<&Sequence> = train_files.iter().flat_map(|f| &f.sequences).collect();
         let (train, validation) = split_by_seed(
             sequences,
@@ -107,11 +122,12 @@ impl DataSplit {
             options.seed.wrapping_add(1),
         );
         Self {
-            train: examples(train, options.step, weighting),
-            validation: examples(validation, options.step, weighting),
+            train: examples(train, options.step, options.dead_zone, weighting),
+            validation: examples(validation, options.step, options.dead_zone, weighting),
             test: examples(
                 test_files.iter().flat_map(|f| &f.sequences),
                 options.step,
+                options.dead_zone,
                 weighting,
             ),
             test_files: test_files.into_iter().map(|f| f.path).collect(),

@@ -48,17 +48,21 @@ fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
 /// key a file lacks is taken from `ModelConfig::new(input)` (burn's `Config` has no serde
 /// defaults), so model files of earlier versions keep loading.
 pub(crate) fn fill_config_defaults(model: &mut serde_json::Value) {
-    let Some(fields) = model.as_object_mut() else {
+    let input = model.get("input").cloned().map(serde_json::from_value);
+    if let Some(Ok(input)) = input {
+        fill_missing_keys(model, &ModelConfig::new(input));
+    }
+}
+
+/// Adds to the JSON object `value` every top-level key of `defaults` it lacks.
+pub(crate) fn fill_missing_keys(value: &mut serde_json::Value, defaults: &impl serde::Serialize) {
+    let (Some(fields), Ok(serde_json::Value::Object(defaults))) =
+        (value.as_object_mut(), serde_json::to_value(defaults))
+    else {
         return;
     };
-    let input = fields.get("input").cloned().map(serde_json::from_value);
-    let Some(Ok(input)) = input else {
-        return;
-    };
-    if let Ok(serde_json::Value::Object(defaults)) = serde_json::to_value(ModelConfig::new(input)) {
-        for (key, value) in defaults {
-            fields.entry(key).or_insert(value);
-        }
+    for (key, default) in defaults {
+        fields.entry(key).or_insert(default);
     }
 }
 

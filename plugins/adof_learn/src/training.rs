@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use adof_core::dataset::LabelWeighting;
+use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use rand::seq::SliceRandom;
@@ -45,14 +46,30 @@ pub struct TrainingConfig {
     /// Seed of the weight initialisation and the shuffles.
     #[config(default = 42)]
     pub seed: u64,
-    /// Wall-clock budget in seconds: no epoch starts after it (0: none).
+    /// Wall-clock budget in seconds for all members: no epoch starts that would end past
+    /// it, judged by the member's slowest epoch so far (0: none).
     #[config(default = 540.0)]
     pub time_limit_s: f64,
+    /// L2 weight decay added to Adam's gradients (0: none).
+    #[config(default = 0.0)]
+    pub weight_decay: f64,
     /// A model folder of the same architecture whose weights each member starts from
     /// (member i from its member i modulo its count) instead of a fresh initialisation:
     /// fine-tuning, e.g. the spikes scene from the square scene's model.
     #[config(default = "None")]
     pub init: Option<String>,
+}
+
+/// Gives a [`TrainingConfig`] written before a setting existed (its architecture
+/// included) that setting's default, so model cards of earlier versions keep loading.
+pub(crate) fn fill_training_defaults(training: &mut serde_json::Value) {
+    let Some(model) = training.get_mut("model") else {
+        return;
+    };
+    crate::inference::fill_config_defaults(model);
+    if let Ok(model) = serde_json::from_value::<ModelConfig>(model.clone()) {
+        crate::inference::fill_missing_keys(training, &TrainingConfig::new(model));
+    }
 }
 
 /// Losses after one epoch.
@@ -222,8 +239,8 @@ fn initial_weights(
 }
 
 /// Trains member `member` of `config`'s architecture as a one-member network, from
-/// seed `config.seed + member` (its weights from `init` when given); no epoch starts after
-/// the budget counted from `start`.
+/// seed `config.seed + member` (its weights from `init` when given); no epoch starts that
+/// would end past the budget counted from `start` (the first always runs).
 fn train_member(
     config: &TrainingConfig,
     member: usize,
@@ -244,7 +261,9 @@ fn train_member(
     if let Some(init) = init {
         model = model.load_record(init.into_record());
     }
-    let mut optimizer = AdamConfig::new().init();
+    let weight_decay =
+        (config.weight_decay > 0.0).then(|| WeightDecayConfig::new(config.weight_decay as f32));
+    let mut optimizer = AdamConfig::new().with_weight_decay(weight_decay).init();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut order: Vec<usize> = (0..train.len()).collect();
     let batch_size = config.batch_size.max(2);
@@ -253,8 +272,11 @@ fn train_member(
     let mut epochs = Vec::new();
     let mut stale = 0;
     let mut stop_reason = StopReason::MaxEpochs;
+    let mut slowest_epoch_s: f64 = 0.0;
     for epoch in 1..=config.max_epochs {
-        if config.time_limit_s > 0.0 && start.elapsed().as_secs_f64() > config.time_limit_s {
+        let epoch_start = Instant::now();
+        let would_end = start.elapsed().as_secs_f64() + slowest_epoch_s;
+        if config.time_limit_s > 0.0 && epoch > 1 && would_end > config.time_limit_s {
             stop_reason = StopReason::TimeLimit;
             break;
         }
@@ -312,6 +334,7 @@ fn train_member(
             seconds: start.elapsed().as_secs_f64(),
         };
         epochs.push(record);
+        slowest_epoch_s = slowest_epoch_s.max(epoch_start.elapsed().as_secs_f64());
         let improved = best
             .as_ref()
             .is_none_or(|(loss, _, _)| validation_loss < *loss);

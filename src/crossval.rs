@@ -1,0 +1,192 @@
+//! `adof crossval`: k-fold cross-validation by whole files. One model per fold is trained
+//! on the other folds and scored on every row of its own, and the spread of L, C1 and C2
+//! over the folds shows how much a single held-out split's figures depend on its files.
+
+use std::path::PathBuf;
+
+use adof_core::dataset::Fold;
+use adof_core::reference_data::read_paths;
+use adof_learn::Scores;
+use serde::Serialize;
+
+use crate::score::{ScoreOptions, score_report};
+use crate::train::{TrainOptions, train_on};
+
+/// Options of `adof crossval`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CrossvalOptions {
+    /// Number of folds (2 up to the number of files); the files are shuffled with `--seed`.
+    #[arg(long, default_value_t = 5)]
+    pub folds: usize,
+    /// Score the held-out rows under this dead zone instead of the training's
+    /// (`--score-dead-zone 0.2`: only rows with stick input beyond 0.2 or a grasp).
+    #[arg(long)]
+    pub score_dead_zone: Option<f64>,
+    /// The training settings; `--out` is the folder that receives one model folder per
+    /// fold (`fold-1`, ...) and `crossval.json`.
+    #[command(flatten)]
+    pub train: TrainOptions,
+}
+
+/// One fold's held-out figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct FoldResult {
+    /// Which fold (from 1).
+    pub fold: usize,
+    /// Its held-out files, relative to the data sources.
+    pub test_files: Vec<String>,
+    /// The model's L, C1, C2 on every labelled row of those files (under the scoring
+    /// dead zone).
+    #[serde(flatten)]
+    pub scores: Scores,
+    /// The best fixed cardinal pair on the same rows.
+    pub cardinal: Scores,
+    /// Seconds the fold's training took.
+    pub training_seconds: f64,
+}
+
+/// Mean and spread of one figure over the folds.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Spread {
+    /// Mean over the folds (each fold counts once).
+    pub mean: f64,
+    /// Sample standard deviation over the folds.
+    pub sd: f64,
+    /// Lowest fold.
+    pub min: f64,
+    /// Highest fold.
+    pub max: f64,
+    /// Mean over all held-out rows (each file scored by the model that did not see it).
+    pub pooled: f64,
+}
+
+impl Spread {
+    fn of(folds: &[FoldResult], figure: impl Fn(&Scores) -> f64) -> Self {
+        let values: Vec<f64> = folds.iter().map(|f| figure(&f.scores)).collect();
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+        let rows: usize = folds.iter().map(|f| f.scores.rows).sum();
+        let pooled = folds
+            .iter()
+            .map(|f| figure(&f.scores) * f.scores.rows as f64)
+            .sum::<f64>()
+            / rows.max(1) as f64;
+        Self {
+            mean,
+            sd: variance.sqrt(),
+            min: values.iter().copied().fold(f64::INFINITY, f64::min),
+            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            pooled,
+        }
+    }
+}
+
+/// What `crossval.json` holds.
+#[derive(Debug, Clone, Serialize)]
+pub struct CrossvalReport {
+    /// Number of folds.
+    pub folds: usize,
+    /// Seed of the file shuffle (and of training).
+    pub seed: u64,
+    /// The dead zone the held-out rows were scored under.
+    pub score_dead_zone: f64,
+    /// Each fold's figures, in fold order.
+    pub results: Vec<FoldResult>,
+    /// L over the folds.
+    #[serde(rename = "L")]
+    pub loss: Spread,
+    /// C1 over the folds.
+    #[serde(rename = "C1")]
+    pub c1: Spread,
+    /// C2 over the folds.
+    #[serde(rename = "C2")]
+    pub c2: Spread,
+}
+
+/// Runs `adof crossval`.
+pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
+    if options.train.fold.is_some() {
+        return Err("--fold is set by crossval for each fold; leave it out".into());
+    }
+    let files = read_paths(&options.train.data).map_err(|e| e.to_string())?;
+    if options.folds < 2 || options.folds > files.len() {
+        return Err(format!(
+            "--folds {} needs 2 up to the {} files found",
+            options.folds,
+            files.len()
+        ));
+    }
+    let score_dead_zone = options.score_dead_zone.unwrap_or(options.train.dead_zone);
+    let root = &options.train.out;
+    std::fs::create_dir_all(root).map_err(|e| format!("{}: {e}", root.display()))?;
+    let mut results = Vec::new();
+    for index in 0..options.folds {
+        println!("== fold {} of {}", index + 1, options.folds);
+        let out = root.join(format!("fold-{}", index + 1));
+        let train = TrainOptions {
+            fold: Some(Fold {
+                index,
+                count: options.folds,
+            }),
+            out: out.clone(),
+            ..options.train.clone()
+        };
+        let card = train_on(&train, files.clone())?;
+        let report = score_report(&ScoreOptions {
+            model: out.display().to_string(),
+            data: options.train.data.clone(),
+            held_out: true,
+            dead_zone: score_dead_zone,
+            json: false,
+        })?;
+        let cardinal = report
+            .baselines
+            .map(|b| b.cardinal)
+            .ok_or("a fold's model has no card")?;
+        results.push(FoldResult {
+            fold: index + 1,
+            test_files: card.data.test_files,
+            scores: report.scores,
+            cardinal,
+            training_seconds: card.training_seconds,
+        });
+    }
+    let report = CrossvalReport {
+        folds: options.folds,
+        seed: options.train.seed,
+        score_dead_zone,
+        loss: Spread::of(&results, |s| s.loss),
+        c1: Spread::of(&results, |s| s.c1),
+        c2: Spread::of(&results, |s| s.c2),
+        results,
+    };
+    print_report(&report);
+    let path: PathBuf = root.join("crossval.json");
+    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    std::fs::write(&path, json + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+fn print_report(report: &CrossvalReport) {
+    println!("fold  rows     L      C1     C2     cardinal C2  held out");
+    for fold in &report.results {
+        println!(
+            "{:>4}  {:>6}  {:.3}  {:.3}  {:.3}  {:.3}        {}",
+            fold.fold,
+            fold.scores.rows,
+            fold.scores.loss,
+            fold.scores.c1,
+            fold.scores.c2,
+            fold.cardinal.c2,
+            fold.test_files.join(", ")
+        );
+    }
+    for (name, spread) in [("L", report.loss), ("C1", report.c1), ("C2", report.c2)] {
+        println!(
+            "{name:<2}  mean {:.3}  sd {:.3}  min {:.3}  max {:.3}  pooled {:.3}",
+            spread.mean, spread.sd, spread.min, spread.max, spread.pooled
+        );
+    }
+}

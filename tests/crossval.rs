@@ -1,0 +1,143 @@
+//! Cross-validation by whole files: `adof crossval` holds every fixture file out once,
+//! scores each on every row with input (under a dead zone) with the model that did not see
+//! it, and pools the folds; `--fold K/N` and `--folds` reject what they cannot split.
+
+use adof::cli::{Cli, Command};
+use adof_core::reference_data::read_paths;
+use clap::Parser;
+
+use crate::common::{fixture, scratch_dir};
+
+fn parse(args: &[&str]) -> Result<Command, clap::Error> {
+    Cli::try_parse_from(args).map(|cli| cli.command.expect("a subcommand"))
+}
+
+#[test]
+fn crossval_holds_every_file_out_once_and_pools_the_folds() {
+    let out = scratch_dir("crossval");
+    // Three one-sequence files: each fold trains on one and validates on another.
+    let data = [fixture("square"), fixture("spikes")];
+    let [square, spikes] = data.clone().map(|d| d.display().to_string());
+    let out_arg = out.display().to_string();
+    let Command::Crossval(options) = parse(&[
+        "adof",
+        "crossval",
+        "--folds",
+        "3",
+        "--data",
+        &square,
+        &spikes,
+        "--input",
+        "mlp",
+        "--out",
+        &out_arg,
+        "--epochs",
+        "2",
+        "--step",
+        "10",
+        "--time-limit",
+        "0",
+        "--score-dead-zone",
+        "0.3",
+    ])
+    .unwrap() else {
+        panic!("not crossval");
+    };
+    adof::crossval::run_crossval(&options).unwrap();
+    let text = std::fs::read_to_string(out.join("crossval.json")).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(results.len(), 3, "{report}");
+
+    // Each file is held out by exactly one fold, scored on all its rows with input
+    // beyond the scoring dead zone (trained on the commands as recorded).
+    assert_eq!(report["score_dead_zone"], 0.3);
+    let files = read_paths(&data).unwrap();
+    let mut held: Vec<String> = Vec::new();
+    for result in results {
+        let test_files = result["test_files"].as_array().unwrap();
+        assert_eq!(test_files.len(), 1, "{result}");
+        let name = test_files[0].as_str().unwrap().to_string();
+        let file = files.iter().find(|f| f.path.ends_with(&name)).unwrap();
+        let rows = || file.sequences.iter().flat_map(|s| &s.rows);
+        let labelled = rows().filter(|r| r.is_labelled()).count();
+        let with_input = rows()
+            .filter(|r| r.with_dead_zone(0.3).is_labelled())
+            .count();
+        assert!(with_input < labelled, "{name}: the dead zone drops rows");
+        assert_eq!(result["rows"].as_u64().unwrap() as usize, with_input);
+        let c2 = result["C2"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&c2), "{result}");
+        // The fold's model folder names the same held-out file in its card.
+        let fold = result["fold"].as_u64().unwrap();
+        let card = adof_learn::ModelCard::load(&out.join(format!("fold-{fold}/card.json")));
+        let card = card.unwrap();
+        assert_eq!(card.data.test_files, vec![name.clone()]);
+        assert_eq!(card.split.fold.map(|f| f.index + 1), Some(fold as usize));
+        held.push(name);
+    }
+    held.sort();
+    held.dedup();
+    assert_eq!(held.len(), files.len());
+
+    // Pooled figures weigh each fold by its rows; the mean counts folds once.
+    let rows: Vec<f64> = results
+        .iter()
+        .map(|r| r["rows"].as_f64().unwrap())
+        .collect();
+    for key in ["L", "C1", "C2"] {
+        let values: Vec<f64> = results.iter().map(|r| r[key].as_f64().unwrap()).collect();
+        let pooled =
+            values.iter().zip(&rows).map(|(v, n)| v * n).sum::<f64>() / rows.iter().sum::<f64>();
+        let spread = &report[key];
+        assert!(
+            (spread["pooled"].as_f64().unwrap() - pooled).abs() < 1e-12,
+            "{spread}"
+        );
+        let mean = values.iter().sum::<f64>() / 3.0;
+        assert!(
+            (spread["mean"].as_f64().unwrap() - mean).abs() < 1e-12,
+            "{spread}"
+        );
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(spread["min"].as_f64().unwrap(), min);
+        assert_eq!(spread["max"].as_f64().unwrap(), max);
+    }
+}
+
+#[test]
+fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
+    let data = fixture("square").display().to_string();
+    let train = |fold: &str| {
+        parse(&[
+            "adof", "train", "--data", &data, "--input", "mlp", "--out", "/tmp/x", "--fold", fold,
+        ])
+    };
+    for bad in ["0/3", "4/3", "3", "a/b"] {
+        let error = train(bad).unwrap_err().to_string();
+        assert!(error.contains("is not a fold K/N"), "{bad}: {error}");
+    }
+    assert!(train("3/3").is_ok());
+
+    let out = scratch_dir("crossval-refused").display().to_string();
+    let Command::Crossval(options) = parse(&[
+        "adof", "crossval", "--folds", "3", "--data", &data, "--input", "mlp", "--out", &out,
+    ])
+    .unwrap() else {
+        panic!("not crossval");
+    };
+    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    assert!(
+        error.contains("--folds 3 needs 2 up to the 2 files"),
+        "{error}"
+    );
+    let Command::Crossval(options) = parse(&[
+        "adof", "crossval", "--fold", "1/2", "--data", &data, "--input", "mlp", "--out", &out,
+    ])
+    .unwrap() else {
+        panic!("not crossval");
+    };
+    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    assert!(error.contains("--fold is set by crossval"), "{error}");
+}
