@@ -132,14 +132,16 @@ pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
             out: out.clone(),
             ..options.train.clone()
         };
-        let card = train_on(&train, files.clone())?;
+        let in_fold = |error: String| format!("fold {} of {}: {error}", index + 1, options.folds);
+        let card = train_on(&train, files.clone()).map_err(in_fold)?;
         let report = score_report(&ScoreOptions {
             model: out.display().to_string(),
             data: options.train.data.clone(),
             held_out: true,
             dead_zone: score_dead_zone,
             json: false,
-        })?;
+        })
+        .map_err(in_fold)?;
         let cardinal = report
             .baselines
             .map(|b| b.cardinal)

@@ -1,6 +1,7 @@
 //! Cross-validation by whole files: `adof crossval` holds every fixture file out once,
 //! scores each on every row with input (under a dead zone) with the model that did not see
-//! it, and pools the folds; `--fold K/N` and `--folds` reject what they cannot split.
+//! it, and pools the folds; `--fold K/N` and `--folds` reject what they cannot split, and
+//! a fold that cannot train says which it is.
 
 use adof::cli::{Cli, Command};
 use adof_core::reference_data::read_paths;
@@ -140,4 +141,16 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
     };
     let error = adof::crossval::run_crossval(&options).unwrap_err();
     assert!(error.contains("--fold is set by crossval"), "{error}");
+    // Two one-sequence files: a fold trains on one sequence and has none to validate on.
+    let Command::Crossval(options) = parse(&[
+        "adof", "crossval", "--folds", "2", "--data", &data, "--input", "mlp", "--out", &out,
+    ])
+    .unwrap() else {
+        panic!("not crossval");
+    };
+    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    assert!(
+        error.starts_with("fold 1 of 2: too few examples") && error.contains("0 to validate"),
+        "{error}"
+    );
 }
