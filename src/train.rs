@@ -240,6 +240,13 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
         dead_zone: options.dead_zone,
     };
     let split = DataSplit::new(files, &split_options, &config.weighting);
+    if let Some(fold) = options.fold.filter(|_| split.test_files.is_empty()) {
+        return Err(format!(
+            "fold {} of {} holds out no file: there are only {file_count} files",
+            fold.index + 1,
+            fold.count
+        ));
+    }
     println!(
         "{file_count} files: {} train / {} validation / {} test examples ({} test files), every {} row",
         split.train.len(),
@@ -260,9 +267,16 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
             several: config.model.members > 1,
         },
     )?;
+    let trained = outcome.members.len();
+    if trained < config.model.members {
+        println!(
+            "the time budget ran out after {trained} of {} members: the ensemble has {trained}",
+            config.model.members
+        );
+    }
     let spec = ModelSpec {
         format: FORMAT,
-        model: config.model.clone(),
+        model: config.model.clone().with_members(trained),
         weighting: config.weighting,
     };
     let model = TrainedModel::new(spec, outcome.model);

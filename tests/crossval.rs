@@ -120,6 +120,15 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
         assert!(error.contains("is not a fold K/N"), "{bad}: {error}");
     }
     assert!(train("3/3").is_ok());
+    // The fixture folder has two files: a third fold holds none of them out.
+    let Command::Train(options) = train("3/3").unwrap() else {
+        panic!("not train");
+    };
+    let error = adof::train::run_train(&options).unwrap_err();
+    assert!(
+        error.contains("fold 3 of 3 holds out no file: there are only 2 files"),
+        "{error}"
+    );
 
     let out = scratch_dir("crossval-refused").display().to_string();
     let Command::Crossval(options) = parse(&[

@@ -141,7 +141,7 @@ fn mlp_training_lowers_the_loss_and_is_deterministic() {
 }
 
 #[test]
-fn the_time_budget_ends_training_before_an_epoch_that_would_overrun_it() {
+fn the_time_budget_ends_training_before_an_epoch_or_member_that_would_overrun_it() {
     let _turn = TRAINING.lock().unwrap_or_else(|e| e.into_inner());
     let split = fixture_split(2);
     let config = quick_config(InputKind::Mlp)
@@ -152,13 +152,15 @@ fn the_time_budget_ends_training_before_an_epoch_that_would_overrun_it() {
     // The first epoch always runs; the second would end past the budget.
     assert_eq!(run.epochs.len(), 1, "{run:?}");
     assert_eq!(run.stop_reason, adof_learn::StopReason::TimeLimit);
-    let unlimited = train(
-        &config.with_time_limit_s(0.0),
-        &split.train,
-        &split.test,
-        &mut (),
-    );
-    assert!(unlimited.unwrap().members[0].epochs.len() > 1);
+    let unlimited = config.clone().with_time_limit_s(0.0);
+    let outcome = train(&unlimited, &split.train, &split.test, &mut ()).unwrap();
+    assert!(outcome.members[0].epochs.len() > 1);
+    // An ensemble out of time keeps the members trained so far.
+    let mut ensemble = config;
+    ensemble.model = ensemble.model.with_members(3);
+    let outcome = train(&ensemble, &split.train, &split.test, &mut ()).unwrap();
+    assert_eq!(outcome.members.len(), 1);
+    assert_eq!(outcome.model.members().len(), 1);
 }
 
 #[test]

@@ -180,7 +180,9 @@ pub fn mean_loss(
 /// Trains a network on `train`, stopping early on `validation`, on [`training_device`]
 /// (the CPU's threads by default): each of the config's members separately, with seeds
 /// `seed`, `seed + 1`, ..., then joined ([`CovarianceNet::ensemble`]). The same seed and
-/// data give the same run; the time budget covers all members.
+/// data give the same run. The time budget covers all members: a member whose first
+/// epoch would end past it is not started, and the ensemble has the members trained so
+/// far (the first member always runs an epoch).
 pub fn train(
     config: &TrainingConfig,
     train: &[Example],
@@ -195,7 +197,11 @@ pub fn train(
             validation.len()
         ));
     }
-    let start = Instant::now();
+    let mut budget = Budget {
+        start: Instant::now(),
+        limit_s: config.time_limit_s,
+        slowest_epoch_s: 0.0,
+    };
     let init = match &config.init {
         Some(dir) => Some(initial_weights(config, std::path::Path::new(dir))?),
         None => None,
@@ -204,14 +210,18 @@ pub fn train(
     let mut members = Vec::new();
     for member in 0..config.model.members {
         let init = init.as_ref().map(|nets| nets[member % nets.len()].clone());
-        let (net, run) = train_member(config, member, init, start, train, validation, observer)?;
+        let data = (train, validation);
+        let Some((net, run)) = train_member(config, member, init, &mut budget, data, observer)?
+        else {
+            break;
+        };
         nets.push(net);
         members.push(run);
     }
     Ok(TrainingOutcome {
         model: CovarianceNet::ensemble(nets).ok_or("no member trained")?,
         members,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds: budget.start.elapsed().as_secs_f64(),
     })
 }
 
@@ -238,18 +248,36 @@ fn initial_weights(
     Ok(model.network().members())
 }
 
-/// Trains member `member` of `config`'s architecture as a one-member network, from
-/// seed `config.seed + member` (its weights from `init` when given); no epoch starts that
-/// would end past the budget counted from `start` (the first always runs).
+/// The wall-clock budget shared by an ensemble's members.
+struct Budget {
+    /// When training started.
+    start: Instant,
+    /// Seconds allowed (0: no limit).
+    limit_s: f64,
+    /// The longest epoch so far, of any member.
+    slowest_epoch_s: f64,
+}
+
+impl Budget {
+    /// Whether an epoch started now would end past the limit, judged by the slowest epoch.
+    fn would_overrun(&self) -> bool {
+        self.limit_s > 0.0
+            && self.start.elapsed().as_secs_f64() + self.slowest_epoch_s > self.limit_s
+    }
+}
+
+/// Trains member `member` of `config`'s architecture as a one-member network on
+/// `(train, validation)`, from seed `config.seed + member` (its weights from `init` when
+/// given). No epoch starts that would overrun `budget`, except the first member's first;
+/// `None` when a later member could not start at all.
 fn train_member(
     config: &TrainingConfig,
     member: usize,
     init: Option<CovarianceNet>,
-    start: Instant,
-    train: &[Example],
-    validation: &[Example],
+    budget: &mut Budget,
+    (train, validation): (&[Example], &[Example]),
     observer: &mut dyn TrainingObserver,
-) -> Result<(CovarianceNet, MemberRun), String> {
+) -> Result<Option<(CovarianceNet, MemberRun)>, String> {
     let member_start = Instant::now();
     let architecture = &config.model.clone().with_members(1);
     let seed = config.seed.wrapping_add(member as u64);
@@ -272,11 +300,9 @@ fn train_member(
     let mut epochs = Vec::new();
     let mut stale = 0;
     let mut stop_reason = StopReason::MaxEpochs;
-    let mut slowest_epoch_s: f64 = 0.0;
     for epoch in 1..=config.max_epochs {
         let epoch_start = Instant::now();
-        let would_end = start.elapsed().as_secs_f64() + slowest_epoch_s;
-        if config.time_limit_s > 0.0 && epoch > 1 && would_end > config.time_limit_s {
+        if (epoch > 1 || member > 0) && budget.would_overrun() {
             stop_reason = StopReason::TimeLimit;
             break;
         }
@@ -331,10 +357,12 @@ fn train_member(
             train_loss: sum / count.max(1) as f64,
             validation_loss,
             learning_rate,
-            seconds: start.elapsed().as_secs_f64(),
+            seconds: budget.start.elapsed().as_secs_f64(),
         };
         epochs.push(record);
-        slowest_epoch_s = slowest_epoch_s.max(epoch_start.elapsed().as_secs_f64());
+        budget.slowest_epoch_s = budget
+            .slowest_epoch_s
+            .max(epoch_start.elapsed().as_secs_f64());
         let improved = best
             .as_ref()
             .is_none_or(|(loss, _, _)| validation_loss < *loss);
@@ -351,7 +379,12 @@ fn train_member(
             }
         }
     }
-    let (_, model, best_epoch) = best.ok_or("no epoch ran (time limit 0 s?)")?;
+    let Some((_, model, best_epoch)) = best else {
+        return match member {
+            0 => Err("no epoch ran (max_epochs 0?)".into()),
+            _ => Ok(None),
+        };
+    };
     let run = MemberRun {
         seed,
         epochs,
@@ -359,5 +392,5 @@ fn train_member(
         stop_reason,
         seconds: member_start.elapsed().as_secs_f64(),
     };
-    Ok((model, run))
+    Ok(Some((model, run)))
 }
