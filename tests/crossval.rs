@@ -131,33 +131,25 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
     );
 
     let out = scratch_dir("crossval-refused").display().to_string();
-    let Command::Crossval(options) = parse(&[
-        "adof", "crossval", "--folds", "3", "--data", &data, "--input", "mlp", "--out", &out,
-    ])
-    .unwrap() else {
-        panic!("not crossval");
+    // `adof crossval ARGS --data <square fixture> --input mlp --out ...`'s error.
+    let crossval_error = |args: &[&str]| {
+        let mut all = vec!["adof", "crossval"];
+        all.extend(args);
+        all.extend(["--data", &data, "--input", "mlp", "--out", &out]);
+        let Command::Crossval(options) = parse(&all).unwrap() else {
+            panic!("not crossval");
+        };
+        adof::crossval::run_crossval(&options).unwrap_err()
     };
-    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    let error = crossval_error(&["--folds", "3"]);
     assert!(
         error.contains("--folds 3 needs 2 up to the 2 files"),
         "{error}"
     );
-    let Command::Crossval(options) = parse(&[
-        "adof", "crossval", "--fold", "1/2", "--data", &data, "--input", "mlp", "--out", &out,
-    ])
-    .unwrap() else {
-        panic!("not crossval");
-    };
-    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    let error = crossval_error(&["--fold", "1/2"]);
     assert!(error.contains("--fold is set by crossval"), "{error}");
     // Two one-sequence files: a fold trains on one sequence and has none to validate on.
-    let Command::Crossval(options) = parse(&[
-        "adof", "crossval", "--folds", "2", "--data", &data, "--input", "mlp", "--out", &out,
-    ])
-    .unwrap() else {
-        panic!("not crossval");
-    };
-    let error = adof::crossval::run_crossval(&options).unwrap_err();
+    let error = crossval_error(&["--folds", "2"]);
     assert!(
         error.starts_with("fold 1 of 2: too few examples") && error.contains("0 to validate"),
         "{error}"
