@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use adof_core::dataset::Fold;
 use adof_core::reference_data::read_paths;
+use adof_eval::stats::{mean, sample_sd};
 use adof_learn::Scores;
 use serde::Serialize;
 
@@ -63,9 +64,6 @@ pub struct Spread {
 impl Spread {
     fn of(folds: &[FoldResult], figure: impl Fn(&Scores) -> f64) -> Self {
         let values: Vec<f64> = folds.iter().map(|f| figure(&f.scores)).collect();
-        let n = values.len() as f64;
-        let mean = values.iter().sum::<f64>() / n;
-        let variance = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
         let rows: usize = folds.iter().map(|f| f.scores.rows).sum();
         let pooled = folds
             .iter()
@@ -73,8 +71,8 @@ impl Spread {
             .sum::<f64>()
             / rows.max(1) as f64;
         Self {
-            mean,
-            sd: variance.sqrt(),
+            mean: mean(&values),
+            sd: sample_sd(&values),
             min: values.iter().copied().fold(f64::INFINITY, f64::min),
             max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             pooled,

@@ -66,8 +66,9 @@ pub struct SampleOptions {
     pub step: usize,
     /// Drop rows without input (they carry no label; the original dropped them).
     pub drop_unlabelled: bool,
-    /// Command components of a smaller magnitude read as 0 before labelling
-    /// ([`ReferenceRow::with_dead_zone`]; 0: the commands as recorded).
+    /// Stick components of the command (forward, sideways, rotation) of a smaller
+    /// magnitude read as 0 before labelling ([`ReferenceRow::with_dead_zone`]; 0: the
+    /// commands as recorded).
     pub dead_zone: f64,
 }
 

@@ -47,8 +47,8 @@ impl Example {
     }
 }
 
-/// The examples of `sequences`: every `step`-th row, commands within `dead_zone` of 0
-/// read as 0, unlabelled rows dropped.
+/// The examples of `sequences`: every `step`-th row, stick commands within `dead_zone`
+/// of 0 read as 0, unlabelled rows dropped.
 pub fn examples<'a>(
     sequences: impl IntoIterator<Item = &'a Sequence>,
     step: usize,
@@ -86,8 +86,8 @@ pub struct SplitOptions {
     pub seed: u64,
     /// Keep every k-th row (the original: 10).
     pub step: usize,
-    /// Command components of a smaller magnitude read as no input (gamepad drift; 0:
-    /// the commands as recorded). Applies to all three parts.
+    /// Stick commands (forward, sideways, rotation) of a smaller magnitude read as no
+    /// input (gamepad drift; 0: the commands as recorded). Applies to all three parts.
     #[serde(default)]
     pub dead_zone: f64,
 }

@@ -47,7 +47,7 @@ pub struct TrainingConfig {
     #[config(default = 42)]
     pub seed: u64,
     /// Wall-clock budget in seconds for all members: no epoch starts that would end past
-    /// it, judged by the member's slowest epoch so far (0: none).
+    /// it, judged by the slowest epoch so far of any member (0: none).
     #[config(default = 540.0)]
     pub time_limit_s: f64,
     /// L2 weight decay added to Adam's gradients (0: none).
