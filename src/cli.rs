@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::bench::{self, InferBenchOptions, SimBenchOptions};
+use crate::bench::{self, EvalBenchOptions, InferBenchOptions, SimBenchOptions};
 use crate::dofs::{PcaOptions, run_pca};
 use crate::score::{ScoreOptions, run_score};
 use crate::train::{TrainOptions, run_train};
@@ -68,8 +68,11 @@ pub enum BenchCommand {
     /// Physics steps per second of the full scene under the plugins (headless) against raw
     /// rapier2d stepping the same bodies.
     Sim(SimBenchOptions),
-    /// State-to-DoFs time per call of a trained model, single-threaded.
+    /// State-to-DoFs time per call of a trained model, single-threaded, and per input in
+    /// a batched forward pass.
     Infer(InferBenchOptions),
+    /// The batch runner of `adof eval` against the scene's own step rate.
+    Eval(EvalBenchOptions),
 }
 
 /// DoF set computations.
@@ -111,6 +114,9 @@ pub fn run() -> ExitCode {
         Some(Command::Bench {
             which: BenchCommand::Infer(options),
         }) => bench::run_infer_bench(&options),
+        Some(Command::Bench {
+            which: BenchCommand::Eval(options),
+        }) => bench::run_eval_bench(&options),
         Some(Command::Train(options)) => run_train(&options),
         Some(Command::Crossval(options)) => crate::crossval::run_crossval(&options),
         Some(Command::Score(options)) => run_score(&options),

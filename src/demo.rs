@@ -246,6 +246,7 @@ impl Plugin for DemoPlugin {
             None => {
                 app.add_plugins(InferPlugin {
                     models: model_paths,
+                    loaded: None,
                     observation,
                     attach_to_grippers: true,
                     mode: InferenceMode::Background,

@@ -1,5 +1,5 @@
 //! The benchmark compares like with like: the raw rapier2d baseline follows the same
-//! trajectory as the plugins, and the report's figures are consistent.
+//! trajectory as the plugins, and the reports' figures (scene, eval runner) are consistent.
 
 use adof::bench::{RawScene, SimBenchOptions, measure_sim};
 use adof_sim::random_commands::{RandomCommandPlugin, RandomCommander};
@@ -49,4 +49,60 @@ fn sim_bench_reports_consistent_figures() {
     for key in ["steps_per_s", "raw_steps_per_s", "ratio"] {
         assert!(json[key].is_f64(), "missing {key} in {json}");
     }
+}
+
+#[test]
+fn eval_bench_and_eval_report_the_runners_throughput() {
+    let report = adof::bench::measure_eval(&adof::bench::EvalBenchOptions {
+        scene: "square".into(),
+        options: vec![2, 4],
+        episodes: 2,
+        time_limit: 2.0,
+        model: "mlp".into(),
+        batch: 3,
+        sim_seconds: 0.1,
+        all_cores: false,
+        json: true,
+    })
+    .unwrap();
+    let one = &report.one_thread;
+    assert_eq!((one.episodes, one.threads, one.batch), (4, 1, 3));
+    assert!(one.scene_steps_per_s > 0.0 && report.sim_steps_per_s > 0.0);
+    assert!((report.ratio - one.scene_steps_per_s / report.sim_steps_per_s).abs() < 1e-9);
+    // Option 4's episodes asked the model: two folders read once, batched passes run.
+    assert_eq!(one.model_loads, 2);
+    assert!(
+        one.forward_passes > 0 && one.mean_forward_batch >= 1.0,
+        "{one:?}"
+    );
+    assert!(report.all_cores.is_none());
+
+    let dir = scratch_dir("eval-throughput");
+    adof::eval::run_eval(&adof::eval::EvalOptions {
+        scene: "square".into(),
+        options: vec![2],
+        users: vec!["expert".into()],
+        episodes: 3,
+        seed: 1,
+        time_limit: 1.0,
+        threads: 2,
+        batch: 2,
+        model: "cnn".into(),
+        completion: "each-delivered".into(),
+        shard: None,
+        out: Some(dir.clone()),
+        json: true,
+    })
+    .unwrap();
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let throughput = &summary["throughput"];
+    assert_eq!(throughput["episodes"], 3);
+    assert_eq!(throughput["threads"], 2);
+    assert!(
+        throughput["episodes_per_minute"].as_f64().unwrap() > 0.0,
+        "{summary}"
+    );
+    assert!(throughput["wall_s"].as_f64().unwrap() > 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
 }

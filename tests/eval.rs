@@ -210,6 +210,7 @@ fn eval_results_do_not_depend_on_the_thread_count() {
         seed: 5,
         time_limit: 8.0,
         threads: 1,
+        batch: 64,
         model: "mlp".into(),
         completion: "each-delivered".into(),
         shard: None,
@@ -218,8 +219,8 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     };
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 3 * 2 * 2);
-    let one = adof::eval::run_specs(&specs, 1, false).unwrap();
-    let two = adof::eval::run_specs(&specs, 2, false).unwrap();
+    let one = adof::eval::run_specs(&specs, 1, 64, false).unwrap().results;
+    let two = adof::eval::run_specs(&specs, 2, 64, false).unwrap().results;
     assert_eq!(one, two);
     // The users moved, and the adaptive option used the model (no panic, real rows).
     assert!(
@@ -271,6 +272,7 @@ fn shards_merge_into_the_report_of_the_whole_run() {
         seed: 11,
         time_limit: 6.0,
         threads: 1,
+        batch: 64,
         model: "oracle".into(),
         completion: "each-delivered".into(),
         shard: None,
@@ -284,7 +286,9 @@ fn shards_merge_into_the_report_of_the_whole_run() {
             ..options.clone()
         };
         let results =
-            adof::eval::run_specs(&adof::eval::episode_specs(&options).unwrap(), 1, false).unwrap();
+            adof::eval::run_specs(&adof::eval::episode_specs(&options).unwrap(), 1, 64, false)
+                .unwrap()
+                .results;
         let dir = root.join(name);
         let summary = adof::eval::summarize(&results);
         adof::eval::write_outputs(&dir, &adof::eval::RunInfo::of(&options), &results, &summary)

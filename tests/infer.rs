@@ -46,6 +46,7 @@ fn infer_app_in(
         ControlPlugin::headless(settings),
         InferPlugin {
             models,
+            loaded: None,
             observation: ObservationSettings::default(),
             attach_to_grippers: attach,
             mode,
@@ -384,8 +385,8 @@ fn inline_run(seed: u64, steps: usize) -> (u64, Vec<[f32; 4]>) {
 #[test]
 fn inline_inference_gives_the_same_run_for_the_same_seed() {
     let (hash, firsts) = inline_run(7, 120);
-    // The model's DoFs arrive at the first step and follow the moving scene.
-    assert_ne!(firsts[0], [1.0, 0.0, 0.0, 0.0]);
+    // The model's DoFs arrive at the first zero-input step and follow the moving scene.
+    assert!(firsts.iter().any(|f| *f != [1.0, 0.0, 0.0, 0.0]));
     assert!(
         firsts.windows(2).any(|w| w[0] != w[1]),
         "the DoFs never changed"
@@ -411,6 +412,7 @@ fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
     let set = source.poll(&SourceInput {
         state: &state,
         observation: None,
+        applies_now: true,
     });
     assert_eq!(set, Some(cardinal::planar_gripper()));
     let notice = source.take_notice().unwrap();
@@ -419,7 +421,8 @@ fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
     assert_eq!(
         source.poll(&SourceInput {
             state: &state,
-            observation: None
+            observation: None,
+            applies_now: true,
         }),
         None
     );

@@ -288,6 +288,7 @@ fn bench_infer_times_every_stage_and_the_live_path() {
         model: "square-mlp".into(),
         calls: 30,
         seed: 2,
+        batch: 8,
         live_frames: 20,
         observation: adof_sim::ObservationSource::Rasterizer,
         json: true,
@@ -299,6 +300,8 @@ fn bench_infer_times_every_stage_and_the_live_path() {
         "{report:?}"
     );
     assert!(report.forward_median_ms > 0.0 && report.eigen_median_ms > 0.0);
+    assert_eq!(report.batch, 8);
+    assert!(report.batched_forward_ms_per_input > 0.0, "{report:?}");
     // The gripper drives in a circle: every frame a new state, so the model runs.
     let live = report.live.unwrap();
     assert!(live.updates > 0, "{live:?}");

@@ -27,6 +27,9 @@ pub struct InferBenchOptions {
     /// Seed of the random states.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Inputs per forward pass of the batched timing (as `adof eval` batches its scenes).
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub batch: u64,
     /// Frames per variant of the live path at 60 FPS (0: skip it).
     #[arg(long, default_value_t = 300)]
     pub live_frames: usize,
@@ -57,6 +60,12 @@ pub struct InferBenchReport {
     pub forward_median_ms: f64,
     /// Median of the covariance check + eigen-decomposition + sign rule alone.
     pub eigen_median_ms: f64,
+    /// Inputs per batched forward pass.
+    pub batch: usize,
+    /// Median of a batched forward pass over its inputs, per input.
+    pub batched_forward_ms_per_input: f64,
+    /// `forward_median_ms / batched_forward_ms_per_input`.
+    pub batch_speedup: f64,
     /// The live path (absent with `--live-frames 0`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub live: Option<LiveReport>,
@@ -113,6 +122,8 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         }
         Ok(stages)
     })?;
+    let batch = options.batch as usize;
+    let batched = pool.install(|| time_batches(&model, &rows[20..], batch))?;
     let timed = &stages[20..];
     let sorted = |f: &dyn Fn(&[f64; 3]) -> f64| {
         let mut v: Vec<f64> = timed.iter().map(f).collect();
@@ -129,11 +140,33 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         encode_median_ms: percentile(&sorted(&|s| s[0]), 0.5),
         forward_median_ms: percentile(&sorted(&|s| s[1]), 0.5),
         eigen_median_ms: percentile(&sorted(&|s| s[2]), 0.5),
+        batch,
+        batched_forward_ms_per_input: batched,
+        batch_speedup: percentile(&sorted(&|s| s[1]), 0.5) / batched,
         live: match options.live_frames {
             0 => None,
             frames => Some(measure_live(&dir, options.observation, frames)?),
         },
     })
+}
+
+/// The median time per input of forward passes over `batch` encoded rows (at least 20
+/// passes, cycling through `rows`).
+fn time_batches(model: &TrainedModel, rows: &[ReferenceRow], batch: usize) -> Result<f64, String> {
+    let passes = rows.len().div_ceil(batch).max(20);
+    let mut per_input = Vec::with_capacity(passes);
+    for pass in 0..passes {
+        let chunk: Vec<&ReferenceRow> = (0..batch)
+            .map(|i| &rows[(pass * batch + i) % rows.len()])
+            .collect();
+        let inputs = model.encoder().encode_batch(&chunk, model.device());
+        let start = Instant::now();
+        let covariances = model.forward(inputs).map_err(|e| e.to_string())?;
+        per_input.push(start.elapsed().as_secs_f64() * 1e3 / batch as f64);
+        std::hint::black_box(covariances);
+    }
+    per_input.sort_by(f64::total_cmp);
+    Ok(percentile(&per_input, 0.5))
 }
 
 /// Runs `adof bench infer` and prints the figures.
@@ -151,6 +184,10 @@ pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
             report.encode_median_ms,
             report.forward_median_ms,
             report.eigen_median_ms
+        );
+        println!(
+            "batched forward, {} inputs a pass: {:.4} ms per input median ({:.1}x faster than one at a time)",
+            report.batch, report.batched_forward_ms_per_input, report.batch_speedup
         );
         if let Some(live) = &report.live {
             println!(

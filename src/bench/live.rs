@@ -69,6 +69,7 @@ fn live_app(model: &std::path::Path, source: ObservationSource) -> Result<App, S
                 square: model.to_path_buf(),
                 spikes: model.to_path_buf(),
             },
+            loaded: None,
             observation: ObservationSettings {
                 source,
                 rate_hz: 60.0,

@@ -1,11 +1,13 @@
 //! Benchmarks that print figures (`adof bench ...`): speed targets are checked here, never
 //! in timed tests.
 
+mod eval;
 mod infer;
 mod live;
 mod raw_scene;
 mod sim;
 
+pub use eval::{EvalBenchOptions, EvalBenchReport, measure_eval, run_eval_bench};
 pub use infer::{InferBenchOptions, InferBenchReport, measure_infer, run_infer_bench};
 pub use live::{LiveReport, measure_live};
 pub use raw_scene::RawScene;

@@ -1,8 +1,10 @@
 //! `adof eval`: simulated users drive the scene headless over seeded episodes for each
 //! control option; one CSV row per episode, a summary per option, and paired t-tests of
-//! each adaptive option against option 2 on the same seeds. Episodes run in parallel on
-//! worker threads; each is its own deterministic app, so the results do not depend on
-//! the thread count. `--shard I/N` runs every N-th episode from the I-th, and
+//! each adaptive option against option 2 on the same seeds. Episodes run on worker
+//! threads, many in lockstep per app with the model batched over them
+//! ([`adof_eval::run_episodes`]); each goes through the same steps as alone, so the
+//! results do not depend on the thread count or the batch size. `--shard I/N` runs every
+//! N-th episode from the I-th, and
 //! `adof eval-merge` ([`merge`]) joins the shards' folders into one report.
 
 mod merge;
@@ -11,16 +13,18 @@ mod report;
 use std::path::{Path, PathBuf};
 
 use adof_control::ControlOption;
-use adof_eval::{AdaptiveSource, EpisodeResult, EpisodeSpec, UserProfile, run_episode};
+use adof_eval::{
+    AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics, ModelLibrary, RunSettings,
+    UserProfile, run_episodes,
+};
 use adof_sim::Completion;
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 pub use merge::{MergeOptions, merge_dirs, run_merge};
 pub use report::{
-    CSV_HEADER, EvalSummary, OptionSummary, PairedComparison, plot_times, print_summary, read_csv,
-    summarize, write_csv,
+    CSV_HEADER, EvalSummary, OptionSummary, PairedComparison, Throughput, plot_times,
+    print_summary, read_csv, summarize, write_csv,
 };
 
 /// Options of `adof eval`.
@@ -47,6 +51,10 @@ pub struct EvalOptions {
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Episodes stepped together in one app, their model requests answered in one forward
+    /// pass a step (the results do not depend on it).
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    pub batch: u64,
     /// DoF source of the adaptive options: a model (`cnn`, `mlp`, a name or a folder) or
     /// `oracle` (the simulated user's own intention as the first DoF: the bound).
     #[arg(long, default_value = "cnn")]
@@ -179,16 +187,50 @@ pub fn episode_specs(options: &EvalOptions) -> Result<Vec<EpisodeSpec>, String> 
     })
 }
 
-/// Runs the episodes on `threads` workers (0: all cores), with a progress bar if `progress`.
+/// What a run of episodes gave: the results in the order of the specs, and how fast.
+#[derive(Debug, Clone)]
+pub struct EpisodeRun {
+    /// One result per spec, in order.
+    pub results: Vec<EpisodeResult>,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Model folders read from disk.
+    pub model_loads: usize,
+    /// Scene steps, updates and batched model requests.
+    pub stats: LockstepStatistics,
+}
+
+impl EpisodeRun {
+    /// The run's throughput figures.
+    pub fn throughput(&self, batch: usize) -> Throughput {
+        Throughput {
+            episodes: self.results.len(),
+            wall_s: self.wall_s,
+            episodes_per_minute: self.results.len() as f64 / self.wall_s.max(1e-9) * 60.0,
+            threads: self.threads,
+            batch,
+            scene_steps_per_s: self.stats.scene_steps as f64 / self.wall_s.max(1e-9),
+            model_loads: self.model_loads,
+            forward_passes: self.stats.inference.batches,
+            mean_forward_batch: if self.stats.inference.batches > 0 {
+                self.stats.inference.inputs as f64 / self.stats.inference.batches as f64
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+/// Runs the episodes on `threads` workers (0: all cores), `batch` at a time in each app,
+/// with a progress bar if `progress`; every model is loaded once.
 pub fn run_specs(
     specs: &[EpisodeSpec],
     threads: usize,
+    batch: usize,
     progress: bool,
-) -> Result<Vec<EpisodeResult>, String> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| e.to_string())?;
+) -> Result<EpisodeRun, String> {
     let bar = if progress {
         let bar = ProgressBar::new(specs.len() as u64);
         bar.set_style(
@@ -200,18 +242,22 @@ pub fn run_specs(
     } else {
         ProgressBar::hidden()
     };
-    let results = pool.install(|| {
-        specs
-            .par_iter()
-            .map(|spec| {
-                let result = run_episode(spec);
-                bar.inc(1);
-                result
-            })
-            .collect()
-    });
+    let models = ModelLibrary::default();
+    let settings = RunSettings { threads, batch };
+    let threads = match threads {
+        0 => rayon::current_num_threads(),
+        n => n,
+    };
+    let start = std::time::Instant::now();
+    let (results, stats) = run_episodes(specs, settings, &models, &|_| bar.inc(1))?;
     bar.finish_and_clear();
-    Ok(results)
+    Ok(EpisodeRun {
+        results,
+        wall_s: start.elapsed().as_secs_f64(),
+        threads,
+        model_loads: models.loads(),
+        stats,
+    })
 }
 
 /// Writes a report folder: `episodes.csv`, `summary.json`, `run.json`, `times.png`.
@@ -242,21 +288,16 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
 /// Runs `adof eval`.
 pub fn run_eval(options: &EvalOptions) -> Result<(), String> {
     let specs = episode_specs(options)?;
-    let start = std::time::Instant::now();
-    let results = run_specs(&specs, options.threads, !options.json)?;
-    let seconds = start.elapsed().as_secs_f64();
-    let summary = summarize(&results);
+    let batch = options.batch as usize;
+    let run = run_specs(&specs, options.threads, batch, !options.json)?;
+    let mut summary = summarize(&run.results);
+    summary.throughput = Some(run.throughput(batch));
     if let Some(dir) = &options.out {
-        write_outputs(dir, &RunInfo::of(options), &results, &summary)?;
+        write_outputs(dir, &RunInfo::of(options), &run.results, &summary)?;
     }
     if options.json {
         return crate::print_json(&summary);
     }
-    println!(
-        "{} episodes in {seconds:.1} s ({:.0} per minute)",
-        results.len(),
-        results.len() as f64 / seconds * 60.0
-    );
     print_summary(&summary);
     Ok(())
 }

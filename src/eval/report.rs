@@ -61,6 +61,29 @@ pub struct PairedComparison {
     pub time_ratio: f64,
 }
 
+/// How fast a run went (wall clock, this machine).
+#[derive(Debug, Clone, Serialize)]
+pub struct Throughput {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// Episodes per wall-clock minute.
+    pub episodes_per_minute: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Episodes stepped together per app.
+    pub batch: usize,
+    /// Scene (physics) steps per wall-clock second, summed over threads.
+    pub scene_steps_per_s: f64,
+    /// Model folders read from disk.
+    pub model_loads: usize,
+    /// Batched forward passes.
+    pub forward_passes: u64,
+    /// Inputs per forward pass, on average.
+    pub mean_forward_batch: f64,
+}
+
 /// The report: per option and the paired tests.
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalSummary {
@@ -68,6 +91,9 @@ pub struct EvalSummary {
     pub options: BTreeMap<String, OptionSummary>,
     /// Each adaptive option against option 2 (and against option 3 where it ran).
     pub paired: Vec<PairedComparison>,
+    /// How fast the run went (absent for merged shards).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub throughput: Option<Throughput>,
 }
 
 fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
@@ -146,7 +172,11 @@ pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
         .filter(|(a, b)| by_option.contains_key(a) && by_option.contains_key(b))
         .filter_map(|(a, b)| compare(results, a, b))
         .collect();
-    EvalSummary { options, paired }
+    EvalSummary {
+        options,
+        paired,
+        throughput: None,
+    }
 }
 
 /// The header of `episodes.csv`.
@@ -255,6 +285,20 @@ pub fn print_summary(summary: &EvalSummary) {
         println!(
             "option {} vs {}: {:.2}x the time, mean difference {:.1} s (SD {:.1}), t {:.2}, df {}, p {:.4} (one-sided, {} faster: {:.4})",
             p.a, p.b, p.time_ratio, p.mean_diff_s, p.sd_diff_s, p.t, p.df, p.p, p.a, p.p_faster
+        );
+    }
+    if let Some(t) = &summary.throughput {
+        println!(
+            "{} episodes in {:.1} s: {:.0} episodes per minute on {} threads ({} per app, {:.0} scene steps/s, {} model loads, {} forward passes of {:.1} inputs on average)",
+            t.episodes,
+            t.wall_s,
+            t.episodes_per_minute,
+            t.threads,
+            t.batch,
+            t.scene_steps_per_s,
+            t.model_loads,
+            t.forward_passes,
+            t.mean_forward_batch
         );
     }
 }

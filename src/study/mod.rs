@@ -187,6 +187,7 @@ pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
         SimulatedUserPlugin,
         InferPlugin {
             models,
+            loaded: None,
             observation: ObservationSettings::default(),
             attach_to_grippers: true,
             mode: InferenceMode::Inline,

@@ -104,7 +104,21 @@ impl Controller {
         if input.first_dofs {
             self.selector.first();
         }
-        let u: Vec<f64> = match self.option {
+        let u = self.input_values(input);
+        let motion = self.selector.step(&u, dt_s);
+        std::array::from_fn(|i| motion.get(i).copied().unwrap_or(0.0) as f32)
+    }
+
+    /// Whether a DoF set proposed now is used at a step with `input`: the option is
+    /// adaptive and the update policy takes new sets at this input (by default only at
+    /// zero input).
+    pub fn takes_new_dofs_at(&self, input: &DeviceInput) -> bool {
+        self.option.is_adaptive() && self.selector.takes_new_set_at(&self.input_values(input))
+    }
+
+    /// The values u the option's inputs give the DoF state machine.
+    fn input_values(&self, input: &DeviceInput) -> Vec<f64> {
+        match self.option {
             ControlOption::CardinalButtons => input.cardinal_buttons.map(f64::from).to_vec(),
             ControlOption::CardinalPairs | ControlOption::AdaptiveButtons => {
                 input.dof_buttons.map(f64::from).to_vec()
@@ -113,9 +127,7 @@ impl Controller {
             // stick is at rest, so every option works on a keyboard.
             ControlOption::Gamepad => or_keys(&input.axes, &input.cardinal_buttons),
             ControlOption::AdaptiveStick => or_keys(&input.axes[..2], &input.dof_buttons),
-        };
-        let motion = self.selector.step(&u, dt_s);
-        std::array::from_fn(|i| motion.get(i).copied().unwrap_or(0.0) as f32)
+        }
     }
 }
 
@@ -159,18 +171,52 @@ pub(crate) fn apply_settings(
     }
 }
 
-pub(crate) fn poll_sources(
-    mut grippers: Query<(
+/// The grippers' DoF sources with what they read.
+type SourceQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
         Entity,
-        &mut DofSourceSlot,
-        &GripperState,
-        Option<&GripperObservation>,
-        &mut Controller,
-    )>,
-    mut notices: MessageWriter<DofSourceNotice>,
+        &'static mut DofSourceSlot,
+        &'static GripperState,
+        Option<&'static GripperObservation>,
+        &'static DeviceInput,
+        &'static mut Controller,
+    ),
+>;
+
+/// The fixed step's poll, before [`crate::ControlSystems::SourceWork`]: a set returned
+/// now is used if the controller takes new DoFs at this step's input.
+pub(crate) fn poll_sources(grippers: SourceQuery, notices: MessageWriter<DofSourceNotice>) {
+    poll_each(grippers, notices, true);
+}
+
+/// The fixed step's second poll, after [`crate::ControlSystems::SourceWork`]: takes up
+/// the results of work done there (a batched forward pass).
+pub(crate) fn collect_from_sources(grippers: SourceQuery, notices: MessageWriter<DofSourceNotice>) {
+    poll_each(grippers, notices, true);
+}
+
+/// The polls at the start and the end of a frame: the next step's input is not known
+/// yet, so no set returned now is known to be used.
+pub(crate) fn poll_sources_between_steps(
+    grippers: SourceQuery,
+    notices: MessageWriter<DofSourceNotice>,
 ) {
-    for (gripper, mut source, state, observation, mut controller) in &mut grippers {
-        let input = SourceInput { state, observation };
+    poll_each(grippers, notices, false);
+}
+
+fn poll_each(
+    mut grippers: SourceQuery,
+    mut notices: MessageWriter<DofSourceNotice>,
+    in_step: bool,
+) {
+    for (gripper, mut source, state, observation, device, mut controller) in &mut grippers {
+        let input = SourceInput {
+            state,
+            observation,
+            applies_now: in_step && controller.takes_new_dofs_at(device),
+        };
         if let Some(set) = source.0.poll(&input) {
             controller.propose(set);
         }

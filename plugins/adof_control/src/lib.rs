@@ -35,6 +35,10 @@ pub enum ControlSystems {
     DeviceInput,
     /// `FixedUpdate`: DoF sources propose, requests are applied.
     Sources,
+    /// `FixedUpdate`, inside [`ControlSystems::Sources`] between the step's two polls:
+    /// work the sources handed off in the first poll runs here (one batched forward pass
+    /// for all scenes of an app), and the second poll takes the results up in the same step.
+    SourceWork,
     /// `PreUpdate`: DoF sources are polled once more per frame, so a result or an
     /// observation that arrived at the end of the last frame (a GPU readback lands at
     /// extract) is taken up at once instead of at the next fixed step.
@@ -90,26 +94,34 @@ impl Plugin for ControlPlugin {
                     .chain()
                     .in_set(SimSystems::Input),
             )
+            .configure_sets(
+                FixedUpdate,
+                ControlSystems::SourceWork.in_set(ControlSystems::Sources),
+            )
             .add_systems(
                 FixedUpdate,
                 (
+                    (controller::apply_settings, controller::poll_sources)
+                        .chain()
+                        .in_set(ControlSystems::Sources)
+                        .before(ControlSystems::SourceWork),
                     (
-                        controller::apply_settings,
-                        controller::poll_sources,
+                        controller::collect_from_sources,
                         controller::handle_requests,
                     )
                         .chain()
-                        .in_set(ControlSystems::Sources),
+                        .in_set(ControlSystems::Sources)
+                        .after(ControlSystems::SourceWork),
                     controller::decide.in_set(ControlSystems::Decide),
                 ),
             );
         app.add_systems(
             PreUpdate,
-            controller::poll_sources.in_set(ControlSystems::EarlySources),
+            controller::poll_sources_between_steps.in_set(ControlSystems::EarlySources),
         )
         .add_systems(
             Last,
-            controller::poll_sources.in_set(ControlSystems::LateSources),
+            controller::poll_sources_between_steps.in_set(ControlSystems::LateSources),
         );
         if self.devices {
             app.add_plugins(InputManagerPlugin::<ControlAction>::default())

@@ -17,6 +17,13 @@ pub struct SourceInput<'a> {
     pub state: &'a GripperState,
     /// The gripper's latest observation image, where a producer writes one.
     pub observation: Option<&'a GripperObservation>,
+    /// Whether a set returned by this poll is used before a newer one could replace it:
+    /// the gripper is in an adaptive option, this is a fixed step's poll, and the update
+    /// policy takes new sets at this step's input (by default only at zero input). A
+    /// source with costly work may skip it while this is false and do it once it is true
+    /// (its input has then changed since the last result, or nothing is lost); one that
+    /// works in the background may work ahead, so a result is ready when the user lets go.
+    pub applies_now: bool,
 }
 
 /// A provider of complete DoF sets for one gripper.

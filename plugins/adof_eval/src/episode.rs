@@ -1,19 +1,16 @@
-//! One evaluation episode: a headless app with one scene, the control option under test,
-//! a simulated user and (for the adaptive options) the scene's model running inline, so
-//! the same spec always gives the same result, on whatever thread.
+//! Evaluation episodes: what one runs ([`EpisodeSpec`]) and gives ([`EpisodeResult`]),
+//! one alone ([`run_episode`]) or many on worker threads, in lockstep batches
+//! ([`run_episodes`]); the same spec always gives the same result, on whatever thread and
+//! in whatever batch.
 
-use adof_control::{
-    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSourceSlot,
-};
-use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
-use adof_sim::headless::headless_app;
-use adof_sim::{
-    Completion, Layout, ObservationSettings, SceneEntities, SimPlugin, Spikes, TaskProgress,
-};
-use bevy::prelude::*;
+use adof_control::ControlOption;
+use adof_infer::SceneModelPaths;
+use adof_sim::Completion;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile};
+use crate::UserProfile;
+use crate::lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,113 +77,88 @@ pub struct EpisodeResult {
     pub final_phase: String,
 }
 
-/// Runs one episode.
+/// Runs one episode alone in its own app (loading its models).
 pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
-    let settings = ControlSettings {
-        option: spec.option,
-        ..default()
-    };
-    let scene_plugins = (
-        SimPlugin {
-            seed: spec.seed,
-            spikes: spec.spikes,
-            completion: spec.completion,
-            ..default()
-        },
-        ControlPlugin::headless(settings),
-        SimulatedUserPlugin,
+    let (mut results, _) = run_lockstep(
+        std::slice::from_ref(spec),
+        1,
+        &ModelLibrary::default(),
+        &|_| {},
     );
-    let mut app =
-        if let (true, AdaptiveSource::Models(models)) = (spec.option.is_adaptive(), &spec.source) {
-            let infer = InferPlugin {
-                models: models.clone(),
-                observation: ObservationSettings::default(),
-                attach_to_grippers: true,
-                mode: InferenceMode::Inline,
-            };
-            headless_app((scene_plugins, infer), 1)
-        } else {
-            headless_app(scene_plugins, 1)
-        };
-    app.update();
-    let (scene, parts) = {
-        let mut scenes = app.world_mut().query::<(Entity, &SceneEntities)>();
-        let (scene, parts) = scenes.single(app.world()).expect("one scene");
-        (scene, *parts)
-    };
-    app.world_mut().get_mut::<Spikes>(scene).expect("scene").0 = spec.spikes;
-    app.world_mut().trigger(adof_sim::ResetScene {
-        entity: scene,
-        layout: Layout::random(spec.seed),
+    results.pop().expect("one spec gives one result")
+}
+
+/// How [`run_episodes`] spreads its work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunSettings {
+    /// Worker threads (0: all cores).
+    pub threads: usize,
+    /// Episodes stepped together in one app (at least 1).
+    pub batch: usize,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            threads: 0,
+            batch: 64,
+        }
+    }
+}
+
+/// Runs `specs` on worker threads: the episodes that share an app (option, completion,
+/// source) are split into one slice per thread, each slice stepped in lockstep in its own
+/// app, `settings.batch` episodes at a time; models are loaded once into `models`.
+/// `on_done` is called as each episode ends. Results come in the order of `specs`, the
+/// same whatever the thread count and batch size.
+pub fn run_episodes(
+    specs: &[EpisodeSpec],
+    settings: RunSettings,
+    models: &ModelLibrary,
+    on_done: &(dyn Fn(&EpisodeResult) + Sync),
+) -> Result<(Vec<EpisodeResult>, LockstepStatistics), String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(settings.threads)
+        .build()
+        .map_err(|e| format!("worker threads: {e}"))?;
+    let threads = pool.current_num_threads().max(1);
+    let mut groups: Vec<(AppKey, Vec<usize>)> = Vec::new();
+    for (index, spec) in specs.iter().enumerate() {
+        let key = AppKey::of(spec);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push(index),
+            None => groups.push((key, vec![index])),
+        }
+    }
+    let slices: Vec<Vec<usize>> = groups
+        .into_iter()
+        .flat_map(|(_, members)| {
+            let per_slice = members.len().div_ceil(threads);
+            members
+                .chunks(per_slice.max(1))
+                .map(<[usize]>::to_vec)
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let runs: Vec<(Vec<usize>, Vec<EpisodeResult>, LockstepStatistics)> = pool.install(|| {
+        slices
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|slice| {
+                let slice_specs: Vec<EpisodeSpec> =
+                    slice.iter().map(|&i| specs[i].clone()).collect();
+                let (results, stats) = run_lockstep(&slice_specs, settings.batch, models, on_done);
+                (slice, results, stats)
+            })
+            .collect()
     });
-    let user = SimulatedUser::new(spec.user.clone(), spec.seed);
-    let intention = user.shared_intention();
-    let mut gripper = app.world_mut().entity_mut(parts.gripper);
-    gripper.insert(user);
-    if spec.option.is_adaptive() && spec.source == AdaptiveSource::Oracle {
-        gripper.insert(DofSourceSlot(Box::new(OracleSource::new(intention))));
-    }
-    let step_s = app
-        .world()
-        .resource::<Time<Fixed>>()
-        .timestep()
-        .as_secs_f64();
-    let limit = (spec.time_limit_s / step_s).ceil() as u64;
-    let (mut presses, mut path, mut was_pressed) = (0, 0.0, false);
-    let mut last = None;
-    let mut steps = 0;
-    let mut success = false;
-    let mut first_delivery = None;
-    while steps < limit {
-        app.update();
-        steps += 1;
-        let world = app.world();
-        let input = world.get::<DeviceInput>(parts.gripper).expect("gripper");
-        let pressed = input
-            .cardinal_buttons
-            .iter()
-            .chain(&input.dof_buttons)
-            .chain(&input.axes)
-            .any(|&v| v != 0.0);
-        presses += u64::from(pressed && !was_pressed);
-        was_pressed = pressed;
-        let at = world
-            .get::<Transform>(parts.gripper)
-            .expect("gripper")
-            .translation
-            .truncate();
-        if let Some(previous) = last {
-            path += f64::from(at.distance(previous));
-        }
-        last = Some(at);
-        let progress = world.get::<TaskProgress>(scene).expect("scene");
-        if first_delivery.is_none() && progress.delivered.contains(&true) {
-            first_delivery = Some(steps as f64 * step_s);
-        }
-        if progress.completed_at.is_some() {
-            success = true;
-            break;
+    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
+    let mut stats = LockstepStatistics::default();
+    for (slice, slice_results, slice_stats) in runs {
+        stats = stats.combined(slice_stats);
+        for (index, result) in slice.into_iter().zip(slice_results) {
+            results[index] = Some(result);
         }
     }
-    let controller = app
-        .world()
-        .get::<Controller>(parts.gripper)
-        .expect("gripper");
-    let (idle_s, total_s) = controller.selector().idle_and_total_s();
-    EpisodeResult {
-        option: spec.option.number(),
-        user: spec.user.name.clone(),
-        seed: spec.seed,
-        success,
-        time_s: steps as f64 * step_s,
-        first_delivery_s: first_delivery,
-        mode_switches: controller.selector().mode_switches(),
-        idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
-        button_presses: presses,
-        path_length_px: path,
-        final_phase: app
-            .world()
-            .get::<SimulatedUser>(parts.gripper)
-            .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
-    }
+    Ok((results.into_iter().flatten().collect(), stats))
 }

@@ -6,11 +6,14 @@
 //! noise) and works only the input device of the option in use, seeing only the offered
 //! DoFs ([`device`]). [`OracleSource`] offers the user's own intention as the first DoF
 //! (the bound for adaptive sources). Add [`SimulatedUserPlugin`] next to the scene and control plugins
-//! (headless) and insert a `SimulatedUser` on each gripper.
+//! (headless) and insert a `SimulatedUser` on each gripper; or run seeded episodes with
+//! [`run_episode`] (one, alone) and [`run_episodes`] (many, in lockstep batches on worker
+//! threads, models loaded once into a [`ModelLibrary`]).
 #![warn(missing_docs)]
 
 pub mod device;
 mod episode;
+mod lockstep;
 pub mod navigate;
 mod oracle;
 pub mod policy;
@@ -20,7 +23,10 @@ mod user;
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
-pub use episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, run_episode};
+pub use episode::{
+    AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, run_episode, run_episodes,
+};
+pub use lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
 pub use user::{SimulatedUser, UserProfile};

@@ -3,13 +3,14 @@
 //! [`InferPlugin`] loads the models of both scenes, gives each gripper marked
 //! [`SceneModelSource`] a [`ModelSource`] for its scene (and swaps it when spikes are
 //! switched), and, with the rasterizer as observation source, draws each gripper's
-//! [`adof_sim::GripperObservation`]. The model runs on the async compute pool; the frame
-//! never waits for it. A missing or broken model, a failed task or a bad output fall back
+//! [`adof_sim::GripperObservation`]. The model runs on the async compute pool (the frame
+//! never waits for it), inline, or batched over all scenes of the app ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
 //! to cardinal DoFs with a notice.
 #![warn(missing_docs)]
 
 mod models;
 mod observe;
+mod queue;
 mod source;
 
 use adof_control::{ControlSystems, Controller};
@@ -18,6 +19,7 @@ use bevy::prelude::*;
 
 pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load_slot};
 pub use observe::RasterizerClock;
+pub use queue::{InferenceQueue, QueueStatistics};
 pub use source::{
     FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStatistics,
     SourceStats,
@@ -31,6 +33,9 @@ pub enum InferSystems {
     SelectModel,
     /// The rasterizer draws observations.
     Observe,
+    /// The queued requests of batched sources run (inside
+    /// [`ControlSystems::SourceWork`]).
+    Batch,
 }
 
 /// Model-backed DoF sources for the grippers of a scene.
@@ -38,6 +43,9 @@ pub enum InferSystems {
 pub struct InferPlugin {
     /// The model folders of both scenes.
     pub models: SceneModelPaths,
+    /// Models loaded already (shared by the apps of a batch run, so each is read from
+    /// disk once per process): used instead of loading `models`.
+    pub loaded: Option<SceneModels>,
     /// Who draws observations, and how often.
     pub observation: ObservationSettings,
     /// Mark every new gripper [`SceneModelSource`] (else the app marks the ones it wants).
@@ -48,14 +56,21 @@ pub struct InferPlugin {
 
 impl Plugin for InferPlugin {
     fn build(&self, app: &mut App) {
-        let models = SceneModels::load(&self.models);
-        for slot in [&models.square, &models.spikes] {
-            if let Err(reason) = slot {
-                warn!("{reason}");
+        let models = match &self.loaded {
+            Some(models) => models.clone(),
+            None => {
+                let models = SceneModels::load(&self.models);
+                for slot in [&models.square, &models.spikes] {
+                    if let Err(reason) = slot {
+                        warn!("{reason}");
+                    }
+                }
+                models
             }
-        }
+        };
         app.insert_resource(models)
             .insert_resource(self.mode)
+            .init_resource::<InferenceQueue>()
             .insert_resource(self.observation)
             .register_required_components::<ObservationRequest, RasterizerClock>()
             .configure_sets(
@@ -65,11 +80,19 @@ impl Plugin for InferPlugin {
                     .in_set(SimSystems::Input)
                     .before(ControlSystems::Sources),
             )
+            // The rasterizer reads this step's input (to skip images nobody uses).
+            .configure_sets(
+                FixedUpdate,
+                InferSystems::Observe.after(ControlSystems::DeviceInput),
+            )
             .add_systems(
                 FixedUpdate,
                 (
                     models::select_scene_models.in_set(InferSystems::SelectModel),
                     observe::rasterize_observations.in_set(InferSystems::Observe),
+                    queue::run_queued_requests
+                        .in_set(InferSystems::Batch)
+                        .in_set(ControlSystems::SourceWork),
                 ),
             );
         if self.attach_to_grippers {

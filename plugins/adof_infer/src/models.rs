@@ -11,6 +11,7 @@ use adof_learn::TrainedModel;
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
+use crate::queue::InferenceQueue;
 use crate::source::{
     FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStats,
 };
@@ -57,6 +58,19 @@ pub struct SceneModels {
     pub spikes: ModelSlot,
 }
 
+impl std::fmt::Debug for SceneModels {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = |slot: &ModelSlot| match slot {
+            Ok(predictor) => predictor.name(),
+            Err(reason) => format!("missing ({reason})"),
+        };
+        f.debug_struct("SceneModels")
+            .field("square", &name(&self.square))
+            .field("spikes", &name(&self.spikes))
+            .finish()
+    }
+}
+
 impl SceneModels {
     /// Loads both model folders; a failure is kept as its message.
     pub fn load(paths: &SceneModelPaths) -> Self {
@@ -95,6 +109,7 @@ pub struct SceneModelSource {
 pub(crate) fn select_scene_models(
     models: Res<SceneModels>,
     mode: Res<InferenceMode>,
+    queue: Res<InferenceQueue>,
     scenes: Query<&Spikes>,
     mut grippers: Query<(Entity, &InScene, &mut SceneModelSource, &mut DofSourceSlot)>,
     mut commands: Commands,
@@ -113,7 +128,12 @@ pub(crate) fn select_scene_models(
                     Some(size) => commands.entity(gripper).insert(ObservationRequest { size }),
                     None => commands.entity(gripper).remove::<ObservationRequest>(),
                 };
-                let source = ModelSource::new(predictor.clone()).with_mode(*mode);
+                let source = match *mode {
+                    InferenceMode::Batched => {
+                        ModelSource::new(predictor.clone()).with_queue(queue.clone())
+                    }
+                    mode => ModelSource::new(predictor.clone()).with_mode(mode),
+                };
                 marker.stats = Some(source.stats());
                 slot.0 = Box::new(source);
             }

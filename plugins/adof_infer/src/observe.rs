@@ -1,9 +1,13 @@
 //! The CPU rasterizer as an observation producer: at the configured rate it draws the
 //! image each gripper's [`ObservationRequest`] asks for into its [`GripperObservation`],
-//! from the gripper-relative state (the same picture the models were trained on).
+//! from the gripper-relative state (the same picture the models were trained on). Under
+//! inline and batched inference it draws only at steps where the DoFs it leads to are
+//! taken in (a due image waits for such a step; at the default rate, one image a step,
+//! the model sees the same pictures as if every step were drawn).
 
 use std::time::Duration;
 
+use adof_control::{Controller, DeviceInput};
 use adof_learn::observation::Rasterizer;
 use adof_sim::{
     GripperObservation, GripperState, InScene, ObservationRequest, ObservationSettings,
@@ -11,31 +15,44 @@ use adof_sim::{
 };
 use bevy::prelude::*;
 
+use crate::InferenceMode;
+
 /// When a gripper's next rasterized image is due (fixed-time clock).
 #[derive(Component, Debug, Clone, Copy, Default)]
 pub struct RasterizerClock {
     next_due: Duration,
 }
 
+/// A gripper that asks for images: what it is drawn from, where they go, and its control
+/// (whether its next image is used).
+type ObservedGripper = (
+    &'static GripperState,
+    &'static InScene,
+    &'static ObservationRequest,
+    &'static mut GripperObservation,
+    &'static mut RasterizerClock,
+    Option<(&'static Controller, &'static DeviceInput)>,
+);
+
 pub(crate) fn rasterize_observations(
     settings: Res<ObservationSettings>,
+    mode: Res<InferenceMode>,
     time: Res<Time>,
     scenes: Query<&Spikes>,
-    mut grippers: Query<(
-        &GripperState,
-        &InScene,
-        &ObservationRequest,
-        &mut GripperObservation,
-        &mut RasterizerClock,
-    )>,
+    mut grippers: Query<ObservedGripper>,
 ) {
     if settings.source != ObservationSource::Rasterizer {
         return;
     }
     let now = time.elapsed();
     let period = Duration::from_secs_f64(1.0 / settings.rate_hz.max(1e-3));
-    for (state, in_scene, request, mut observation, mut clock) in &mut grippers {
+    for (state, in_scene, request, mut observation, mut clock, control) in &mut grippers {
         if observation.revision > 0 && now < clock.next_due {
+            continue;
+        }
+        let unused =
+            control.is_some_and(|(controller, input)| !controller.takes_new_dofs_at(input));
+        if observation.revision > 0 && *mode != InferenceMode::Background && unused {
             continue;
         }
         let rasterizer = Rasterizer {

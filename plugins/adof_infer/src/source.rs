@@ -1,8 +1,12 @@
 //! [`ModelSource`]: a [`DofSource`] backed by a covariance model. When its input has
-//! changed and no request is in flight it starts one on the `AsyncComputeTaskPool`; each
-//! step it polls the task without waiting and hands a finished prediction on as a complete
-//! DoF set. Any failure (a bad output, a failed task, an input that does not fit) makes
-//! it fall back to cardinal DoFs for good, with a notice.
+//! changed and no request is in flight it starts one (on the `AsyncComputeTaskPool`,
+//! inline, or in the app's [`InferenceQueue`] for one batched forward pass of all scenes);
+//! each poll takes a finished prediction without waiting and hands it on as a complete
+//! DoF set. Inline and batched requests start only when their result is used at once
+//! ([`SourceInput::applies_now`]); background ones also while the user presses, so the
+//! set of the latest input is waiting when the user lets go. Any failure (a bad output, a
+//! failed task, an input that does not fit) makes it fall back to cardinal DoFs for good,
+//! with a notice.
 
 use std::collections::VecDeque;
 use std::panic::AssertUnwindSafe;
@@ -15,6 +19,8 @@ use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
 use bevy::prelude::Resource;
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
+use crate::queue::{InferenceQueue, Ticket};
+
 /// Something that predicts the DoFs for an input (a trained model, or a stand-in in
 /// tests).
 pub trait Predictor: Send + Sync + 'static {
@@ -24,6 +30,11 @@ pub trait Predictor: Send + Sync + 'static {
     fn image_size(&self) -> Option<usize>;
     /// The complete DoF set as gripper commands, largest weight first.
     fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError>;
+    /// The DoF sets of many inputs, one result per input in order, each the same as
+    /// [`Self::predict`] gives for that input alone (a model runs them in one forward pass).
+    fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<CompleteDofSet, ModelError>> {
+        inputs.iter().map(|input| self.predict(input)).collect()
+    }
 }
 
 /// A loaded model with the name it is shown under.
@@ -47,6 +58,10 @@ impl Predictor for NamedModel {
 
     fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
         self.model.predict_dofs(input)
+    }
+
+    fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<CompleteDofSet, ModelError>> {
+        self.model.predict_dofs_batch(inputs)
     }
 }
 
@@ -78,18 +93,24 @@ pub enum InferenceMode {
     #[default]
     Background,
     /// Inside the poll, which returns the new DoFs at once: slower frames, but the same
-    /// DoFs at the same steps whatever the machine (batch evaluation, determinism tests).
+    /// DoFs at the same steps whatever the machine (determinism tests, the headless study).
     Inline,
+    /// In the app's [`InferenceQueue`]: the requests of all scenes of a fixed step run in
+    /// one forward pass in [`adof_control::ControlSystems::SourceWork`], and the step's
+    /// second poll hands the DoFs on, so the same DoFs reach the same steps as inline
+    /// (batch evaluation). A source without a queue runs each request inline.
+    Batched,
 }
 
 /// What a finished prediction hands back.
-struct Prediction {
-    result: Result<CompleteDofSet, String>,
+pub(crate) struct Prediction {
+    pub(crate) result: Result<CompleteDofSet, String>,
 }
 
 /// A prediction in flight or already made.
 enum Pending {
     Task(Task<Prediction>),
+    Queued(Ticket),
     Ready(Prediction),
 }
 
@@ -106,15 +127,19 @@ fn predict(predictor: &dyn Predictor, input: &ModelInput) -> Prediction {
     Prediction {
         result: match run {
             Ok(result) => result.map_err(|e| e.to_string()),
-            Err(_) => Err("the inference task panicked".into()),
+            Err(_) => Err(PANICKED.into()),
         },
     }
 }
+
+/// The error of a prediction whose task panicked.
+pub(crate) const PANICKED: &str = "the inference task panicked";
 
 /// A DoF source that runs a [`Predictor`] off the main thread.
 pub struct ModelSource {
     predictor: Arc<dyn Predictor>,
     mode: InferenceMode,
+    queue: Option<InferenceQueue>,
     request: Option<Request>,
     last_input: Option<ModelInput>,
     last_revision: u64,
@@ -129,6 +154,7 @@ impl ModelSource {
         Self {
             predictor,
             mode: InferenceMode::Background,
+            queue: None,
             request: None,
             last_input: None,
             last_revision: 0,
@@ -141,6 +167,13 @@ impl ModelSource {
     /// The same source running its model in `mode`.
     pub fn with_mode(mut self, mode: InferenceMode) -> Self {
         self.mode = mode;
+        self
+    }
+
+    /// The same source queueing its requests in `queue` ([`InferenceMode::Batched`]).
+    pub fn with_queue(mut self, queue: InferenceQueue) -> Self {
+        self.mode = InferenceMode::Batched;
+        self.queue = Some(queue);
         self
     }
 
@@ -193,9 +226,14 @@ impl ModelSource {
     }
 
     fn start(&mut self, input: ModelInput, captured: Instant) {
-        let pending = match self.mode {
-            InferenceMode::Inline => Pending::Ready(predict(self.predictor.as_ref(), &input)),
-            InferenceMode::Background => {
+        let pending = match (self.mode, &self.queue) {
+            (InferenceMode::Batched, Some(queue)) => {
+                Pending::Queued(queue.submit(self.predictor.clone(), input.clone()))
+            }
+            (InferenceMode::Inline | InferenceMode::Batched, _) => {
+                Pending::Ready(predict(self.predictor.as_ref(), &input))
+            }
+            (InferenceMode::Background, _) => {
                 let predictor = self.predictor.clone();
                 let sent = input.clone();
                 let pool = AsyncComputeTaskPool::get_or_init(TaskPool::default);
@@ -228,9 +266,13 @@ impl ModelSource {
     fn collect(&mut self) -> Option<Result<CompleteDofSet, String>> {
         let request = self.request.as_mut()?;
         request.polls += 1;
-        if let Pending::Task(task) = &mut request.pending {
-            let prediction = block_on(poll_once(task))?;
-            request.pending = Pending::Ready(prediction);
+        match &mut request.pending {
+            Pending::Task(task) => {
+                let prediction = block_on(poll_once(task))?;
+                request.pending = Pending::Ready(prediction);
+            }
+            Pending::Queued(ticket) => request.pending = Pending::Ready(ticket.take()?),
+            Pending::Ready(_) => {}
         }
         let request = self.request.take()?;
         let Pending::Ready(prediction) = request.pending else {
@@ -259,14 +301,16 @@ impl DofSource for ModelSource {
             return None;
         }
         let mut finished = self.collect();
-        if self.request.is_none() {
+        // Background work runs ahead of use; inline and batched work only when used.
+        let wanted = input.applies_now || self.mode == InferenceMode::Background;
+        if self.request.is_none() && wanted {
             match self.next_input(input) {
                 Ok(Some(next)) => {
                     let captured = input
                         .observation
                         .filter(|_| self.predictor.image_size().is_some());
                     self.start(next, captured.map_or_else(Instant::now, |o| o.captured));
-                    if self.mode == InferenceMode::Inline {
+                    if self.mode != InferenceMode::Background {
                         finished = self.collect();
                     }
                 }

@@ -137,7 +137,7 @@ impl TrainedModel {
         let device = Device::flex();
         Self {
             encoder: InputEncoder::new(&spec.model),
-            network: network.valid().to_device(&device),
+            network: network.valid().for_inference(true).to_device(&device),
             spec,
             device,
         }
@@ -236,6 +236,15 @@ impl TrainedModel {
 
     /// Runs the network on encoded `inputs` (`[batch, input_len]`) and checks each S.
     pub fn forward(&self, inputs: Tensor<2>) -> Result<Vec<Covariance>, ModelError> {
+        self.forward_each(inputs)?.into_iter().collect()
+    }
+
+    /// Runs the network on encoded `inputs` (`[batch, input_len]`); each row's S checked on
+    /// its own (a non-finite row does not spoil the others).
+    pub fn forward_each(
+        &self,
+        inputs: Tensor<2>,
+    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
         let [batch, _] = inputs.dims();
         // [batch, 4, 4]
         let values: Vec<f32> = self
@@ -244,13 +253,13 @@ impl TrainedModel {
             .into_data()
             .try_to_vec()
             .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?;
-        (0..batch)
+        Ok((0..batch)
             .map(|b| {
                 let at = |i: usize, j: usize| f64::from(values[(b * DOFS + i) * DOFS + j]);
                 Covariance::new(DMatrix::from_fn(DOFS, DOFS, at))
                     .map_err(|e| ModelError::BadOutput(e.to_string()))
             })
-            .collect()
+            .collect())
     }
 
     /// The DoFs of one input as gripper commands, largest weight first (what a DoF source
@@ -264,12 +273,70 @@ impl TrainedModel {
         Ok(self.predict(input)?.dof_set(SignRule::default(), None))
     }
 
+    /// [`Self::predict_dofs`] of many inputs, in one forward pass per 256.
+    pub fn predict_dofs_batch(
+        &self,
+        inputs: &[ModelInput],
+    ) -> Vec<Result<CompleteDofSet, ModelError>> {
+        self.predict_batch(inputs)
+            .into_iter()
+            .map(|s| s.map(|s| s.dof_set(SignRule::default(), None)))
+            .collect()
+    }
+
     /// The covariance of one input in the model's label space. An image must come with an
     /// image model of its size.
     pub fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
+        self.predict_batch(std::slice::from_ref(input))
+            .pop()
+            .ok_or_else(|| ModelError::BadOutput("no output".into()))?
+    }
+
+    /// The covariances of many inputs, one result per input in order: the inputs that fit
+    /// the model run together, `[batch <= 256, input_len]` a forward pass; one that does
+    /// not fit gets its own error. Each row's result is the same as that input alone
+    /// gives (the network has no operation across the batch in validation mode).
+    pub fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
+        let mut results: Vec<Option<Result<Covariance, ModelError>>> = Vec::new();
+        let mut rows: Vec<(usize, Vec<f32>)> = Vec::new();
+        for (index, input) in inputs.iter().enumerate() {
+            match self.encode_input(input) {
+                Ok(values) => {
+                    rows.push((index, values));
+                    results.push(None);
+                }
+                Err(e) => results.push(Some(Err(e))),
+            }
+        }
+        let width = self.spec.model.input_len();
+        for chunk in rows.chunks(256) {
+            let flat: Vec<f32> = chunk.iter().flat_map(|(_, v)| v.iter().copied()).collect();
+            let tensor =
+                Tensor::from_data(TensorData::new(flat, [chunk.len(), width]), &self.device);
+            match self.forward_each(tensor) {
+                Ok(covariances) => {
+                    for ((index, _), covariance) in chunk.iter().zip(covariances) {
+                        results[*index] = Some(covariance);
+                    }
+                }
+                Err(e) => {
+                    for (index, _) in chunk {
+                        results[*index] = Some(Err(e.clone()));
+                    }
+                }
+            }
+        }
+        results
+            .into_iter()
+            .map(|r| r.unwrap_or_else(|| Err(ModelError::BadOutput("no output".into()))))
+            .collect()
+    }
+
+    /// One input as the network's flat input row (`[input_len]`).
+    fn encode_input(&self, input: &ModelInput) -> Result<Vec<f32>, ModelError> {
         let config = &self.spec.model;
-        let values = match input {
-            ModelInput::State(row) => self.encoder.encode(row),
+        match input {
+            ModelInput::State(row) => Ok(self.encoder.encode(row)),
             ModelInput::Image { image, fingers } => {
                 if config.input != InputKind::Cnn {
                     return Err(ModelError::BadInput(
@@ -286,15 +353,8 @@ impl TrainedModel {
                 if config.fingers {
                     values.push(*fingers as f32);
                 }
-                values
+                Ok(values)
             }
-        };
-        let inputs = Tensor::from_data(
-            TensorData::new(values, [1, config.input_len()]),
-            &self.device,
-        );
-        self.forward(inputs)?
-            .pop()
-            .ok_or_else(|| ModelError::BadOutput("no output".into()))
+        }
     }
 }

@@ -245,7 +245,7 @@ fn initial_weights(
             dir.display()
         ));
     }
-    Ok(model.network().members())
+    Ok(model.network().clone().for_inference(false).members())
 }
 
 /// The wall-clock budget shared by an ensemble's members.

@@ -1,0 +1,341 @@
+//! The batch runner: many episodes stepped in lockstep inside one headless app, each in
+//! its own scene (its own rapier context) with its own user, controller and seed, the
+//! adaptive options' model answering all scenes of a step in one batched forward pass.
+//! A finished episode's scene is despawned and the next episode gets a fresh one, so
+//! every episode goes through the same steps as alone in its own app: its result does
+//! not depend on the batch it ran in, on the thread count or on the other episodes.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
+
+use adof_control::{ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput};
+use adof_infer::{
+    InferPlugin, InferenceMode, InferenceQueue, ModelSlot, QueueStatistics, SceneModelPaths,
+    SceneModels, load_slot,
+};
+use adof_sim::headless::headless_app;
+use adof_sim::{Completion, Layout, ObservationSettings, SceneEntities, SimPlugin, SimScene};
+use adof_sim::{Spikes, TaskProgress};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+
+use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec};
+use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin};
+
+/// The model folders of a process, each read from disk once and shared (the same `Arc`)
+/// by every app and thread that runs it.
+#[derive(Default)]
+pub struct ModelLibrary {
+    slots: Mutex<HashMap<PathBuf, ModelSlot>>,
+    loads: AtomicUsize,
+}
+
+impl ModelLibrary {
+    /// The models of both scenes, loading each folder the first time it is asked for.
+    pub fn scene_models(&self, paths: &SceneModelPaths) -> SceneModels {
+        SceneModels {
+            square: self.slot(&paths.square),
+            spikes: self.slot(&paths.spikes),
+        }
+    }
+
+    fn slot(&self, path: &std::path::Path) -> ModelSlot {
+        let mut slots = self.slots.lock().unwrap_or_else(PoisonError::into_inner);
+        slots
+            .entry(path.to_path_buf())
+            .or_insert_with(|| {
+                self.loads.fetch_add(1, Ordering::Relaxed);
+                let slot = load_slot(path);
+                if let Err(reason) = &slot {
+                    warn!("{reason}");
+                }
+                slot
+            })
+            .clone()
+    }
+
+    /// Model folders read from disk so far.
+    pub fn loads(&self) -> usize {
+        self.loads.load(Ordering::Relaxed)
+    }
+}
+
+/// What the episodes of one app share: everything but the seed and the user.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AppKey {
+    /// The control option.
+    pub option: ControlOption,
+    /// What completes a run.
+    pub completion: Completion,
+    /// The adaptive options' DoF source.
+    pub source: AdaptiveSource,
+}
+
+impl AppKey {
+    /// The key of `spec`.
+    pub fn of(spec: &EpisodeSpec) -> Self {
+        Self {
+            option: spec.option,
+            completion: spec.completion,
+            source: spec.source.clone(),
+        }
+    }
+}
+
+/// Figures of one lockstep run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LockstepStatistics {
+    /// Scene steps simulated (summed over episodes, the set-up step included).
+    pub scene_steps: u64,
+    /// `app.update()` calls (one fixed step each).
+    pub updates: u64,
+    /// The batched model requests.
+    pub inference: QueueStatistics,
+}
+
+impl LockstepStatistics {
+    /// The sum of two runs' figures (the largest batch is the larger one).
+    pub fn combined(self, other: Self) -> Self {
+        Self {
+            scene_steps: self.scene_steps + other.scene_steps,
+            updates: self.updates + other.updates,
+            inference: QueueStatistics {
+                batches: self.inference.batches + other.inference.batches,
+                inputs: self.inference.inputs + other.inference.inputs,
+                largest_batch: self
+                    .inference
+                    .largest_batch
+                    .max(other.inference.largest_batch),
+            },
+        }
+    }
+}
+
+/// One episode while it runs.
+struct Running {
+    /// Its index in the specs.
+    index: usize,
+    scene: Entity,
+    parts: SceneEntities,
+    /// Steps before it counts as failed.
+    limit: u64,
+    tracker: EpisodeTracker,
+}
+
+/// What an episode counts as it runs.
+#[derive(Default)]
+struct EpisodeTracker {
+    steps: u64,
+    presses: u64,
+    path_px: f64,
+    was_pressed: bool,
+    last: Option<Vec2>,
+    first_delivery_steps: Option<u64>,
+    success: bool,
+}
+
+impl EpisodeTracker {
+    /// Counts the step just taken; true when the episode is complete.
+    fn after_step(&mut self, world: &World, scene: Entity, parts: &SceneEntities) -> bool {
+        self.steps += 1;
+        if let Some(input) = world.get::<DeviceInput>(parts.gripper) {
+            let pressed = input
+                .cardinal_buttons
+                .iter()
+                .chain(&input.dof_buttons)
+                .chain(&input.axes)
+                .any(|&v| v != 0.0);
+            self.presses += u64::from(pressed && !self.was_pressed);
+            self.was_pressed = pressed;
+        }
+        if let Some(transform) = world.get::<Transform>(parts.gripper) {
+            let at = transform.translation.truncate();
+            if let Some(previous) = self.last {
+                self.path_px += f64::from(at.distance(previous));
+            }
+            self.last = Some(at);
+        }
+        let Some(progress) = world.get::<TaskProgress>(scene) else {
+            return false;
+        };
+        if self.first_delivery_steps.is_none() && progress.delivered.contains(&true) {
+            self.first_delivery_steps = Some(self.steps);
+        }
+        self.success = progress.completed_at.is_some();
+        self.success
+    }
+
+    fn result(&self, spec: &EpisodeSpec, world: &World, gripper: Entity) -> EpisodeResult {
+        let step_s = world.resource::<Time<Fixed>>().timestep().as_secs_f64();
+        let controller = world.get::<Controller>(gripper);
+        let (idle_s, total_s) = controller.map_or((0.0, 0.0), |c| c.selector().idle_and_total_s());
+        EpisodeResult {
+            option: spec.option.number(),
+            user: spec.user.name.clone(),
+            seed: spec.seed,
+            success: self.success,
+            time_s: self.steps as f64 * step_s,
+            first_delivery_s: self.first_delivery_steps.map(|s| s as f64 * step_s),
+            mode_switches: controller.map_or(0, |c| c.selector().mode_switches()),
+            idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
+            button_presses: self.presses,
+            path_length_px: self.path_px,
+            final_phase: world
+                .get::<SimulatedUser>(gripper)
+                .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
+        }
+    }
+}
+
+/// The headless app of `key`'s episodes: no scenes until the runner spawns them; for the
+/// adaptive options on models, the library's models in batched mode.
+fn lockstep_app(key: &AppKey, models: &ModelLibrary) -> App {
+    let settings = ControlSettings {
+        option: key.option,
+        ..default()
+    };
+    let scene_plugins = (
+        SimPlugin {
+            startup_scenes: 0,
+            completion: key.completion,
+            ..default()
+        },
+        ControlPlugin::headless(settings),
+        SimulatedUserPlugin,
+    );
+    match (key.option.is_adaptive(), &key.source) {
+        (true, AdaptiveSource::Models(paths)) => {
+            let infer = InferPlugin {
+                models: paths.clone(),
+                loaded: Some(models.scene_models(paths)),
+                observation: ObservationSettings::default(),
+                attach_to_grippers: true,
+                mode: InferenceMode::Batched,
+            };
+            headless_app((scene_plugins, infer), 1)
+        }
+        _ => headless_app(scene_plugins, 1),
+    }
+}
+
+/// Runs `specs`, which share one [`AppKey`] (the first spec's; the others must match),
+/// in one app with up to `batch` episodes at a time, in order; `on_done` is called as
+/// each finishes. Results come in the order of `specs`.
+pub fn run_lockstep(
+    specs: &[EpisodeSpec],
+    batch: usize,
+    models: &ModelLibrary,
+    on_done: &(dyn Fn(&EpisodeResult) + Sync),
+) -> (Vec<EpisodeResult>, LockstepStatistics) {
+    let Some(first) = specs.first() else {
+        return (Vec::new(), LockstepStatistics::default());
+    };
+    let key = AppKey::of(first);
+    assert!(
+        specs.iter().all(|s| AppKey::of(s) == key),
+        "run_lockstep: every spec must share option, completion and source"
+    );
+    let mut app = lockstep_app(&key, models);
+    let step_s = app
+        .world()
+        .resource::<Time<Fixed>>()
+        .timestep()
+        .as_secs_f64();
+    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
+    let mut waiting = specs.iter().enumerate();
+    let mut running: Vec<Running> = Vec::new();
+    let mut stats = LockstepStatistics::default();
+    let finish = |app: &mut App, episode: &Running, results: &mut Vec<Option<_>>| {
+        let spec = &specs[episode.index];
+        let result = episode
+            .tracker
+            .result(spec, app.world(), episode.parts.gripper);
+        on_done(&result);
+        results[episode.index] = Some(result);
+        app.world_mut().entity_mut(episode.scene).despawn();
+    };
+    loop {
+        let mut new = Vec::new();
+        while running.len() + new.len() < batch.max(1) {
+            let Some((index, spec)) = waiting.next() else {
+                break;
+            };
+            let scene = app
+                .world_mut()
+                .spawn((SimScene { seed: spec.seed }, Spikes(spec.spikes)))
+                .id();
+            new.push((index, scene));
+        }
+        if !new.is_empty() {
+            // New scenes get one update without a fixed step before their reset, as alone
+            // in a new app (whose first update runs no fixed step); the running ones are
+            // untouched by it (nothing of theirs runs outside the fixed step).
+            app.insert_resource(TimeUpdateStrategy::FixedTimesteps(0));
+            app.update();
+            app.insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
+        }
+        for (index, scene) in new {
+            let spec = &specs[index];
+            let episode = Running {
+                index,
+                scene,
+                parts: set_up(&mut app, scene, spec),
+                limit: (spec.time_limit_s / step_s).ceil() as u64,
+                tracker: EpisodeTracker::default(),
+            };
+            if episode.limit == 0 {
+                finish(&mut app, &episode, &mut results);
+            } else {
+                running.push(episode);
+            }
+        }
+        if running.is_empty() {
+            break;
+        }
+        app.update();
+        stats.updates += 1;
+        stats.scene_steps += running.len() as u64;
+        let mut still_running = Vec::with_capacity(running.len());
+        for mut episode in running {
+            let done = episode
+                .tracker
+                .after_step(app.world(), episode.scene, &episode.parts);
+            if done || episode.tracker.steps >= episode.limit {
+                finish(&mut app, &episode, &mut results);
+            } else {
+                still_running.push(episode);
+            }
+        }
+        running = still_running;
+    }
+    if let Some(queue) = app.world().get_resource::<InferenceQueue>() {
+        stats.inference = queue.statistics();
+    }
+    let results = results.into_iter().flatten().collect();
+    (results, stats)
+}
+
+/// After a new scene's first update: its layout from the seed, the user on its gripper
+/// and, for the oracle, the user's intention as DoF source.
+fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
+    let parts = *app
+        .world()
+        .get::<SceneEntities>(scene)
+        .expect("a scene is populated when it is spawned");
+    app.world_mut().trigger(adof_sim::ResetScene {
+        entity: scene,
+        layout: Layout::random(spec.seed),
+    });
+    let user = SimulatedUser::new(spec.user.clone(), spec.seed);
+    let intention = user.shared_intention();
+    let mut gripper = app.world_mut().entity_mut(parts.gripper);
+    gripper.insert(user);
+    if spec.option.is_adaptive() && spec.source == AdaptiveSource::Oracle {
+        gripper.insert(adof_control::DofSourceSlot(Box::new(OracleSource::new(
+            intention,
+        ))));
+    }
+    parts
+}

@@ -1,0 +1,135 @@
+//! [`InferenceQueue`]: the requests of an app's batched model sources, run together once a
+//! fixed step in [`adof_control::ControlSystems::SourceWork`]: one
+//! [`Predictor::predict_batch`] per model over all scenes that asked, each answer put
+//! where its source takes it up in the step's second poll.
+
+use std::panic::AssertUnwindSafe;
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
+
+use adof_learn::ModelInput;
+use bevy::prelude::*;
+
+use crate::source::{PANICKED, Prediction, Predictor};
+
+/// Where a queued request's answer is left for its source.
+#[derive(Clone, Default)]
+pub(crate) struct Ticket(Arc<Mutex<Option<Prediction>>>);
+
+impl Ticket {
+    /// The answer, once the queue has run (taken once).
+    pub(crate) fn take(&self) -> Option<Prediction> {
+        lock(&self.0).take()
+    }
+
+    fn answer(&self, prediction: Prediction) {
+        *lock(&self.0) = Some(prediction);
+    }
+}
+
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    mutex.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+struct QueuedRequest {
+    predictor: Arc<dyn Predictor>,
+    input: ModelInput,
+    ticket: Ticket,
+}
+
+/// What the queue has run so far.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct QueueStatistics {
+    /// Forward passes (one per model per step that had requests).
+    pub batches: u64,
+    /// Inputs predicted.
+    pub inputs: u64,
+    /// The largest batch.
+    pub largest_batch: usize,
+}
+
+#[derive(Default)]
+struct QueueState {
+    requests: Vec<QueuedRequest>,
+    stats: QueueStatistics,
+}
+
+/// The batched model sources' requests of one app (a resource of [`crate::InferPlugin`];
+/// clones share the queue).
+#[derive(Resource, Clone, Default)]
+pub struct InferenceQueue(Arc<Mutex<QueueState>>);
+
+impl InferenceQueue {
+    /// Queues `input` for `predictor`; the answer is left in the returned ticket.
+    pub(crate) fn submit(&self, predictor: Arc<dyn Predictor>, input: ModelInput) -> Ticket {
+        let ticket = Ticket::default();
+        lock(&self.0).requests.push(QueuedRequest {
+            predictor,
+            input,
+            ticket: ticket.clone(),
+        });
+        ticket
+    }
+
+    /// Requests waiting.
+    pub fn len(&self) -> usize {
+        lock(&self.0).requests.len()
+    }
+
+    /// Whether no request waits.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// What it has run so far.
+    pub fn statistics(&self) -> QueueStatistics {
+        lock(&self.0).stats
+    }
+
+    /// Runs every waiting request: one batch per model (the same `Arc`), in the order the
+    /// requests came. A panic in a batch fails that batch's requests alone.
+    pub fn run(&self) {
+        let requests = std::mem::take(&mut lock(&self.0).requests);
+        let mut remaining = requests;
+        while let Some(first) = remaining.first() {
+            let model = Arc::as_ptr(&first.predictor).cast::<()>();
+            let (batch, rest): (Vec<_>, Vec<_>) = remaining
+                .into_iter()
+                .partition(|r| Arc::as_ptr(&r.predictor).cast::<()>() == model);
+            remaining = rest;
+            self.run_batch(batch);
+        }
+    }
+
+    fn run_batch(&self, batch: Vec<QueuedRequest>) {
+        let predictor = batch[0].predictor.clone();
+        let inputs: Vec<ModelInput> = batch.iter().map(|r| r.input.clone()).collect();
+        let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict_batch(&inputs)));
+        let results: Vec<Result<_, String>> = match run {
+            Ok(results) if results.len() == batch.len() => results
+                .into_iter()
+                .map(|r| r.map_err(|e| e.to_string()))
+                .collect(),
+            Ok(results) => {
+                let message = format!("{} answers to {} inputs", results.len(), batch.len());
+                vec![Err(message); batch.len()]
+            }
+            Err(_) => vec![Err(PANICKED.to_string()); batch.len()],
+        };
+        {
+            let mut state = lock(&self.0);
+            state.stats.batches += 1;
+            state.stats.inputs += batch.len() as u64;
+            state.stats.largest_batch = state.stats.largest_batch.max(batch.len());
+        }
+        for (request, result) in batch.into_iter().zip(results) {
+            request.ticket.answer(Prediction { result });
+        }
+    }
+}
+
+/// Runs the app's queued requests (in `SourceWork`).
+pub(crate) fn run_queued_requests(queue: Res<InferenceQueue>) {
+    if !queue.is_empty() {
+        queue.run();
+    }
+}

@@ -1,0 +1,136 @@
+//! `adof bench eval`: the batch runner of `adof eval` against the scene's own step rate
+//! (`adof bench sim` with as many scenes per app), both on one thread, so the share of the
+//! machine's limit the runner reaches is in one table; then, optionally, the same
+//! episodes on all cores for episodes per minute.
+
+use serde::Serialize;
+
+use crate::bench::{SimBenchOptions, measure_sim};
+use crate::eval::{EvalOptions, Throughput, episode_specs, run_specs};
+
+/// Options of `adof bench eval`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct EvalBenchOptions {
+    /// `square` or `spikes`.
+    #[arg(long, default_value = "square")]
+    pub scene: String,
+    /// Control options, e.g. `2,4`.
+    #[arg(long, value_delimiter = ',', default_value = "2,4")]
+    pub options: Vec<u8>,
+    /// Episodes per option (seeds 1, 2, ...).
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u64,
+    /// Scene seconds before an episode counts as failed.
+    #[arg(long, default_value_t = 300.0)]
+    pub time_limit: f64,
+    /// The adaptive options' DoF source (as `adof eval --model`).
+    #[arg(long, default_value = "cnn")]
+    pub model: String,
+    /// Episodes per app, and scenes per app of the step-rate baseline.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    pub batch: u64,
+    /// Seconds of the step-rate baseline.
+    #[arg(long, default_value_t = 3.0)]
+    pub sim_seconds: f64,
+    /// Also run the episodes on all cores (episodes per minute as `adof eval` gives them).
+    #[arg(long)]
+    pub all_cores: bool,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The benchmark's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalBenchReport {
+    /// The runner on one thread.
+    pub one_thread: Throughput,
+    /// Scene steps per second of `bench sim` (plugins, random commands, one fixed step per
+    /// update, as many scenes per app), one thread.
+    pub sim_steps_per_s: f64,
+    /// The runner's scene steps per second over `sim_steps_per_s`.
+    pub ratio: f64,
+    /// The runner on all cores (with `--all-cores`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub all_cores: Option<Throughput>,
+}
+
+/// Runs the baseline and the runner.
+pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, String> {
+    let eval = EvalOptions {
+        scene: options.scene.clone(),
+        options: options.options.clone(),
+        users: vec!["expert".into()],
+        episodes: options.episodes,
+        seed: 1,
+        time_limit: options.time_limit,
+        threads: 1,
+        batch: options.batch,
+        model: options.model.clone(),
+        completion: "each-delivered".into(),
+        shard: None,
+        out: None,
+        json: true,
+    };
+    let specs = episode_specs(&eval)?;
+    let batch = options.batch as usize;
+    let sim = measure_sim(&SimBenchOptions {
+        scenes: batch,
+        steps_per_update: 1,
+        seconds: options.sim_seconds,
+        seed: 1,
+        json: true,
+    });
+    let one_thread = run_specs(&specs, 1, batch, false)?.throughput(batch);
+    let all_cores = options
+        .all_cores
+        .then(|| run_specs(&specs, 0, batch, false).map(|run| run.throughput(batch)))
+        .transpose()?;
+    Ok(EvalBenchReport {
+        ratio: one_thread.scene_steps_per_s / sim.steps_per_s,
+        sim_steps_per_s: sim.steps_per_s,
+        one_thread,
+        all_cores,
+    })
+}
+
+/// `adof bench eval`: measures and prints a table, or one JSON object with `--json`.
+pub fn run_eval_bench(options: &EvalBenchOptions) -> Result<(), String> {
+    let report = measure_eval(options)?;
+    if options.json {
+        return crate::print_json(&report);
+    }
+    println!(
+        "{} scene, options {:?}, {} episodes each, {} s limit, {} scenes per app",
+        options.scene, options.options, options.episodes, options.time_limit, options.batch
+    );
+    println!(
+        "{:<34} {:>14} {:>12} {:>10}",
+        "", "steps/s", "episodes/min", "wall s"
+    );
+    println!(
+        "{:<34} {:>14.0}",
+        "bench sim (1 thread)", report.sim_steps_per_s
+    );
+    let row = |name: &str, t: &Throughput| {
+        println!(
+            "{:<34} {:>14.0} {:>12.0} {:>10.1}",
+            name, t.scene_steps_per_s, t.episodes_per_minute, t.wall_s
+        );
+    };
+    row("eval runner (1 thread)", &report.one_thread);
+    if let Some(all) = &report.all_cores {
+        row(&format!("eval runner ({} threads)", all.threads), all);
+    }
+    println!(
+        "{:<34} {:>14.3}",
+        "ratio runner / sim (1 thread)", report.ratio
+    );
+    println!(
+        "model loads {}, forward passes {}, {:.1} inputs per pass on average",
+        report.one_thread.model_loads,
+        report.one_thread.forward_passes,
+        report.one_thread.mean_forward_batch
+    );
+    Ok(())
+}
