@@ -81,10 +81,10 @@ pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, Strin
         seed: 1,
         json: true,
     });
-    let one_thread = run_specs(&specs, 1, batch, false)?.throughput(batch);
+    let one_thread = run_specs(&specs, 1, batch, false)?.throughput();
     let all_cores = options
         .all_cores
-        .then(|| run_specs(&specs, 0, batch, false).map(|run| run.throughput(batch)))
+        .then(|| run_specs(&specs, 0, batch, false).map(|run| run.throughput()))
         .transpose()?;
     Ok(EvalBenchReport {
         ratio: one_thread.scene_steps_per_s / sim.steps_per_s,

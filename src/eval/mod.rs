@@ -194,23 +194,23 @@ pub struct EpisodeRun {
     pub results: Vec<EpisodeResult>,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// Worker threads used.
-    pub threads: usize,
+    /// Episodes stepped together per app.
+    pub batch: usize,
     /// Model folders read from disk.
     pub model_loads: usize,
-    /// Scene steps, updates and batched model requests.
+    /// Scene steps, threads and batched model requests.
     pub stats: LockstepStatistics,
 }
 
 impl EpisodeRun {
     /// The run's throughput figures.
-    pub fn throughput(&self, batch: usize) -> Throughput {
+    pub fn throughput(&self) -> Throughput {
         Throughput {
             episodes: self.results.len(),
             wall_s: self.wall_s,
             episodes_per_minute: self.results.len() as f64 / self.wall_s.max(1e-9) * 60.0,
-            threads: self.threads,
-            batch,
+            threads: self.stats.threads,
+            batch: self.batch,
             scene_steps_per_s: self.stats.scene_steps as f64 / self.wall_s.max(1e-9),
             model_loads: self.model_loads,
             forward_passes: self.stats.inference.batches,
@@ -243,18 +243,15 @@ pub fn run_specs(
         ProgressBar::hidden()
     };
     let models = ModelLibrary::default();
-    let settings = RunSettings { threads, batch };
-    let threads = match threads {
-        0 => rayon::current_num_threads(),
-        n => n,
-    };
     let start = std::time::Instant::now();
-    let (results, stats) = run_episodes(specs, settings, &models, &|_| bar.inc(1))?;
+    let (results, stats) = run_episodes(specs, RunSettings { threads, batch }, &models, &|_| {
+        bar.inc(1)
+    })?;
     bar.finish_and_clear();
     Ok(EpisodeRun {
         results,
         wall_s: start.elapsed().as_secs_f64(),
-        threads,
+        batch,
         model_loads: models.loads(),
         stats,
     })
@@ -288,10 +285,14 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
 /// Runs `adof eval`.
 pub fn run_eval(options: &EvalOptions) -> Result<(), String> {
     let specs = episode_specs(options)?;
-    let batch = options.batch as usize;
-    let run = run_specs(&specs, options.threads, batch, !options.json)?;
+    let run = run_specs(
+        &specs,
+        options.threads,
+        options.batch as usize,
+        !options.json,
+    )?;
     let mut summary = summarize(&run.results);
-    summary.throughput = Some(run.throughput(batch));
+    summary.throughput = Some(run.throughput());
     if let Some(dir) = &options.out {
         write_outputs(dir, &RunInfo::of(options), &run.results, &summary)?;
     }

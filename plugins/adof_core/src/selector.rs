@@ -175,10 +175,9 @@ impl DofSelector {
 
     /// The m input values a step reads from `u`: missing and non-finite ones count as
     /// zero, extra ones are ignored.
-    fn read_input(&self, u: &[f64]) -> Vec<f64> {
+    fn read_input(&self, u: &[f64]) -> impl Iterator<Item = f64> {
         (0..self.config.input_dofs)
             .map(|i| u.get(i).copied().filter(|v| v.is_finite()).unwrap_or(0.0))
-            .collect()
     }
 
     /// Whether a set proposed now would be taken in by a step with input `u`: at once
@@ -186,14 +185,13 @@ impl DofSelector {
     /// zero input under [`UpdatePolicy::ApplyAtZeroInput`] (else a later set replaces it
     /// before it is used).
     pub fn takes_new_set_at(&self, u: &[f64]) -> bool {
-        self.config.policy != UpdatePolicy::ApplyAtZeroInput
-            || self.read_input(u).iter().all(|&v| v == 0.0)
+        self.config.policy != UpdatePolicy::ApplyAtZeroInput || self.read_input(u).all(|v| v == 0.0)
     }
 
     /// One time step of `dt_s` seconds with input `u` (m values; missing ones count as
     /// zero, extra ones are ignored): returns the motion v = D u (n values).
     pub fn step(&mut self, u: &[f64], dt_s: f64) -> DVector<f64> {
-        let input = self.read_input(u);
+        let input: Vec<f64> = self.read_input(u).collect();
         let zero_input = input.iter().all(|&v| v == 0.0);
         if zero_input {
             if let Some(pending) = self.pending.take() {

@@ -153,7 +153,10 @@ pub fn run_episodes(
             .collect()
     });
     let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
-    let mut stats = LockstepStatistics::default();
+    let mut stats = LockstepStatistics {
+        threads,
+        ..LockstepStatistics::default()
+    };
     for (slice, slice_results, slice_stats) in runs {
         stats = stats.combined(slice_stats);
         for (index, result) in slice.into_iter().zip(slice_results) {

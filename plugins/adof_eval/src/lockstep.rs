@@ -87,20 +87,20 @@ impl AppKey {
 /// Figures of one lockstep run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LockstepStatistics {
-    /// Scene steps simulated (summed over episodes, the set-up step included).
+    /// Scene (physics) steps simulated, summed over episodes.
     pub scene_steps: u64,
-    /// `app.update()` calls (one fixed step each).
-    pub updates: u64,
+    /// Worker threads the episodes ran on (set by [`crate::run_episodes`]).
+    pub threads: usize,
     /// The batched model requests.
     pub inference: QueueStatistics,
 }
 
 impl LockstepStatistics {
-    /// The sum of two runs' figures (the largest batch is the larger one).
+    /// The sum of two runs' figures (the largest batch and thread count are the larger).
     pub fn combined(self, other: Self) -> Self {
         Self {
             scene_steps: self.scene_steps + other.scene_steps,
-            updates: self.updates + other.updates,
+            threads: self.threads.max(other.threads),
             inference: QueueStatistics {
                 batches: self.inference.batches + other.inference.batches,
                 inputs: self.inference.inputs + other.inference.inputs,
@@ -295,7 +295,6 @@ pub fn run_lockstep(
             break;
         }
         app.update();
-        stats.updates += 1;
         stats.scene_steps += running.len() as u64;
         let mut still_running = Vec::with_capacity(running.len());
         for mut episode in running {

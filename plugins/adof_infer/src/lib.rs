@@ -4,7 +4,8 @@
 //! [`SceneModelSource`] a [`ModelSource`] for its scene (and swaps it when spikes are
 //! switched), and, with the rasterizer as observation source, draws each gripper's
 //! [`adof_sim::GripperObservation`]. The model runs on the async compute pool (the frame
-//! never waits for it), inline, or batched over all scenes of the app ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
+//! never waits for it), inline, or batched over all scenes of the app
+//! ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
 //! to cardinal DoFs with a notice.
 #![warn(missing_docs)]
 

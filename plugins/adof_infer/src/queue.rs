@@ -88,8 +88,7 @@ impl InferenceQueue {
     /// Runs every waiting request: one batch per model (the same `Arc`), in the order the
     /// requests came. A panic in a batch fails that batch's requests alone.
     pub fn run(&self) {
-        let requests = std::mem::take(&mut lock(&self.0).requests);
-        let mut remaining = requests;
+        let mut remaining = std::mem::take(&mut lock(&self.0).requests);
         while let Some(first) = remaining.first() {
             let model = Arc::as_ptr(&first.predictor).cast::<()>();
             let (batch, rest): (Vec<_>, Vec<_>) = remaining
@@ -129,7 +128,5 @@ impl InferenceQueue {
 
 /// Runs the app's queued requests (in `SourceWork`).
 pub(crate) fn run_queued_requests(queue: Res<InferenceQueue>) {
-    if !queue.is_empty() {
-        queue.run();
-    }
+    queue.run();
 }

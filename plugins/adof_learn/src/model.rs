@@ -180,8 +180,9 @@ pub struct ConvBlock {
     pool: MaxPool2d,
     activation: Relu,
     /// Pool by the elementwise maximum of the four strided quarter images instead of
-    /// `pool` (the same values, about 2.5x faster on the CPU backend at inference batch
-    /// sizes; training keeps `MaxPool2d`, whose gradient picks one of tied inputs).
+    /// `pool`: the same values, and a faster forward pass on the CPU backend (`adof bench
+    /// infer`: 0.60-0.65 ms against 0.70-1.11 ms). Training keeps `MaxPool2d`, whose
+    /// gradient picks one of tied inputs.
     #[module(skip)]
     strided_pool: bool,
 }
