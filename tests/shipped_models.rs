@@ -164,3 +164,87 @@ fn cards_written_before_a_training_setting_existed_load_with_its_default() {
     assert_eq!(card.split.fold, None);
     assert_eq!(card.training.model.members, 5, "what the file has stays");
 }
+
+/// Burn's forward pass and the compiled one on the same flat rows: the largest difference
+/// of any entry of S.
+fn compiled_against_burn(model: &TrainedModel, rows: &[Vec<f32>]) -> f32 {
+    use burn::prelude::*;
+    let width = model.spec().model.input_len();
+    let flat: Vec<f32> = rows.iter().flatten().copied().collect();
+    let data = TensorData::new(flat.clone(), [rows.len(), width]);
+    let reference: Vec<f32> = model
+        .network()
+        .forward(Tensor::from_data(data, model.device()))
+        .into_data()
+        .try_to_vec()
+        .unwrap();
+    let compiled = model
+        .compiled()
+        .expect("the architecture compiles")
+        .forward_rows(&flat, rows.len());
+    assert_eq!(compiled.len(), reference.len());
+    compiled
+        .iter()
+        .zip(&reference)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn the_compiled_forward_pass_equals_burns_on_real_observations() {
+    for (name, fixture_dir) in [
+        ("square-cnn", "square"),
+        ("square-mlp", "square"),
+        ("spikes-cnn", "spikes"),
+        ("spikes-mlp", "spikes"),
+    ] {
+        let model = TrainedModel::load(&shipped(name)).unwrap();
+        let all = fixture_rows(fixture_dir);
+        let states: Vec<&ReferenceRow> = all.iter().step_by(all.len() / 40 + 1).collect();
+        let rows: Vec<Vec<f32>> = states.iter().map(|r| model.encoder().encode(r)).collect();
+        assert!(rows.len() >= 30, "{name}: {}", rows.len());
+        let difference = compiled_against_burn(&model, &rows);
+        assert!(difference <= 1e-5, "{name}: {difference}");
+    }
+    // An ensemble without the fingers, of another image size, with batch norm statistics
+    // away from (0, 1): every path of the compiled network.
+    let config = adof_learn::ModelConfig::new(InputKind::Cnn)
+        .with_image_size(32)
+        .with_conv_channels(vec![4, 8, 8])
+        .with_hidden(vec![16])
+        .with_members(2)
+        .with_vectors(5);
+    let device = burn::prelude::Device::flex();
+    let network = burn::module::Module::map(config.init(&device), &mut ShiftedStatistics);
+    let spec = adof_learn::ModelSpec {
+        format: adof_learn::inference::FORMAT,
+        model: config,
+        weighting: adof_core::dataset::LabelWeighting::ORIGINAL,
+    };
+    let model = TrainedModel::new(spec, network);
+    let all = fixture_rows("square");
+    let rows: Vec<Vec<f32>> = all
+        .iter()
+        .step_by(97)
+        .map(|r| model.encoder().encode(r))
+        .collect();
+    let difference = compiled_against_burn(&model, &rows);
+    assert!(difference <= 1e-5, "ensemble: {difference}");
+}
+
+/// Moves every vector parameter and statistic (biases, batch norm's gamma, beta, running
+/// mean and variance) from its initial value: `x -> 1.5 x + 0.25` keeps variances positive.
+struct ShiftedStatistics;
+
+impl burn::module::ModuleMapper for ShiftedStatistics {
+    fn map_float<const D: usize>(
+        &mut self,
+        param: burn::module::Param<burn::prelude::Tensor<D>>,
+    ) -> burn::module::Param<burn::prelude::Tensor<D>> {
+        if D == 1 {
+            param.map(|t| t * 1.5 + 0.25)
+        } else {
+            param
+        }
+    }
+}

@@ -1,7 +1,7 @@
 //! `adof bench infer`: time from a state to its DoFs per call (rasterize or compute the
 //! features, network forward on one input, covariance check and eigen-decomposition),
-//! single-threaded, median and p99; then the live path in a running scene
-//! ([`crate::bench::measure_live`]).
+//! single-threaded, median and p99; batched forward passes on the compiled network and on
+//! burn's, in one run; then the live path in a running scene ([`crate::bench::measure_live`]).
 
 use std::time::Instant;
 
@@ -62,10 +62,15 @@ pub struct InferBenchReport {
     pub eigen_median_ms: f64,
     /// Inputs per batched forward pass.
     pub batch: usize,
-    /// Median of a batched forward pass over its inputs, per input.
+    /// Median of a batched forward pass over its inputs, per input (the compiled network,
+    /// which predictions run on).
     pub batched_forward_ms_per_input: f64,
     /// `forward_median_ms / batched_forward_ms_per_input`.
     pub batch_speedup: f64,
+    /// The same batched passes on burn's forward pass (flex backend), per input.
+    pub burn_batched_forward_ms_per_input: f64,
+    /// `burn_batched_forward_ms_per_input / batched_forward_ms_per_input`.
+    pub compiled_speedup: f64,
     /// The live path (absent with `--live-frames 0`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub live: Option<LiveReport>,
@@ -123,7 +128,8 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         Ok(stages)
     })?;
     let batch = options.batch as usize;
-    let batched = pool.install(|| time_batches(&model, &rows[20..], batch))?;
+    let batched = pool.install(|| time_batches(&model, &rows[20..], batch, Forward::Compiled))?;
+    let burn = pool.install(|| time_batches(&model, &rows[20..], batch, Forward::Burn))?;
     let timed = &stages[20..];
     let sorted = |f: &dyn Fn(&[f64; 3]) -> f64| {
         let mut v: Vec<f64> = timed.iter().map(f).collect();
@@ -143,6 +149,8 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         batch,
         batched_forward_ms_per_input: batched,
         batch_speedup: percentile(&sorted(&|s| s[1]), 0.5) / batched,
+        burn_batched_forward_ms_per_input: burn,
+        compiled_speedup: burn / batched,
         live: match options.live_frames {
             0 => None,
             frames => Some(measure_live(&dir, options.observation, frames)?),
@@ -150,20 +158,53 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
     })
 }
 
+/// Which forward pass a timing runs.
+#[derive(Debug, Clone, Copy)]
+enum Forward {
+    /// [`adof_learn::CompiledNet`], which predictions run on.
+    Compiled,
+    /// Burn's forward pass of the same network.
+    Burn,
+}
+
 /// The median time per input of forward passes over `batch` encoded rows (at least 20
-/// passes, cycling through `rows`).
-fn time_batches(model: &TrainedModel, rows: &[ReferenceRow], batch: usize) -> Result<f64, String> {
+/// passes, cycling through `rows`), from flat rows to the `[batch, 4, 4]` values.
+fn time_batches(
+    model: &TrainedModel,
+    rows: &[ReferenceRow],
+    batch: usize,
+    forward: Forward,
+) -> Result<f64, String> {
+    use burn::prelude::*;
     let passes = rows.len().div_ceil(batch).max(20);
+    let width = model.spec().model.input_len();
     let mut per_input = Vec::with_capacity(passes);
     for pass in 0..passes {
-        let chunk: Vec<&ReferenceRow> = (0..batch)
-            .map(|i| &rows[(pass * batch + i) % rows.len()])
+        let flat: Vec<f32> = (0..batch)
+            .flat_map(|i| {
+                model
+                    .encoder()
+                    .encode(&rows[(pass * batch + i) % rows.len()])
+            })
             .collect();
-        let inputs = model.encoder().encode_batch(&chunk, model.device());
         let start = Instant::now();
-        let covariances = model.forward(inputs).map_err(|e| e.to_string())?;
+        let values: Vec<f32> = match forward {
+            Forward::Compiled => model
+                .compiled()
+                .ok_or("the model has no compiled network")?
+                .forward_rows(&flat, batch),
+            Forward::Burn => {
+                let data = TensorData::new(flat, [batch, width]);
+                model
+                    .network()
+                    .forward(Tensor::from_data(data, model.device()))
+                    .into_data()
+                    .try_to_vec()
+                    .map_err(|e| format!("{e:?}"))?
+            }
+        };
         per_input.push(start.elapsed().as_secs_f64() * 1e3 / batch as f64);
-        std::hint::black_box(covariances);
+        std::hint::black_box(values);
     }
     per_input.sort_by(f64::total_cmp);
     Ok(percentile(&per_input, 0.5))
@@ -186,8 +227,12 @@ pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
             report.eigen_median_ms
         );
         println!(
-            "batched forward, {} inputs a pass: {:.4} ms per input median ({:.1}x faster than one at a time)",
-            report.batch, report.batched_forward_ms_per_input, report.batch_speedup
+            "batched forward, {} inputs a pass: {:.4} ms per input median ({:.1}x faster than one at a time); burn's forward pass {:.4} ms per input (compiled {:.2}x faster)",
+            report.batch,
+            report.batched_forward_ms_per_input,
+            report.batch_speedup,
+            report.burn_batched_forward_ms_per_input,
+            report.compiled_speedup
         );
         if let Some(live) = &report.live {
             println!(

@@ -9,6 +9,7 @@ use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::compiled::CompiledNet;
 use crate::data::InputEncoder;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
 use crate::observation::Observation;
@@ -117,6 +118,9 @@ pub enum ModelInput {
 pub struct TrainedModel {
     spec: ModelSpec,
     network: CovarianceNet,
+    /// The network compiled for inference, which every prediction runs on; `None` only
+    /// where the architecture does not compile (then burn's forward pass runs).
+    compiled: Option<CompiledNet>,
     encoder: InputEncoder,
     device: Device,
 }
@@ -135,9 +139,11 @@ impl TrainedModel {
     /// Wraps a trained network (moved to the plain CPU device, validation mode).
     pub fn new(spec: ModelSpec, network: CovarianceNet) -> Self {
         let device = Device::flex();
+        let network = network.valid().for_inference(true).to_device(&device);
         Self {
             encoder: InputEncoder::new(&spec.model),
-            network: network.valid().for_inference(true).to_device(&device),
+            compiled: CompiledNet::new(&network).ok(),
+            network,
             spec,
             device,
         }
@@ -213,9 +219,14 @@ impl TrainedModel {
         &self.device
     }
 
-    /// The network.
+    /// The network (burn's forward pass, the reference of [`Self::compiled`]).
     pub fn network(&self) -> &CovarianceNet {
         &self.network
+    }
+
+    /// The network compiled for inference, which predictions run on (see [`CompiledNet`]).
+    pub fn compiled(&self) -> Option<&CompiledNet> {
+        self.compiled.as_ref()
     }
 
     /// The input encoder of this model.
@@ -246,13 +257,39 @@ impl TrainedModel {
         inputs: Tensor<2>,
     ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
         let [batch, _] = inputs.dims();
-        // [batch, 4, 4]
-        let values: Vec<f32> = self
-            .network
-            .forward(inputs)
+        let rows: Vec<f32> = inputs
             .into_data()
             .try_to_vec()
-            .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?;
+            .map_err(|e| ModelError::BadInput(format!("{e:?}")))?;
+        self.forward_rows(&rows, batch)
+    }
+
+    /// Runs the network on `batch` flat input rows (`[batch, input_len]`) and checks each S
+    /// on its own: on the compiled network, or burn's where there is none.
+    fn forward_rows(
+        &self,
+        rows: &[f32],
+        batch: usize,
+    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
+        let width = self.spec.model.input_len();
+        if rows.len() != batch * width {
+            return Err(ModelError::BadInput(format!(
+                "{} values for {batch} rows of {width}",
+                rows.len()
+            )));
+        }
+        // [batch, 4, 4]
+        let values: Vec<f32> = match &self.compiled {
+            Some(compiled) => compiled.forward_rows(rows, batch),
+            None => {
+                let data = TensorData::new(rows.to_vec(), [batch, width]);
+                self.network
+                    .forward(Tensor::from_data(data, &self.device))
+                    .into_data()
+                    .try_to_vec()
+                    .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?
+            }
+        };
         Ok((0..batch)
             .map(|b| {
                 let at = |i: usize, j: usize| f64::from(values[(b * DOFS + i) * DOFS + j]);
@@ -308,12 +345,9 @@ impl TrainedModel {
                 Err(e) => results.push(Some(Err(e))),
             }
         }
-        let width = self.spec.model.input_len();
         for chunk in rows.chunks(256) {
             let flat: Vec<f32> = chunk.iter().flat_map(|(_, v)| v.iter().copied()).collect();
-            let tensor =
-                Tensor::from_data(TensorData::new(flat, [chunk.len(), width]), &self.device);
-            match self.forward_each(tensor) {
+            match self.forward_rows(&flat, chunk.len()) {
                 Ok(covariances) => {
                     for ((index, _), covariance) in chunk.iter().zip(covariances) {
                         results[*index] = Some(covariance);

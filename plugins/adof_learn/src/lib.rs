@@ -3,6 +3,7 @@
 //! cards, inference and the scores L, C1, C2.
 
 pub mod card;
+pub mod compiled;
 pub mod data;
 pub mod inference;
 pub mod metrics;
@@ -11,6 +12,7 @@ pub mod observation;
 pub mod training;
 
 pub use card::ModelCard;
+pub use compiled::CompiledNet;
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
 pub use inference::{ModelError, ModelInput, ModelSpec, TrainedModel, resolve_model};
 pub use metrics::{BaselineCovariances, ScoreSum, Scores};

@@ -175,8 +175,8 @@ impl ModelConfig {
 /// 3x3 conv (same padding), batch norm, ReLU, 2x2 max-pool: halves the image side.
 #[derive(Module, Debug)]
 pub struct ConvBlock {
-    conv: Conv2d,
-    norm: BatchNorm,
+    pub(crate) conv: Conv2d,
+    pub(crate) norm: BatchNorm,
     pool: MaxPool2d,
     activation: Relu,
     /// Pool by the elementwise maximum of the four strided quarter images instead of
@@ -214,9 +214,9 @@ fn max_pool_by_quarters(x: Tensor<4>) -> Tensor<4> {
 /// layers and the output layer of k vectors of 4.
 #[derive(Module, Debug)]
 pub struct Member {
-    blocks: Vec<ConvBlock>,
-    dense: Vec<Linear>,
-    output: Linear,
+    pub(crate) blocks: Vec<ConvBlock>,
+    pub(crate) dense: Vec<Linear>,
+    pub(crate) output: Linear,
     activation: Relu,
 }
 
@@ -224,17 +224,17 @@ pub struct Member {
 /// covariance layer (with M members of k vectors, S is the mean of the members' S).
 #[derive(Module, Debug)]
 pub struct CovarianceNet {
-    members: Vec<Member>,
+    pub(crate) members: Vec<Member>,
     #[module(skip)]
-    input: InputKind,
+    pub(crate) input: InputKind,
     #[module(skip)]
-    image_size: usize,
+    pub(crate) image_size: usize,
     #[module(skip)]
-    extra_inputs: usize,
+    pub(crate) extra_inputs: usize,
     #[module(skip)]
-    vectors: usize,
+    pub(crate) vectors: usize,
     #[module(skip)]
-    eps: f64,
+    pub(crate) eps: f64,
 }
 
 impl CovarianceNet {

@@ -1,0 +1,267 @@
+//! The compiled 3x3 conv block: batch norm folded into the weights, a direct convolution
+//! blocked as 8 output channels x 8 pixels in registers (vectorised with AVX2 and FMA
+//! where the CPU has them, chosen at run time), then bias, ReLU and 2x2 max-pool.
+
+use super::values;
+
+/// Output channels (and pixels of a row) a kernel step holds in registers.
+const BLOCK: usize = 8;
+
+/// A 3x3 conv (same padding) with its batch norm folded in.
+#[derive(Debug, Clone)]
+pub(super) struct ConvLayer {
+    in_channels: usize,
+    out_channels: usize,
+    /// `[blocks of 8 output channels][in_channels * 9][8]`, each output channel scaled by
+    /// its norm's factor, channels past `out_channels` zero. Tap `(c * 3 + dy) * 3 + dx`.
+    packed: Vec<f32>,
+    /// `[out_channels]`: conv bias and norm shift together.
+    bias: Vec<f32>,
+}
+
+impl ConvLayer {
+    /// Folds a conv block's batch norm (inference statistics) into its 3x3 conv.
+    pub(super) fn from_block(
+        conv: &burn::nn::conv::Conv2d,
+        norm: &burn::nn::BatchNorm,
+    ) -> Result<Self, String> {
+        let weight = conv.weight.val();
+        let [out_channels, in_channels, kh, kw] = weight.dims();
+        if [kh, kw] != [3, 3]
+            || conv.stride != [1, 1]
+            || conv.dilation != [1, 1]
+            || conv.groups != 1
+        {
+            return Err(format!(
+                "only 3x3 convs of stride 1, dilation 1, one group compile (kernel {kh}x{kw}, stride {:?}, dilation {:?}, groups {})",
+                conv.stride, conv.dilation, conv.groups
+            ));
+        }
+        let conv_bias = match &conv.bias {
+            Some(bias) => values(bias.val())?,
+            None => vec![0.0; out_channels],
+        };
+        let gamma = values(norm.gamma.val())?;
+        let beta = values(norm.beta.val())?;
+        let mean = values(norm.running_mean.value())?;
+        let var = values(norm.running_var.value())?;
+        let weights = values(weight)?;
+        let taps = in_channels * 9;
+        let blocks = out_channels.div_ceil(BLOCK);
+        let mut packed = vec![0.0f32; blocks * taps * BLOCK];
+        let mut bias = Vec::with_capacity(out_channels);
+        for c in 0..out_channels {
+            let scale = f64::from(gamma[c]) / (f64::from(var[c]) + norm.epsilon).sqrt();
+            for tap in 0..taps {
+                let w = f64::from(weights[c * taps + tap]) * scale;
+                packed[((c / BLOCK) * taps + tap) * BLOCK + c % BLOCK] = w as f32;
+            }
+            let shift = (f64::from(conv_bias[c]) - f64::from(mean[c])) * scale + f64::from(beta[c]);
+            bias.push(shift as f32);
+        }
+        Ok(Self {
+            in_channels,
+            out_channels,
+            packed,
+            bias,
+        })
+    }
+
+    /// `input[in_channels, side, side]` -> `output[out_channels, side / 2, side / 2]`:
+    /// conv, bias, ReLU, 2x2 max-pool. `padded` and `sums` are scratch space.
+    pub(super) fn forward(
+        &self,
+        input: &[f32],
+        side: usize,
+        padded: &mut Vec<f32>,
+        sums: &mut Vec<f32>,
+        output: &mut Vec<f32>,
+    ) {
+        pad(input, self.in_channels, side, padded);
+        let blocks = self.out_channels.div_ceil(BLOCK);
+        sums.clear();
+        sums.resize(blocks * BLOCK * side * side, 0.0);
+        convolve(&self.packed, self.in_channels, side, padded, sums);
+        // ReLU and a common bias commute with the max, so pool first: relu(max + bias).
+        let pixels = side * side;
+        let half = side / 2;
+        output.clear();
+        output.reserve(self.out_channels * half * half);
+        for (channel, bias) in sums.chunks_exact(pixels).zip(&self.bias) {
+            for pair in channel.chunks_exact(2 * side) {
+                let (upper, lower) = pair.split_at(side);
+                output.extend(
+                    upper
+                        .chunks_exact(2)
+                        .zip(lower.chunks_exact(2))
+                        .map(|(u, l)| (u[0].max(u[1]).max(l[0].max(l[1])) + bias).max(0.0)),
+                );
+            }
+        }
+    }
+}
+
+/// `input[channels, side, side]` -> `padded[channels, side + 2, side + 2]` with a border of
+/// zeros, and `BLOCK` more zeros at the end (a kernel step reads a whole vector).
+fn pad(input: &[f32], channels: usize, side: usize, padded: &mut Vec<f32>) {
+    let wide = side + 2;
+    padded.clear();
+    padded.resize(channels * wide * wide + BLOCK, 0.0);
+    for (plane, source) in padded
+        .chunks_exact_mut(wide * wide)
+        .zip(input.chunks_exact(side * side))
+    {
+        for (row, line) in plane
+            .chunks_exact_mut(wide)
+            .skip(1)
+            .zip(source.chunks_exact(side))
+        {
+            row[1..=side].copy_from_slice(line);
+        }
+    }
+}
+
+/// The sums of the conv, `sums[blocks * 8, side, side]` from `padded[channels, side + 2,
+/// side + 2]`, on the widest vector unit the CPU has.
+fn convolve(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        unsafe { convolve_avx2(packed, channels, side, padded, sums) };
+        return;
+    }
+    convolve_blocks::<false>(packed, channels, side, padded, sums);
+}
+
+/// [`convolve_blocks`] compiled for AVX2 with fused multiply-adds.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn convolve_avx2(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
+    convolve_blocks::<true>(packed, channels, side, padded, sums);
+}
+
+/// The direct convolution: for each block of 8 output channels and each run of 8 pixels
+/// of a row (or fewer at the row's end), 64 sums in registers over all `channels * 9`
+/// taps. `FUSED`: multiply-adds with one rounding (`f32::mul_add`, only where the CPU has
+/// FMA).
+#[inline(always)]
+fn convolve_blocks<const FUSED: bool>(
+    packed: &[f32],
+    channels: usize,
+    side: usize,
+    padded: &[f32],
+    sums: &mut [f32],
+) {
+    let wide = side + 2;
+    let taps = channels * 9;
+    let offsets: Vec<usize> = (0..taps)
+        .map(|tap| {
+            let (c, dy, dx) = (tap / 9, tap / 3 % 3, tap % 3);
+            c * wide * wide + dy * wide + dx
+        })
+        .collect();
+    let pixels = side * side;
+    for (block, weights) in packed.chunks_exact(taps * BLOCK).enumerate() {
+        for y in 0..side {
+            for x0 in (0..side).step_by(BLOCK) {
+                let run = BLOCK.min(side - x0);
+                let base = y * wide + x0;
+                let mut acc = [[0.0f32; BLOCK]; BLOCK];
+                for (tap_weights, &offset) in weights.chunks_exact(BLOCK).zip(&offsets) {
+                    let start = base + offset;
+                    // A full vector even for a shorter run: `pad` leaves BLOCK spare zeros
+                    // at the end, and lanes past `run` are not stored.
+                    let source: &[f32; BLOCK] = padded[start..start + BLOCK].try_into().unwrap();
+                    let tap_weights: &[f32; BLOCK] = tap_weights.try_into().unwrap();
+                    for (lane, &w) in acc.iter_mut().zip(tap_weights) {
+                        for (a, &s) in lane.iter_mut().zip(source) {
+                            *a = if FUSED { w.mul_add(s, *a) } else { *a + w * s };
+                        }
+                    }
+                }
+                for (c, lane) in acc.iter().enumerate() {
+                    let at = (block * BLOCK + c) * pixels + y * side + x0;
+                    sums[at..at + run].copy_from_slice(&lane[..run]);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plain sums of a 3x3 conv with zero padding, straight from the definition.
+    fn reference(
+        weights: &[f32],
+        channels: usize,
+        outputs: usize,
+        side: usize,
+        input: &[f32],
+    ) -> Vec<f32> {
+        let mut sums = vec![0.0f32; outputs * side * side];
+        for o in 0..outputs {
+            for y in 0..side {
+                for x in 0..side {
+                    let mut sum = 0.0;
+                    for c in 0..channels {
+                        for dy in 0..3 {
+                            for dx in 0..3 {
+                                let (sy, sx) = ((y + dy) as isize - 1, (x + dx) as isize - 1);
+                                if (0..side as isize).contains(&sy)
+                                    && (0..side as isize).contains(&sx)
+                                {
+                                    let w = weights[((o * channels + c) * 3 + dy) * 3 + dx];
+                                    sum += w * input[(c * side + sy as usize) * side + sx as usize];
+                                }
+                            }
+                        }
+                    }
+                    sums[(o * side + y) * side + x] = sum;
+                }
+            }
+        }
+        sums
+    }
+
+    #[test]
+    fn both_kernels_give_the_definitions_sums_for_any_channel_count_and_side() {
+        // 5 outputs leave a block part empty; side 6 leaves a run of 6 pixels.
+        for (channels, outputs, side) in [(3, 8, 16), (2, 5, 6), (4, 12, 8)] {
+            let taps = channels * 9;
+            let mut value = 0.37f32;
+            let mut next = || {
+                value = (value * 7.31 + 0.113).fract();
+                value - 0.5
+            };
+            let weights: Vec<f32> = (0..outputs * taps).map(|_| next()).collect();
+            let input: Vec<f32> = (0..channels * side * side).map(|_| next()).collect();
+            let blocks = outputs.div_ceil(BLOCK);
+            let mut packed = vec![0.0f32; blocks * taps * BLOCK];
+            for o in 0..outputs {
+                for tap in 0..taps {
+                    packed[((o / BLOCK) * taps + tap) * BLOCK + o % BLOCK] =
+                        weights[o * taps + tap];
+                }
+            }
+            let mut padded = Vec::new();
+            pad(&input, channels, side, &mut padded);
+            let expected = reference(&weights, channels, outputs, side, &input);
+            let mut plain = vec![0.0f32; blocks * BLOCK * side * side];
+            convolve_blocks::<false>(&packed, channels, side, &padded, &mut plain);
+            let mut dispatched = plain.clone();
+            convolve(&packed, channels, side, &padded, &mut dispatched);
+            for (i, e) in expected.iter().enumerate() {
+                assert!(
+                    (plain[i] - e).abs() < 1e-5,
+                    "{channels} {outputs} {side} at {i}"
+                );
+                assert!(
+                    (dispatched[i] - e).abs() < 1e-5,
+                    "{channels} {outputs} {side} at {i}"
+                );
+            }
+        }
+    }
+}
