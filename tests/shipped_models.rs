@@ -178,10 +178,10 @@ fn compiled_against_burn(model: &TrainedModel, rows: &[Vec<f32>]) -> f32 {
         .into_data()
         .try_to_vec()
         .unwrap();
-    let compiled = model
-        .compiled()
-        .expect("the architecture compiles")
-        .forward_rows(&flat, rows.len());
+    let net = adof_learn::CompiledNet::new(model.network()).unwrap();
+    let compiled = net.forward_rows(&flat, rows.len()).unwrap();
+    // Rows of another length are an error, not a panic.
+    assert!(net.forward_rows(&flat[1..], rows.len()).is_err());
     assert_eq!(compiled.len(), reference.len());
     compiled
         .iter()
@@ -199,6 +199,9 @@ fn the_compiled_forward_pass_equals_burns_on_real_observations() {
         ("spikes-mlp", "spikes"),
     ] {
         let model = TrainedModel::load(&shipped(name)).unwrap();
+        // Image models predict on the compiled network, MLPs on burn's.
+        let cnn = model.spec().model.input == InputKind::Cnn;
+        assert_eq!(model.compiled().is_some(), cnn, "{name}");
         let all = fixture_rows(fixture_dir);
         let states: Vec<&ReferenceRow> = all.iter().step_by(all.len() / 40 + 1).collect();
         let rows: Vec<Vec<f32>> = states.iter().map(|r| model.encoder().encode(r)).collect();

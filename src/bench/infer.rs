@@ -62,8 +62,8 @@ pub struct InferBenchReport {
     pub eigen_median_ms: f64,
     /// Inputs per batched forward pass.
     pub batch: usize,
-    /// Median of a batched forward pass over its inputs, per input (the compiled network,
-    /// which predictions run on).
+    /// Median of a batched forward pass over its inputs, per input, on the compiled network
+    /// (which an image model's predictions run on; an MLP's run on burn's).
     pub batched_forward_ms_per_input: f64,
     /// `forward_median_ms / batched_forward_ms_per_input`.
     pub batch_speedup: f64,
@@ -128,7 +128,9 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
         Ok(stages)
     })?;
     let batch = options.batch as usize;
-    let batched = pool.install(|| time_batches(&model, &rows[20..], batch, Forward::Compiled))?;
+    let compiled = adof_learn::CompiledNet::new(model.network())?;
+    let compiled_pass = Forward::Compiled(&compiled);
+    let batched = pool.install(|| time_batches(&model, &rows[20..], batch, compiled_pass))?;
     let burn = pool.install(|| time_batches(&model, &rows[20..], batch, Forward::Burn))?;
     let timed = &stages[20..];
     let sorted = |f: &dyn Fn(&[f64; 3]) -> f64| {
@@ -160,9 +162,9 @@ pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, St
 
 /// Which forward pass a timing runs.
 #[derive(Debug, Clone, Copy)]
-enum Forward {
-    /// [`adof_learn::CompiledNet`], which predictions run on.
-    Compiled,
+enum Forward<'a> {
+    /// [`adof_learn::CompiledNet`] (which an image model's predictions run on).
+    Compiled(&'a adof_learn::CompiledNet),
     /// Burn's forward pass of the same network.
     Burn,
 }
@@ -173,7 +175,7 @@ fn time_batches(
     model: &TrainedModel,
     rows: &[ReferenceRow],
     batch: usize,
-    forward: Forward,
+    forward: Forward<'_>,
 ) -> Result<f64, String> {
     use burn::prelude::*;
     let passes = rows.len().div_ceil(batch).max(20);
@@ -189,10 +191,7 @@ fn time_batches(
             .collect();
         let start = Instant::now();
         let values: Vec<f32> = match forward {
-            Forward::Compiled => model
-                .compiled()
-                .ok_or("the model has no compiled network")?
-                .forward_rows(&flat, batch),
+            Forward::Compiled(compiled) => compiled.forward_rows(&flat, batch)?,
             Forward::Burn => {
                 let data = TensorData::new(flat, [batch, width]);
                 model
@@ -227,7 +226,7 @@ pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
             report.eigen_median_ms
         );
         println!(
-            "batched forward, {} inputs a pass: {:.4} ms per input median ({:.1}x faster than one at a time); burn's forward pass {:.4} ms per input (compiled {:.2}x faster)",
+            "batched forward, {} inputs a pass: {:.4} ms per input median ({:.1}x faster than one at a time); burn's forward pass {:.4} ms per input (the compiled one {:.2}x as fast)",
             report.batch,
             report.batched_forward_ms_per_input,
             report.batch_speedup,

@@ -118,8 +118,9 @@ pub enum ModelInput {
 pub struct TrainedModel {
     spec: ModelSpec,
     network: CovarianceNet,
-    /// The network compiled for inference, which every prediction runs on; `None` only
-    /// where the architecture does not compile (then burn's forward pass runs).
+    /// The network compiled for inference, which every prediction of an image model runs
+    /// on; `None` for the MLPs (burn's forward pass is faster there) and where the
+    /// architecture does not compile (then burn's forward pass runs).
     compiled: Option<CompiledNet>,
     encoder: InputEncoder,
     device: Device,
@@ -142,7 +143,11 @@ impl TrainedModel {
         let network = network.valid().for_inference(true).to_device(&device);
         Self {
             encoder: InputEncoder::new(&spec.model),
-            compiled: CompiledNet::new(&network).ok(),
+            // Only the CNN: for the MLP ensembles burn's batched matrix products are faster
+            // (`adof bench infer --model square-mlp`: the compiled pass 0.63x).
+            compiled: (spec.model.input == InputKind::Cnn)
+                .then(|| CompiledNet::new(&network).ok())
+                .flatten(),
             network,
             spec,
             device,
@@ -224,7 +229,8 @@ impl TrainedModel {
         &self.network
     }
 
-    /// The network compiled for inference, which predictions run on (see [`CompiledNet`]).
+    /// The network compiled for inference, which predictions run on where there is one (see
+    /// [`CompiledNet`]).
     pub fn compiled(&self) -> Option<&CompiledNet> {
         self.compiled.as_ref()
     }
@@ -280,7 +286,9 @@ impl TrainedModel {
         }
         // [batch, 4, 4]
         let values: Vec<f32> = match &self.compiled {
-            Some(compiled) => compiled.forward_rows(rows, batch),
+            Some(compiled) => compiled
+                .forward_rows(rows, batch)
+                .map_err(ModelError::BadInput)?,
             None => {
                 let data = TensorData::new(rows.to_vec(), [batch, width]);
                 self.network

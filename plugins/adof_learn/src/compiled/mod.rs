@@ -12,13 +12,15 @@ mod conv;
 
 use conv::ConvLayer;
 
-use crate::model::{CovarianceNet, DOFS, InputKind};
+use crate::model::{CovarianceNet, DOFS, InputKind, POLAR_FEATURES};
 use crate::observation::CHANNELS;
 
 /// A [`CovarianceNet`] compiled for fast inference on the CPU ([`Self::forward_rows`]).
 #[derive(Debug, Clone)]
 pub struct CompiledNet {
     members: Vec<CompiledMember>,
+    /// Length of one flat input row.
+    input_len: usize,
     input: InputKind,
     image_size: usize,
     extra_inputs: usize,
@@ -151,8 +153,13 @@ impl CompiledNet {
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
+        let input_len = match network.input {
+            InputKind::Cnn => CHANNELS * network.image_size * network.image_size,
+            InputKind::Mlp => POLAR_FEATURES,
+        } + network.extra_inputs;
         Ok(Self {
             members,
+            input_len,
             input: network.input,
             image_size: network.image_size,
             extra_inputs: network.extra_inputs,
@@ -162,13 +169,20 @@ impl CompiledNet {
     }
 
     /// The covariances of `batch` flat input rows (`rows`: `[batch, input_len]`), as
-    /// `[batch, 4, 4]` row-major values, each S of trace 1.
-    pub fn forward_rows(&self, rows: &[f32], batch: usize) -> Vec<f32> {
+    /// `[batch, 4, 4]` row-major values, each S of trace 1; an error when `rows` does not
+    /// hold `batch` rows of the network's input length.
+    pub fn forward_rows(&self, rows: &[f32], batch: usize) -> Result<Vec<f32>, String> {
+        if rows.len() != batch * self.input_len {
+            return Err(format!(
+                "{} values for {batch} rows of {}",
+                rows.len(),
+                self.input_len
+            ));
+        }
         let mut scratch = Scratch::default();
         let mut out = Vec::with_capacity(batch * DOFS * DOFS);
-        let width = rows.len() / batch.max(1);
         let mut vectors = Vec::with_capacity(self.members.len() * self.vectors * DOFS);
-        for row in rows.chunks_exact(width.max(1)).take(batch) {
+        for row in rows.chunks_exact(self.input_len.max(1)) {
             vectors.clear();
             for member in &self.members {
                 self.member_vectors(member, row, &mut scratch);
@@ -176,7 +190,7 @@ impl CompiledNet {
             }
             out.extend(covariance_of(&vectors, self.eps));
         }
-        out
+        Ok(out)
     }
 
     /// One member's k vectors of one input row, left in `scratch.vectors` (`[k * 4]`).
