@@ -228,7 +228,7 @@ mod tests {
     #[test]
     fn both_kernels_give_the_definitions_sums_for_any_channel_count_and_side() {
         // 5 outputs leave a block part empty; side 6 leaves a run of 6 pixels.
-        for (channels, outputs, side) in [(3, 8, 16), (2, 5, 6), (4, 12, 8)] {
+        for (channels, outputs, side) in [(3usize, 8usize, 16usize), (2, 5, 6), (4, 12, 8)] {
             let taps = channels * 9;
             let mut value = 0.37f32;
             let mut next = || {
