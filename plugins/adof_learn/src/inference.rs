@@ -144,7 +144,7 @@ impl TrainedModel {
         Self {
             encoder: InputEncoder::new(&spec.model),
             // Only the CNN: for the MLP ensembles burn's batched matrix products are faster
-            // (`adof bench infer --model square-mlp`: the compiled pass 0.63x).
+            // (`adof bench infer --model square-mlp`: the compiled pass 0.15-0.63x their speed).
             compiled: (spec.model.input == InputKind::Cnn)
                 .then(|| CompiledNet::new(&network).ok())
                 .flatten(),
