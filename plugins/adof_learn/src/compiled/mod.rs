@@ -1,8 +1,9 @@
 //! The inference-only forward pass of a trained [`CovarianceNet`] on the CPU, without
 //! burn's tensor operations: batch norm folded into the conv weights, each 3x3 conv a
 //! register-blocked direct convolution ([`conv`]), the dense layers and the covariance
-//! layer on plain slices, vectorised with AVX2 and FMA where the CPU has them. Each input runs on its own with buffers
-//! reused across the batch, so a row's result does not depend on the batch it is in.
+//! layer on plain slices, vectorised with AVX2 and FMA where the CPU has them. Each
+//! input runs on its own with buffers reused across the batch, so a row's result does not
+//! depend on the batch it is in.
 //! Same values as [`CovarianceNet::forward`] to about 1e-6 (summation order and the
 //! folding round differently).
 
@@ -234,7 +235,7 @@ fn covariance_of(vectors: &[f32], eps: f64) -> [f32; DOFS * DOFS] {
     let mut sum = [0.0f32; DOFS * DOFS];
     for vector in vectors.chunks_exact(DOFS) {
         let norm = (vector.iter().map(|v| v * v).sum::<f32>() + 1e-12).sqrt();
-        let unit: Vec<f32> = vector.iter().map(|v| v / norm).collect();
+        let unit: [f32; DOFS] = std::array::from_fn(|i| vector[i] / norm);
         for i in 0..DOFS {
             for j in 0..DOFS {
                 sum[i * DOFS + j] += unit[i] * unit[j];
