@@ -125,7 +125,7 @@ fn pad(input: &[f32], channels: usize, side: usize, padded: &mut Vec<f32>) {
 /// side + 2]`, on the widest vector unit the CPU has.
 fn convolve(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if super::has_avx2_fma() {
         // SAFETY: the CPU has the features the function is compiled for.
         unsafe { convolve_avx2(packed, channels, side, padded, sums) };
         return;

@@ -87,12 +87,18 @@ impl DenseLayer {
 /// unit the CPU has.
 fn multiply_add(input: &[f32], weights: &[f32], output: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if has_avx2_fma() {
         // SAFETY: the CPU has the features the function is compiled for.
         unsafe { multiply_add_avx2(input, weights, output) };
         return;
     }
     multiply_add_rows::<false>(input, weights, output);
+}
+
+/// Whether the CPU has AVX2 and FMA, which the `*_avx2` kernels are compiled for.
+#[cfg(target_arch = "x86_64")]
+fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// [`multiply_add_rows`] compiled for AVX2 with fused multiply-adds.
