@@ -83,6 +83,19 @@ fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
     app.world().get::<GripperCommand>(parts.gripper).unwrap().0
 }
 
+fn observation_of<'a>(app: &'a App, parts: &SceneEntities) -> &'a GripperObservation {
+    app.world()
+        .get::<GripperObservation>(parts.gripper)
+        .unwrap()
+}
+
+fn state_row(app: &App, parts: &SceneEntities) -> adof_core::reference_data::ReferenceRow {
+    app.world()
+        .get::<adof_sim::GripperState>(parts.gripper)
+        .unwrap()
+        .to_reference_row()
+}
+
 /// One step, a little real time for worker threads, and no motion (no input is given).
 fn step_still(app: &mut App, parts: &SceneEntities) {
     app.update();
@@ -119,21 +132,23 @@ fn shipped_models_drive_option_4_and_follow_the_spikes() {
         !same_dofs(&adaptive_set(app, &parts), &cardinal)
     });
     assert_eq!(source_name(&app, &parts), "model square-cnn");
-    let observation = app
-        .world()
-        .get::<GripperObservation>(parts.gripper)
-        .unwrap();
+    // The rasterizer draws at the start of a step, before physics moves the scene (a box
+    // may still settle while the gripper is still): the picture is of the state the step
+    // began from.
+    let row_before_step = state_row(&app, &parts);
+    let revision_before_step = observation_of(&app, &parts).revision;
+    step_still(&mut app, &parts);
+    let observation = observation_of(&app, &parts);
     assert_eq!(observation.image.size, 64);
-    assert!(observation.revision > 0);
-    let state = app
-        .world()
-        .get::<adof_sim::GripperState>(parts.gripper)
-        .unwrap();
+    assert!(
+        observation.revision > revision_before_step,
+        "one image a step"
+    );
     let drawn = adof_learn::observation::Rasterizer {
         size: 64,
         spikes: false,
     }
-    .render(&state.to_reference_row());
+    .render(&row_before_step);
     assert_eq!(
         observation.image, drawn,
         "the observation is the rasterizer's picture"
