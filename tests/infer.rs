@@ -2,6 +2,7 @@
 //! scene's model follows the spikes, the frame never waits for inference, and every
 //! failure falls back to cardinal DoFs with a notice while zero input stays zero motion.
 
+use std::cell::Cell;
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
@@ -134,16 +135,11 @@ fn shipped_models_drive_option_4_and_follow_the_spikes() {
     assert_eq!(source_name(&app, &parts), "model square-cnn");
     // The rasterizer draws at the start of a step, before physics moves the scene (a box
     // may still settle while the gripper is still): the picture is of the state the step
-    // began from.
+    // began from, drawn anew only when that state changed.
     let row_before_step = state_row(&app, &parts);
-    let revision_before_step = observation_of(&app, &parts).revision;
     step_still(&mut app, &parts);
     let observation = observation_of(&app, &parts);
     assert_eq!(observation.image.size, 64);
-    assert!(
-        observation.revision > revision_before_step,
-        "one image a step"
-    );
     let drawn = adof_learn::observation::Rasterizer {
         size: 64,
         spikes: false,
@@ -152,6 +148,21 @@ fn shipped_models_drive_option_4_and_follow_the_spikes() {
     assert_eq!(
         observation.image, drawn,
         "the observation is the rasterizer's picture"
+    );
+    // Once the scene is still, no new picture is drawn.
+    let previous_row = Cell::new(None);
+    step_until(&mut app, &parts, |app| {
+        let row = state_row(app, &parts);
+        previous_row.replace(Some(row)) == Some(row)
+    });
+    let revision = observation_of(&app, &parts).revision;
+    for _ in 0..3 {
+        step_still(&mut app, &parts);
+    }
+    assert_eq!(
+        observation_of(&app, &parts).revision,
+        revision,
+        "a still scene keeps its image"
     );
     let before = adaptive_set(&app, &parts);
     app.world_mut()

@@ -3,11 +3,14 @@
 //! from the gripper-relative state (the same picture the models were trained on). Under
 //! inline and batched inference it draws only at steps where the DoFs it leads to are
 //! taken in (a due image waits for such a step; at the default rate, one image a step,
-//! the model sees the same pictures as if every step were drawn).
+//! the model sees the same pictures as if every step were drawn). A picture is drawn only
+//! when what it shows changed: a still scene keeps its image and revision, so the model's
+//! source sees no new input without comparing pixels.
 
 use std::time::Duration;
 
 use adof_control::{Controller, DeviceInput};
+use adof_core::reference_data::ReferenceRow;
 use adof_learn::observation::Rasterizer;
 use adof_sim::{
     GripperObservation, GripperState, InScene, ObservationRequest, ObservationSettings,
@@ -17,10 +20,12 @@ use bevy::prelude::*;
 
 use crate::InferenceMode;
 
-/// When a gripper's next rasterized image is due (fixed-time clock).
+/// When a gripper's next rasterized image is due (fixed-time clock), and what its last
+/// one was drawn from.
 #[derive(Component, Debug, Clone, Copy, Default)]
 pub struct RasterizerClock {
     next_due: Duration,
+    drawn_from: Option<(Rasterizer, ReferenceRow)>,
 }
 
 /// A gripper that asks for images: what it is drawn from, where they go, and its control
@@ -59,10 +64,13 @@ pub(crate) fn rasterize_observations(
             size: request.size,
             spikes: scenes.get(in_scene.0).is_ok_and(|s| s.0),
         };
-        observation.replace(
-            rasterizer.render(&state.to_reference_row()),
-            ObservationSource::Rasterizer,
-        );
+        let row = state.to_reference_row();
         clock.next_due = now + period;
+        let unchanged = clock.drawn_from == Some((rasterizer, row));
+        if observation.revision > 0 && unchanged {
+            continue;
+        }
+        observation.replace(rasterizer.render(&row), ObservationSource::Rasterizer);
+        clock.drawn_from = Some((rasterizer, row));
     }
 }
