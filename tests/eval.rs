@@ -200,12 +200,13 @@ proptest::proptest! {
     }
 }
 
-#[test]
-fn eval_results_do_not_depend_on_the_thread_count() {
-    let options = adof::eval::EvalOptions {
+/// An `adof eval` run of 2 episodes per option and user from seed 5, 8 s each, on the
+/// MLP models, one thread.
+pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
+    adof::eval::EvalOptions {
         scene: "square".into(),
-        options: vec![2, 3, 4],
-        users: vec!["expert".into(), "novice".into()],
+        options: options.to_vec(),
+        users: users.iter().map(|u| u.to_string()).collect(),
         episodes: 2,
         seed: 5,
         time_limit: 8.0,
@@ -216,7 +217,12 @@ fn eval_results_do_not_depend_on_the_thread_count() {
         shard: None,
         out: None,
         json: true,
-    };
+    }
+}
+
+#[test]
+fn eval_results_do_not_depend_on_the_thread_count() {
+    let options = short_eval(&[2, 3, 4], &["expert", "novice"]);
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 3 * 2 * 2);
     let one = adof::eval::run_specs(&specs, 1, 64, false).unwrap().results;

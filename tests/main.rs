@@ -1,5 +1,6 @@
 //! The one integration-test binary of adof: each area is a module, sharing `common`.
 
+mod arrow_user;
 mod batch;
 mod bench;
 mod common;

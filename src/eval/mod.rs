@@ -36,7 +36,7 @@ pub struct EvalOptions {
     /// Control options to compare, e.g. `2,4`.
     #[arg(long, value_delimiter = ',', default_value = "2,4")]
     pub options: Vec<u8>,
-    /// User presets, e.g. `expert,novice`.
+    /// User presets, e.g. `expert,novice` (`arrow-expert` and `arrow-novice` read the arrows).
     #[arg(long, value_delimiter = ',', default_value = "expert")]
     pub users: Vec<String>,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
@@ -161,8 +161,10 @@ pub fn episode_specs(options: &EvalOptions) -> Result<Vec<EpisodeSpec>, String> 
         let option = ControlOption::from_number(number)
             .ok_or(format!("no control option {number} (1-5)"))?;
         for name in &options.users {
-            let user = UserProfile::preset(name)
-                .ok_or(format!("unknown user `{name}` (expert or novice)"))?;
+            let user = UserProfile::preset(name).ok_or(format!(
+                "unknown user `{name}` ({})",
+                UserProfile::PRESETS.join(", ")
+            ))?;
             for i in 0..options.episodes {
                 specs.push(EpisodeSpec {
                     option,

@@ -94,13 +94,15 @@ fn participant_folder(out: &Path, id: &str) -> Result<PathBuf, String> {
 /// The study resource for `options`, with its protocol and settings.
 fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String>), String> {
     check_participant(&options.participant)?;
-    let simulated =
-        match &options.simulated {
-            Some(name) => Some(UserProfile::preset(name).ok_or_else(|| {
-                format!("unknown simulated participant `{name}` (expert or novice)")
-            })?),
-            None => None,
-        };
+    let simulated = match &options.simulated {
+        Some(name) => Some(UserProfile::preset(name).ok_or_else(|| {
+            format!(
+                "unknown simulated participant `{name}` ({})",
+                UserProfile::PRESETS.join(", ")
+            )
+        })?),
+        None => None,
+    };
     let (settings, protocol, notices) = match options.settings_path() {
         Some(path) => {
             let (settings, errors) = ControlSettings::load(&path);

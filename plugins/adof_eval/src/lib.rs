@@ -13,10 +13,13 @@
 
 pub mod device;
 mod episode;
+mod goal;
 mod lockstep;
 pub mod navigate;
 mod oracle;
 pub mod policy;
+pub mod preview;
+pub mod reader;
 pub mod stats;
 mod user;
 
@@ -29,7 +32,7 @@ pub use episode::{
 pub use lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
-pub use user::{SimulatedUser, UserProfile};
+pub use user::{Decision, SimulatedUser, UserProfile};
 
 /// Runs the simulated users each fixed step, where devices are read.
 #[derive(Debug, Clone, Default)]

@@ -24,10 +24,10 @@ use crate::navigate::{
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
 /// How far beyond its drop point the second box is brought before it moves in, px.
-const BEYOND_PX: f32 = 70.0;
+pub(crate) const BEYOND_PX: f32 = 70.0;
 
 /// Steps the gripper holds still over the goal before the fingers open.
-const SETTLE_STEPS: u32 = 8;
+pub(crate) const SETTLE_STEPS: u32 = 8;
 
 /// What the user is doing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,6 +50,9 @@ pub enum Phase {
     /// Both boxes delivered.
     Done,
 }
+
+/// The largest gain x speed x delay of a person's control loop that does not overshoot.
+pub const LOOP_GAIN: f32 = 0.8;
 
 /// Gains and tolerances of the policy.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,7 +91,6 @@ impl PolicyConfig {
     /// gain times the speed times the delay stays below about 0.8 (higher loops overshoot
     /// and oscillate). The default gains are the upper bounds.
     pub fn for_delay(delay_s: f64) -> Self {
-        const LOOP_GAIN: f32 = 0.8;
         let base = Self::default();
         let delay = delay_s.max(1e-3) as f32;
         Self {
@@ -104,10 +106,10 @@ impl PolicyConfig {
 /// The task policy of one simulated user.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskPolicy {
-    config: PolicyConfig,
+    pub(crate) config: PolicyConfig,
     phase: Phase,
     /// Steps spent in the current phase.
-    steps_in_phase: u32,
+    pub(crate) steps_in_phase: u32,
     /// The box being approached and the side chosen for it (an index into
     /// [`grasp_headings`]), kept while it stays good enough.
     side: Option<(usize, usize)>,
@@ -179,7 +181,7 @@ impl TaskPolicy {
     }
 
     /// The heading of the side chosen for box `b` (its first side if none was chosen).
-    fn side_heading(&self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
+    pub(crate) fn side_heading(&self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
         let k = match self.side {
             Some((sb, k)) if sb == b => k,
             _ => 0,
@@ -192,7 +194,7 @@ impl TaskPolicy {
     /// once, so the first goes a little past the goal (seen from the gripper), and the
     /// second on the other side of the goal, far enough from the first that the finger
     /// tips (15 px past the held box's centre) stay clear of it.
-    fn drop_point(state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
+    pub(crate) fn drop_point(state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
         const FIRST_PAST_PX: f32 = 10.0;
         const SPACING_PX: f32 = 36.0;
         const SECOND_WITHIN_PX: f32 = 20.0;
@@ -206,7 +208,7 @@ impl TaskPolicy {
     }
 
     /// Whether box `b` must be placed beside the other, already delivered, box.
-    fn placing_beside(view: &TaskView, b: usize) -> bool {
+    pub(crate) fn placing_beside(view: &TaskView, b: usize) -> bool {
         view.completion == Completion::BothAtOnce && view.delivered[1 - b]
     }
 

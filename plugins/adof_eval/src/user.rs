@@ -1,11 +1,15 @@
 //! [`SimulatedUser`]: a task policy behind a person's limits. Every decision interval it
 //! looks at the scene and forms an intention (plus noise); after its reaction time the
-//! intention reaches its hands, which work the device of the control option in use.
+//! intention reaches its hands, which work the device of the control option in use:
+//! following that one planned direction (`expert`, `novice`) or, for the `arrow-` presets,
+//! reading the arrows ([`crate::reader`]: the input whose previewed pose makes the most
+//! progress on the task phase's cost-to-go).
 
 use std::collections::VecDeque;
 use std::sync::PoisonError;
 
-use adof_control::{Controller, DeviceInput};
+use adof_control::{ControlOption, Controller, DeviceInput};
+use adof_core::DofMap;
 use adof_sim::frames::Pose2;
 use adof_sim::{
     Completion, GripperState, InScene, SceneClock, SceneEntities, Spikes, TaskProgress,
@@ -17,7 +21,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::device::{Tapping, operate};
 use crate::oracle::SharedIntention;
-use crate::policy::{PolicyConfig, TaskPolicy, TaskView};
+use crate::policy::{LOOP_GAIN, PolicyConfig, TaskPolicy, TaskView};
+use crate::reader::{Press, read_arrows};
 
 /// How a simulated person behaves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -34,6 +39,10 @@ pub struct UserProfile {
     pub tap_period_s: f64,
     /// The task policy's gains.
     pub policy: PolicyConfig,
+    /// Whether the hands read the arrows (the input whose previewed pose makes the most
+    /// progress) rather than follow the one planned direction.
+    #[serde(default)]
+    pub reads_arrows: bool,
 }
 
 impl UserProfile {
@@ -46,6 +55,7 @@ impl UserProfile {
             noise: 0.05,
             tap_period_s: 0.2,
             policy: PolicyConfig::default(),
+            reads_arrows: false,
         }
         .with_gains_for_its_delay()
     }
@@ -59,6 +69,7 @@ impl UserProfile {
             noise: 0.2,
             tap_period_s: 0.4,
             policy: PolicyConfig::default(),
+            reads_arrows: false,
         }
         .with_gains_for_its_delay()
     }
@@ -69,6 +80,12 @@ impl UserProfile {
         self.reaction_s + self.decision_interval_s / 2.0
     }
 
+    /// How long a person takes to close in on a target near by: the delay over the loop
+    /// gain that keeps a delayed loop from overshooting ([`PolicyConfig::for_delay`]).
+    pub fn settle_s(&self) -> f32 {
+        self.delay_s() as f32 / LOOP_GAIN
+    }
+
     /// This profile with the policy's gains set for its delay ([`PolicyConfig::for_delay`]).
     pub fn with_gains_for_its_delay(self) -> Self {
         Self {
@@ -77,14 +94,39 @@ impl UserProfile {
         }
     }
 
-    /// A preset by name (`expert`, `novice`).
+    /// This profile's person reading the arrows, named `arrow-<name>`.
+    pub fn reading_arrows(self) -> Self {
+        Self {
+            name: format!("arrow-{}", self.name),
+            reads_arrows: true,
+            ..self
+        }
+    }
+
+    /// The preset names [`UserProfile::preset`] knows.
+    pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
+
+    /// A preset by name (one of [`UserProfile::PRESETS`]).
     pub fn preset(name: &str) -> Option<Self> {
         match name {
             "expert" => Some(Self::expert()),
             "novice" => Some(Self::novice()),
+            "arrow-expert" => Some(Self::expert().reading_arrows()),
+            "arrow-novice" => Some(Self::novice().reading_arrows()),
             _ => None,
         }
     }
+}
+
+/// What a user decided: the intended motion and, for a user reading the arrows, the
+/// press it chose for it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Decision {
+    /// The intended gripper command (forward, sideways, rotation, grasp), with noise.
+    pub intention: [f32; 4],
+    /// The device input chosen from the arrows, if the user reads them (not for the
+    /// gamepad, which takes the intention as it is).
+    pub press: Option<Press>,
 }
 
 /// A simulated user at one gripper.
@@ -93,10 +135,10 @@ pub struct SimulatedUser {
     profile: UserProfile,
     policy: TaskPolicy,
     rng: ChaCha8Rng,
-    /// Intentions on their way to the hands: (step due, intention).
-    pending: VecDeque<(u64, [f32; 4])>,
-    /// The intention the hands act on now.
-    acting: [f32; 4],
+    /// Decisions on their way to the hands: (step due, decision).
+    pending: VecDeque<(u64, Decision)>,
+    /// The decision the hands act on now.
+    acting: Decision,
     next_decision: u64,
     /// Where the newest intention is published (for an oracle DoF source).
     shared: SharedIntention,
@@ -110,7 +152,7 @@ impl SimulatedUser {
             profile,
             rng: ChaCha8Rng::seed_from_u64(seed),
             pending: VecDeque::new(),
-            acting: [0.0; 4],
+            acting: Decision::default(),
             next_decision: 0,
             shared: SharedIntention::default(),
         }
@@ -132,15 +174,17 @@ impl SimulatedUser {
         &self.profile
     }
 
-    /// One step at `step` (the scene's clock, `step_s` seconds a step): decide when due,
-    /// pass intentions on after the reaction time; returns the intention acted on.
+    /// One step at `step` (the scene's clock, `step_s` seconds a step) with `option`
+    /// offering `offered`: decide when due, pass decisions on after the reaction time;
+    /// returns the decision acted on.
     pub fn step(
         &mut self,
         step: u64,
         step_s: f64,
         state: &GripperState,
         view: &TaskView,
-    ) -> [f32; 4] {
+        (option, offered): (ControlOption, &DofMap),
+    ) -> Decision {
         let steps = |s: f64| (s / step_s).round().max(0.0) as u64;
         if step >= self.next_decision {
             let noise = self.profile.noise;
@@ -148,14 +192,30 @@ impl SimulatedUser {
                 .policy
                 .intend(state, view)
                 .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
-            self.pending
-                .push_back((step + steps(self.profile.reaction_s), intention));
+            let press =
+                (self.profile.reads_arrows && option != ControlOption::Gamepad).then(|| {
+                    self.policy.goal(state, view).map_or(Press::rest(), |goal| {
+                        let settle_s = self.profile.settle_s();
+                        read_arrows(
+                            option,
+                            offered,
+                            &goal,
+                            state.fingers,
+                            (noise, settle_s),
+                            &mut self.rng,
+                        )
+                    })
+                });
+            self.pending.push_back((
+                step + steps(self.profile.reaction_s),
+                Decision { intention, press },
+            ));
             *self.shared.lock().unwrap_or_else(PoisonError::into_inner) = Some(intention);
             self.next_decision = step + steps(self.profile.decision_interval_s).max(1);
         }
         while self.pending.front().is_some_and(|(due, _)| *due <= step) {
-            if let Some((_, intention)) = self.pending.pop_front() {
-                self.acting = intention;
+            if let Some((_, decision)) = self.pending.pop_front() {
+                self.acting = decision;
             }
         }
         self.acting
@@ -201,17 +261,27 @@ pub(crate) fn drive_users(
             gripper: Pose2::from_transform(gripper),
             completion: *completion,
         };
-        let intention = user.step(clock.steps, step_s, state, &view);
+        let offered = controller.offered();
+        let decision = user.step(
+            clock.steps,
+            step_s,
+            state,
+            &view,
+            (controller.option(), &offered),
+        );
         let tapping = Tapping {
             step: clock.steps,
             period_steps: (user.profile.tap_period_s / step_s).round().max(1.0) as u64,
         };
-        operate(
-            controller.option(),
-            &controller.offered(),
-            intention,
-            tapping,
-            &mut input,
-        );
+        match decision.press {
+            Some(press) => press.apply(tapping.pressed(press.share), &mut input),
+            None => operate(
+                controller.option(),
+                &offered,
+                decision.intention,
+                tapping,
+                &mut input,
+            ),
+        }
     }
 }

@@ -1,0 +1,260 @@
+//! What a person reads off the arrows: the pose a command would take the gripper to over
+//! the arrows' horizon, and how much closer that pose is to the task phase's goal. A
+//! [`Goal`] is a cost-to-go in the data's gripper frame (route length around the boxes
+//! and spikes to the phase's target, heading error, finger error); [`gain`] previews a
+//! command step by step as the arrows draw it and finds its best point.
+
+use adof_core::scene::{FINGER_SPEED, FINGER_TRAVEL, ROTATION_SPEED, TRANSLATION_SPEED};
+use adof_sim::ARENA_LIMIT;
+use adof_sim::frames::{Pose2, wrap_angle};
+use bevy::math::Vec2;
+
+use crate::navigate::{Obstacle, route, to_gripper, to_world};
+
+/// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
+pub const HORIZON_S: f32 = 2.0;
+
+/// Preview poses over the horizon (as many as the arrows draw).
+const PREVIEW_STEPS: usize = 20;
+
+/// Finger closure per second at a full grasp command (0 open, 1 closed).
+const CLOSURE_PER_S: f32 = FINGER_SPEED / (FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
+
+/// Depth inside the clearances past which moving deeper pushes a box (the clearance holds
+/// the open fingers' reach; a shallow entry only costs, as [`Goal::cost`] counts it).
+const PUSHING_PX: f32 = 30.0;
+
+/// Cost of a radian of heading error, in pixels of route.
+pub const HEADING_PX_PER_RAD: f32 = 60.0;
+
+/// Cost of the fingers' whole travel, in pixels of route.
+pub const FINGER_PX: f32 = 100.0;
+
+/// What the current task phase aims for, seen from the gripper now.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Goal {
+    /// The point that must reach the target: `None` for the gripper's centre, else a
+    /// point that moves with the gripper (a held box), in the gripper frame now.
+    pub carried: Option<Vec2>,
+    /// The target position of that point and the gripper's target heading (relative).
+    pub target: Pose2,
+    /// Cost of a radian of heading error, px (0: any heading).
+    pub heading_px_per_rad: f32,
+    /// What the moving point keeps out of (route and preview), in the gripper frame now.
+    pub obstacles: Vec<Obstacle>,
+    /// The finger closures the phase accepts, lowest and highest (0 open, 1 closed), if
+    /// it cares.
+    pub fingers: Option<(f32, f32)>,
+    /// Distance and heading error that count as there (the phase moves on within them):
+    /// nobody works on an error that does not matter.
+    pub tolerance: (f32, f32),
+    /// The gripper's world pose now (for the arena's walls).
+    pub gripper: Pose2,
+}
+
+/// A pose the gripper would reach, relative to where it is now, with its fingers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Preview {
+    /// The gripper's pose in its frame now.
+    pub pose: Pose2,
+    /// Finger closure.
+    pub fingers: f32,
+}
+
+impl Preview {
+    /// Where the gripper is now.
+    pub fn now(fingers: f32) -> Self {
+        Self {
+            pose: Pose2::default(),
+            fingers,
+        }
+    }
+
+    /// This preview `dt` seconds further along `command` (the scene's actuation: forward
+    /// and sideways clipped to unit length, rotation towards data +y).
+    fn advance(self, command: [f32; 4], dt: f32) -> Self {
+        let [forward, sideways, rotation, grasp] = command.map(|v| v.clamp(-1.0, 1.0));
+        let velocity = Vec2::new(forward, sideways).clamp_length_max(1.0) * TRANSLATION_SPEED;
+        let turn = rotation * ROTATION_SPEED * dt;
+        let heading = self.pose.angle + turn / 2.0;
+        Self {
+            pose: Pose2::new(
+                self.pose.position + Vec2::from_angle(heading).rotate(velocity) * dt,
+                self.pose.angle + turn,
+            ),
+            fingers: (self.fingers + grasp * CLOSURE_PER_S * dt).clamp(0.0, 1.0),
+        }
+    }
+}
+
+impl Goal {
+    /// A goal for the gripper's centre at `target` (its frame now), nothing in the way,
+    /// any fingers, no tolerance; the gripper at `gripper` in the world.
+    pub fn towards(target: Pose2, gripper: Pose2) -> Self {
+        Self {
+            carried: None,
+            target,
+            heading_px_per_rad: HEADING_PX_PER_RAD,
+            obstacles: Vec::new(),
+            fingers: None,
+            tolerance: (0.0, 0.0),
+            gripper,
+        }
+    }
+
+    /// Where the moving point is at `preview`, in the gripper frame now.
+    fn point(&self, preview: &Preview) -> Vec2 {
+        preview
+            .pose
+            .transform_point(self.carried.unwrap_or(Vec2::ZERO))
+    }
+
+    /// `preview` with the gripper kept inside the arena, as the scene keeps it (a gripper
+    /// at a wall slides along it).
+    fn inside_arena(&self, preview: Preview) -> Preview {
+        let world = to_world(self.gripper, preview.pose.position);
+        let kept = world.clamp(-ARENA_LIMIT, ARENA_LIMIT);
+        if kept == world {
+            return preview;
+        }
+        Preview {
+            pose: Pose2::new(to_gripper(self.gripper, kept), preview.pose.angle),
+            ..preview
+        }
+    }
+
+    /// How deep the moving point at `preview` lies inside the obstacles' clearances, px.
+    fn intrusion(&self, preview: &Preview) -> f32 {
+        let point = self.point(preview);
+        self.obstacles
+            .iter()
+            .map(|o| (o.clearance - o.position.distance(point)).max(0.0))
+            .sum()
+    }
+
+    /// The cost-to-go at `preview`: route length of the moving point to the target
+    /// around the obstacles, heading error, finger error, and how deep it lies inside a
+    /// clearance. Turning does not count while the gripper starts inside a clearance
+    /// (the open fingers would sweep the box): the heading error is then the larger of
+    /// now and the preview.
+    pub fn cost(&self, preview: &Preview, start_inside: bool) -> f32 {
+        let point = self.point(preview);
+        let here = Pose2::new(to_world(self.gripper, point), self.gripper.angle);
+        let goal = self.target.position - point;
+        let shifted: Vec<Obstacle> = self
+            .obstacles
+            .iter()
+            .map(|o| Obstacle {
+                position: o.position - point,
+                ..*o
+            })
+            .collect();
+        let waypoint = route(goal, &shifted, here);
+        let (within_px, within_rad) = self.tolerance;
+        let length = (waypoint.length() + (goal - waypoint).length() - within_px).max(0.0);
+        let mut heading = wrap_angle(self.target.angle - preview.pose.angle).abs();
+        if start_inside {
+            heading = heading.max(wrap_angle(self.target.angle).abs());
+        }
+        let heading = (heading - within_rad).max(0.0);
+        let fingers = self.fingers.map_or(0.0, |(low, high)| {
+            (low - preview.fingers).max(preview.fingers - high).max(0.0)
+        });
+        length
+            + heading * self.heading_px_per_rad
+            + fingers * FINGER_PX
+            + 2.0 * self.intrusion(preview)
+    }
+}
+
+/// How far pressing a command gets towards a goal: the best point along its preview.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gain {
+    /// Cost-to-go now less the cost at the best point of the preview, px.
+    pub px: f32,
+    /// Time at full speed to that point, s.
+    pub time_s: f32,
+    /// Cost-to-go left there, px (0: the phase's target within its tolerance).
+    pub left_px: f32,
+}
+
+impl Gain {
+    /// Progress per second on the way to the best point, at full speed.
+    pub fn rate(&self) -> f32 {
+        self.px / self.time_s.max(PREVIEW_STEP_S)
+    }
+}
+
+/// Time between preview poses, s.
+const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
+
+/// How much closer to `goal` `command` (a gripper command at full speed) gets the gripper
+/// at the best point along the arrows' horizon, and when: the preview stops where the
+/// moving point would go deeper into a clearance past [`PUSHING_PX`] (it would push a
+/// box there); the walls stop the gripper as the scene's do. No gain (`px` 0) when no point of the preview is better than now.
+pub fn gain(goal: &Goal, fingers: f32, command: [f32; 4]) -> Gain {
+    let now = Preview::now(fingers);
+    let start_inside = goal.intrusion(&now) > 0.0;
+    let start_cost = goal.cost(&now, start_inside);
+    let mut best = Gain {
+        px: 0.0,
+        time_s: 0.0,
+        left_px: start_cost,
+    };
+    let mut reached = now;
+    for k in 1..=PREVIEW_STEPS {
+        let next = goal.inside_arena(reached.advance(command, PREVIEW_STEP_S));
+        let deeper = goal.intrusion(&next);
+        let blocked = deeper > goal.intrusion(&reached) + 1e-3 && deeper > PUSHING_PX;
+        if blocked {
+            break;
+        }
+        reached = next;
+        let left_px = goal.cost(&reached, start_inside);
+        let px = start_cost - left_px;
+        if px > best.px {
+            best = Gain {
+                px,
+                time_s: k as f32 * PREVIEW_STEP_S,
+                left_px,
+            };
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn goal_at(target: Pose2) -> Goal {
+        Goal::towards(target, Pose2::default())
+    }
+
+    #[test]
+    fn the_best_point_of_a_preview_is_found_and_moving_away_gains_nothing() {
+        let goal = goal_at(Pose2::new(Vec2::new(200.0, 0.0), 0.0));
+        let forward = gain(&goal, 0.0, [1.0, 0.0, 0.0, 0.0]);
+        assert!(
+            (forward.rate() - TRANSLATION_SPEED).abs() < 1.0,
+            "{forward:?}"
+        );
+        assert!((forward.time_s - HORIZON_S).abs() < 1e-4, "{forward:?}");
+        assert_eq!(gain(&goal, 0.0, [-1.0, 0.0, 0.0, 0.0]).px, 0.0);
+        let side = goal_at(Pose2::new(Vec2::new(0.0, 150.0), 0.0));
+        assert!(gain(&side, 0.0, [0.0, 1.0, 0.0, 0.0]).rate() > 40.0);
+        let turn = goal_at(Pose2::new(Vec2::ZERO, 1.0));
+        assert!(gain(&turn, 0.0, [0.0, 0.0, 0.5, 0.0]).rate() > 10.0);
+        assert_eq!(gain(&turn, 0.0, [0.0, 0.0, -0.5, 0.0]).px, 0.0);
+        // Near the target the best point comes early: 10 px ahead, 0.2 s at full speed.
+        let near = gain(
+            &goal_at(Pose2::new(Vec2::new(10.0, 0.0), 0.0)),
+            0.0,
+            [1.0, 0.0, 0.0, 0.0],
+        );
+        assert!(
+            (near.time_s - 0.2).abs() < 1e-4 && (near.px - 10.0).abs() < 0.1,
+            "{near:?}"
+        );
+    }
+}

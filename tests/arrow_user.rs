@@ -1,0 +1,166 @@
+//! The user who reads the arrows (`arrow-expert`, `arrow-novice`): it never presses an
+//! input whose preview loses ground, it presses the axis that leads to an axis-aligned
+//! target, and its episodes do not depend on the thread count.
+
+use adof_control::ControlOption;
+use adof_core::{DMatrix, DofMap};
+use adof_eval::preview::{Goal, Preview};
+use adof_eval::reader::{Press, press_gain, read_arrows};
+use adof_sim::frames::Pose2;
+use bevy::math::Vec2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn offered(columns: &[[f64; 4]]) -> DofMap {
+    let flat: Vec<f64> = columns.iter().flatten().copied().collect();
+    DofMap::new(DMatrix::from_column_slice(4, columns.len(), &flat)).unwrap()
+}
+
+/// A goal for the gripper's centre in the middle of the arena, nothing in the way.
+fn goal_at(target: Pose2) -> Goal {
+    Goal::towards(target, Pose2::default())
+}
+
+/// The expert's noise and settling time.
+const EXPERT: (f32, f32) = (0.05, 0.3125);
+
+fn read(option: ControlOption, dofs: &DofMap, goal: &Goal) -> Press {
+    read_arrows(
+        option,
+        dofs,
+        goal,
+        0.0,
+        EXPERT,
+        &mut ChaCha8Rng::seed_from_u64(7),
+    )
+}
+
+#[test]
+fn with_cardinal_dofs_and_an_axis_aligned_target_it_presses_that_axis() {
+    let driving = offered(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
+    let ahead = goal_at(Pose2::new(Vec2::new(200.0, 0.0), 0.0));
+    assert_eq!(
+        read(ControlOption::CardinalPairs, &driving, &ahead)
+            .input
+            .dof_buttons,
+        [1.0, 0.0]
+    );
+    let aside = goal_at(Pose2::new(Vec2::new(0.0, -150.0), 0.0));
+    assert_eq!(
+        read(ControlOption::CardinalPairs, &driving, &aside)
+            .input
+            .dof_buttons,
+        [0.0, -1.0]
+    );
+    // Far off, the press is held (share 1); the stick goes all the way.
+    assert_eq!(
+        read(ControlOption::CardinalPairs, &driving, &aside).share,
+        1.0
+    );
+    let stick = read(ControlOption::AdaptiveStick, &driving, &aside)
+        .input
+        .stick;
+    assert!(stick[0].abs() < 0.4 && stick[1] < -0.9, "{stick:?}");
+    // Eight buttons: forward alone for a target straight ahead.
+    let cardinal = offered(&[
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
+    assert_eq!(
+        read(ControlOption::CardinalButtons, &cardinal, &ahead)
+            .input
+            .cardinal_buttons,
+        [1.0, 0.0, 0.0, 0.0]
+    );
+    // A heading to reach with the turning pair: turn towards it.
+    let turning = offered(&[[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]);
+    let turn = goal_at(Pose2::new(Vec2::ZERO, -1.0));
+    assert_eq!(
+        read(ControlOption::CardinalPairs, &turning, &turn)
+            .input
+            .dof_buttons,
+        [-1.0, 0.0],
+        "turn, and no grasp button (it adds nothing)"
+    );
+    // Nothing the offered DoFs do gets closer: it rests (the idle switch comes).
+    assert_eq!(
+        read(ControlOption::CardinalPairs, &turning, &ahead),
+        Press::rest()
+    );
+    // Near the target it taps: a share of full speed.
+    let near = goal_at(Pose2::new(Vec2::new(6.0, 0.0), 0.0));
+    let press = read(ControlOption::CardinalPairs, &driving, &near);
+    assert_eq!(press.input.dof_buttons, [1.0, 0.0]);
+    assert!(press.share > 0.0 && press.share < 1.0, "{press:?}");
+}
+
+proptest::proptest! {
+    #[test]
+    fn it_never_presses_an_input_whose_preview_loses_ground(
+        a in proptest::array::uniform4(-1.0f64..1.0),
+        b in proptest::array::uniform4(-1.0f64..1.0),
+        x in -250.0f32..250.0,
+        y in -250.0f32..250.0,
+        angle in -3.0f32..3.0,
+        fingers in 0.0f32..1.0,
+        wanted in proptest::option::of(0.0f32..1.0),
+        box_at in proptest::option::of((-150.0f32..150.0, -150.0f32..150.0)),
+        seed in 0u64..1000,
+    ) {
+        let dofs = offered(&[a, b]);
+        let mut goal = goal_at(Pose2::new(Vec2::new(x, y), angle));
+        goal.fingers = wanted.map(|f| (f, f));
+        goal.obstacles = box_at
+            .map(|(bx, by)| adof_eval::navigate::Obstacle {
+                position: Vec2::new(bx, by),
+                clearance: 74.0,
+            })
+            .into_iter()
+            .collect();
+        let start_inside = goal.obstacles.iter().any(|o| o.position.length() < o.clearance);
+        let cost_now = goal.cost(&Preview::now(fingers), start_inside);
+        for option in [
+            ControlOption::CardinalPairs,
+            ControlOption::AdaptiveButtons,
+            ControlOption::AdaptiveStick,
+        ] {
+            let press = read_arrows(
+                option,
+                &dofs,
+                &goal,
+                fingers,
+                EXPERT,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            );
+            if press != Press::rest() {
+                let gain = press_gain(option, &dofs, &goal, fingers, &press);
+                proptest::prop_assert!(gain.px > 0.0, "{option:?} {press:?} {gain:?}");
+                proptest::prop_assert!(gain.left_px < cost_now, "{gain:?} from {cost_now}");
+            }
+        }
+    }
+}
+
+#[test]
+fn arrow_user_episodes_do_not_depend_on_the_thread_count() {
+    let options = crate::eval::short_eval(&[1, 2, 4, 5], &["arrow-expert", "arrow-novice"]);
+    let specs = adof::eval::episode_specs(&options).unwrap();
+    assert_eq!(specs.len(), 4 * 2 * 2);
+    assert!(specs.iter().all(|s| s.user.reads_arrows));
+    let one = adof::eval::run_specs(&specs, 1, 64, false).unwrap().results;
+    let two = adof::eval::run_specs(&specs, 2, 7, false).unwrap().results;
+    assert_eq!(one, two);
+    // The users pressed and moved in most episodes (8 s: some wait for a mode switch).
+    let moved = one.iter().filter(|r| r.path_length_px > 0.0).count();
+    assert!(moved * 2 > one.len(), "{one:?}");
+    assert!(
+        adof::eval::episode_specs(&adof::eval::EvalOptions {
+            users: vec!["arrow-person".into()],
+            ..options
+        })
+        .unwrap_err()
+        .contains("arrow-expert")
+    );
+}
