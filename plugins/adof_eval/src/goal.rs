@@ -8,7 +8,7 @@ use adof_sim::frames::Pose2;
 use bevy::math::Vec2;
 
 use crate::navigate::{box_obstacles, grasp_pose};
-use crate::policy::{BEYOND_PX, GRASP_POINT, Phase, SETTLE_STEPS, TaskPolicy, TaskView};
+use crate::policy::{Phase, SETTLE_STEPS, TaskPolicy, TaskView};
 use crate::preview::{Goal, HEADING_PX_PER_RAD};
 
 impl TaskPolicy {
@@ -48,18 +48,12 @@ impl TaskPolicy {
             ),
             Phase::Grasp(_) => gripper_goal(stay, Vec::new(), Some((1.0, 1.0)), exact),
             Phase::Carry(b) | Phase::PlaceIn(b) => {
-                let drop = Self::drop_point(state, view, b);
-                let other = 1 - b;
-                let (target, heading) = if self.phase() == Phase::PlaceIn(b) {
-                    (drop, 0.0)
-                } else if Self::placing_beside(view, b) {
-                    let away = (state.target - state.boxes[other].position).normalize_or(Vec2::X);
-                    (drop + away * BEYOND_PX, (-away).to_angle())
-                } else if state.target.length() > 2.0 * GRASP_POINT.x {
-                    (drop, state.target.y.atan2(state.target.x))
+                let aim = if self.phase() == Phase::PlaceIn(b) {
+                    Pose2::new(Self::drop_point(state, view, b), 0.0)
                 } else {
-                    (drop, 0.0)
+                    Self::carry_aim(state, view, b)
                 };
+                let other = 1 - b;
                 let obstacles = if view.delivered[other] {
                     Vec::new()
                 } else {
@@ -67,7 +61,7 @@ impl TaskPolicy {
                 };
                 Goal {
                     carried: Some(state.boxes[b].position),
-                    target: Pose2::new(target, heading),
+                    target: aim,
                     heading_px_per_rad: HEADING_PX_PER_RAD / 2.0,
                     obstacles,
                     fingers: None,

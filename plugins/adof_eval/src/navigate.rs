@@ -159,3 +159,15 @@ pub fn approach_cost(
     }
     cost
 }
+
+/// `obstacles` seen from `origin` (so a route can be planned for another point than the
+/// gripper's centre, such as a held box).
+pub fn obstacles_from(obstacles: &[Obstacle], origin: Vec2) -> Vec<Obstacle> {
+    obstacles
+        .iter()
+        .map(|o| Obstacle {
+            position: o.position - origin,
+            ..*o
+        })
+        .collect()
+}

@@ -16,15 +16,15 @@ use bevy::math::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::navigate::{
-    FINE_TURN_RAD, Obstacle, approach_cost, box_obstacles, escape, grasp_headings, grasp_pose,
-    route,
+    FINE_TURN_RAD, approach_cost, box_obstacles, escape, grasp_headings, grasp_pose,
+    obstacles_from, route,
 };
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
 /// How far beyond its drop point the second box is brought before it moves in, px.
-pub(crate) const BEYOND_PX: f32 = 70.0;
+const BEYOND_PX: f32 = 70.0;
 
 /// Steps the gripper holds still over the goal before the fingers open.
 pub(crate) const SETTLE_STEPS: u32 = 8;
@@ -207,6 +207,24 @@ impl TaskPolicy {
         state.target + (spaced - state.target).clamp_length_max(SECOND_WITHIN_PX)
     }
 
+    /// Where the held box `b` is carried to and the gripper's heading on the way
+    /// (relative): to its drop point facing the goal (the box rides ahead of the
+    /// gripper; straight on once the goal is near), or, when it goes beside the delivered
+    /// box, to a point beyond the drop point facing the other box.
+    pub(crate) fn carry_aim(state: &GripperState, view: &TaskView, b: usize) -> Pose2 {
+        let drop = Self::drop_point(state, view, b);
+        if Self::placing_beside(view, b) {
+            let away = (state.target - state.boxes[1 - b].position).normalize_or(Vec2::X);
+            return Pose2::new(drop + away * BEYOND_PX, (-away).to_angle());
+        }
+        let turn = if state.target.length() > 2.0 * GRASP_POINT.x {
+            state.target.y.atan2(state.target.x)
+        } else {
+            0.0
+        };
+        Pose2::new(drop, turn)
+    }
+
     /// Whether box `b` must be placed beside the other, already delivered, box.
     pub(crate) fn placing_beside(view: &TaskView, b: usize) -> bool {
         view.completion == Completion::BothAtOnce && view.delivered[1 - b]
@@ -314,32 +332,21 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let drop = Self::drop_point(state, view, b);
+                let aim = Self::carry_aim(state, view, b);
                 let other = 1 - b;
+                let to_aim = aim.position - state.boxes[b].position;
                 if Self::placing_beside(view, b) {
                     // Come in from beyond, so that neither the box nor the wide gripper
                     // sweeps the first box off the goal.
-                    let away = (state.target - state.boxes[other].position).normalize_or(Vec2::X);
-                    let beyond = drop + away * BEYOND_PX;
-                    let to_beyond = beyond - state.boxes[b].position;
-                    let facing = (-away).to_angle();
-                    if to_beyond.length() < 2.0 * c.line_up_px && facing.abs() < c.line_up_rad {
+                    if to_aim.length() < 2.0 * c.line_up_px && aim.angle.abs() < c.line_up_rad {
                         self.enter(Phase::PlaceIn(b));
                     }
-                    return self.carry(to_beyond, facing);
+                    return self.carry(to_aim, aim.angle);
                 }
-                let to_goal = drop - state.boxes[b].position;
-                if to_goal.length() < c.release_px {
+                if to_aim.length() < c.release_px {
                     self.enter(Phase::Release(b));
                 }
-                // Face the goal while carrying: the box rides ahead of the gripper. Go
-                // round the other box unless it is done (it may lie on the goal then).
-                let bearing = state.target.y.atan2(state.target.x);
-                let turn = if state.target.length() > 2.0 * GRASP_POINT.x {
-                    bearing
-                } else {
-                    0.0
-                };
+                // Go round the other box unless it is done (it may lie on the goal then).
                 let obstacles = if view.delivered[other] {
                     Vec::new()
                 } else {
@@ -347,11 +354,11 @@ impl TaskPolicy {
                 };
                 let held_at = state.boxes[b].position;
                 let way = route(
-                    drop - held_at,
+                    aim.position - held_at,
                     &obstacles_from(&obstacles, held_at),
                     view.gripper,
                 );
-                self.carry(way, turn)
+                self.carry(way, aim.angle)
             }
             Phase::PlaceIn(b) => {
                 if !view.held[b] {
@@ -387,15 +394,4 @@ impl TaskPolicy {
             Phase::Done => [0.0; 4],
         }
     }
-}
-
-/// `obstacles` seen from `origin` (so a route can be planned for the held box).
-fn obstacles_from(obstacles: &[Obstacle], origin: Vec2) -> Vec<Obstacle> {
-    obstacles
-        .iter()
-        .map(|o| Obstacle {
-            position: o.position - origin,
-            ..*o
-        })
-        .collect()
 }

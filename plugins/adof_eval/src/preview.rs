@@ -5,11 +5,11 @@
 //! command step by step as the arrows draw it and finds its best point.
 
 use adof_core::scene::{FINGER_SPEED, FINGER_TRAVEL, ROTATION_SPEED, TRANSLATION_SPEED};
-use adof_sim::ARENA_LIMIT;
 use adof_sim::frames::{Pose2, wrap_angle};
+use adof_sim::{ARENA_LIMIT, GripperCommand};
 use bevy::math::Vec2;
 
-use crate::navigate::{Obstacle, route, to_gripper, to_world};
+use crate::navigate::{Obstacle, obstacles_from, route, to_gripper, to_world};
 
 /// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
 pub const HORIZON_S: f32 = 2.0;
@@ -70,11 +70,11 @@ impl Preview {
         }
     }
 
-    /// This preview `dt` seconds further along `command` (the scene's actuation: forward
-    /// and sideways clipped to unit length, rotation towards data +y).
+    /// This preview `dt` seconds further along `command` (the scene's actuation,
+    /// [`GripperCommand::sanitized`]; rotation towards data +y).
     fn advance(self, command: [f32; 4], dt: f32) -> Self {
-        let [forward, sideways, rotation, grasp] = command.map(|v| v.clamp(-1.0, 1.0));
-        let velocity = Vec2::new(forward, sideways).clamp_length_max(1.0) * TRANSLATION_SPEED;
+        let [forward, sideways, rotation, grasp] = GripperCommand(command).sanitized();
+        let velocity = Vec2::new(forward, sideways) * TRANSLATION_SPEED;
         let turn = rotation * ROTATION_SPEED * dt;
         let heading = self.pose.angle + turn / 2.0;
         Self {
@@ -141,15 +141,7 @@ impl Goal {
         let point = self.point(preview);
         let here = Pose2::new(to_world(self.gripper, point), self.gripper.angle);
         let goal = self.target.position - point;
-        let shifted: Vec<Obstacle> = self
-            .obstacles
-            .iter()
-            .map(|o| Obstacle {
-                position: o.position - point,
-                ..*o
-            })
-            .collect();
-        let waypoint = route(goal, &shifted, here);
+        let waypoint = route(goal, &obstacles_from(&self.obstacles, point), here);
         let (within_px, within_rad) = self.tolerance;
         let length = (waypoint.length() + (goal - waypoint).length() - within_px).max(0.0);
         let mut heading = wrap_angle(self.target.angle - preview.pose.angle).abs();
