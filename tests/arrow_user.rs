@@ -31,6 +31,7 @@ fn read(option: ControlOption, dofs: &DofMap, goal: &Goal) -> Press {
         goal,
         0.0,
         EXPERT,
+        &[],
         &mut ChaCha8Rng::seed_from_u64(7),
     )
 }
@@ -132,6 +133,7 @@ proptest::proptest! {
                 &goal,
                 fingers,
                 EXPERT,
+                &[],
                 &mut ChaCha8Rng::seed_from_u64(seed),
             );
             if press != Press::rest() {

@@ -64,7 +64,8 @@ impl TaskPolicy {
                     target: aim,
                     heading_px_per_rad: HEADING_PX_PER_RAD / 2.0,
                     obstacles,
-                    fingers: None,
+                    // Opening would drop the box: the fingers may only close further.
+                    fingers: Some((state.fingers, 1.0)),
                     tolerance: (c.release_px, c.line_up_rad),
                     gripper: view.gripper,
                 }

@@ -22,6 +22,7 @@ pub mod preview;
 pub mod reader;
 pub mod stats;
 mod user;
+mod watch;
 
 use adof_control::ControlSystems;
 use bevy::prelude::*;

@@ -4,7 +4,10 @@
 //! and spikes to the phase's target, heading error, finger error); [`gain`] previews a
 //! command step by step as the arrows draw it and finds its best point.
 
-use adof_core::scene::{FINGER_SPEED, FINGER_TRAVEL, ROTATION_SPEED, TRANSLATION_SPEED};
+use adof_core::scene::{
+    ARENA_HEIGHT, ARENA_WIDTH, FINGER_OFFSET_X, FINGER_SIZE, FINGER_SPEED, FINGER_TRAVEL,
+    ROTATION_SPEED, TRANSLATION_SPEED,
+};
 use adof_sim::frames::{Pose2, wrap_angle};
 use adof_sim::{ARENA_LIMIT, GripperCommand};
 use bevy::math::Vec2;
@@ -110,25 +113,75 @@ impl Goal {
     }
 
     /// `preview` with the gripper kept inside the arena, as the scene keeps it (a gripper
-    /// at a wall slides along it).
-    fn inside_arena(&self, preview: Preview) -> Preview {
+    /// at a wall slides along it), and its fingers kept from opening into a wall (a
+    /// finger against a wall stays where it is), coming from `before`.
+    fn inside_arena(&self, before: &Preview, preview: Preview) -> Preview {
         let world = to_world(self.gripper, preview.pose.position);
         let kept = world.clamp(-ARENA_LIMIT, ARENA_LIMIT);
-        if kept == world {
-            return preview;
+        let pose = Pose2::new(to_gripper(self.gripper, kept), preview.pose.angle);
+        let room = self.finger_room(pose);
+        let fingers = if preview.fingers < before.fingers {
+            preview.fingers.max(room.min(before.fingers))
+        } else {
+            preview.fingers
+        };
+        Preview { pose, fingers }
+    }
+
+    /// The lowest finger closure the walls leave room for with the gripper at `pose`
+    /// (gripper frame now): each finger's outer corners stay inside the canvas.
+    fn finger_room(&self, pose: Pose2) -> f32 {
+        let [near, far] = FINGER_TRAVEL;
+        let canvas = Vec2::new(ARENA_WIDTH, ARENA_HEIGHT) / 2.0;
+        let mut widest = far;
+        for side in [-1.0, 1.0] {
+            for ahead in [-1.0, 1.0] {
+                // A corner at offset d from the centre line, as an affine map of d.
+                let corner = |d: f32| {
+                    let local = Vec2::new(
+                        FINGER_OFFSET_X + ahead * FINGER_SIZE[0] / 2.0,
+                        side * (d + FINGER_SIZE[1] / 2.0),
+                    );
+                    to_world(self.gripper, pose.transform_point(local))
+                };
+                let base = corner(0.0);
+                let along = corner(1.0) - base;
+                for k in 0..2 {
+                    let limit = if along[k] > 0.0 {
+                        canvas[k]
+                    } else {
+                        -canvas[k]
+                    };
+                    if along[k].abs() > 1e-6 {
+                        widest = widest.min((limit - base[k]) / along[k]);
+                    }
+                }
+            }
         }
-        Preview {
-            pose: Pose2::new(to_gripper(self.gripper, kept), preview.pose.angle),
-            ..preview
-        }
+        ((far - widest.max(near)) / (far - near)).clamp(0.0, 1.0)
     }
 
     /// How deep the moving point at `preview` lies inside the obstacles' clearances, px.
+    /// A clearance that holds the target (a grasp next to the other box, a drop point
+    /// beside it) reaches no closer than the straight way from here to the target, as
+    /// [`route`] takes that way past it: the point may come as close as the way in needs.
     fn intrusion(&self, preview: &Preview) -> f32 {
         let point = self.point(preview);
+        let start = self.point(&Preview::now(preview.fingers));
+        let target = self.target.position;
+        let way = target - start;
         self.obstacles
             .iter()
-            .map(|o| (o.clearance - o.position.distance(point)).max(0.0))
+            .map(|o| {
+                let clearance = if o.position.distance(target) < o.clearance {
+                    let along = ((o.position - start).dot(way) / way.length_squared().max(1e-6))
+                        .clamp(0.0, 1.0);
+                    o.clearance.min(o.position.distance(start + way * along))
+                } else {
+                    o.clearance
+                };
+                (clearance - o.position.distance(point)).max(0.0)
+            })
             .sum()
     }
 
@@ -156,6 +209,12 @@ impl Goal {
             + heading * self.heading_px_per_rad
             + fingers * FINGER_PX
             + 2.0 * self.intrusion(preview)
+    }
+
+    /// The cost-to-go where the gripper is now, with its fingers at `fingers`.
+    pub fn cost_now(&self, fingers: f32) -> f32 {
+        let now = Preview::now(fingers);
+        self.cost(&now, self.intrusion(&now) > 0.0)
     }
 }
 
@@ -187,7 +246,7 @@ const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
 pub fn gain(goal: &Goal, fingers: f32, command: [f32; 4]) -> Gain {
     let now = Preview::now(fingers);
     let start_inside = goal.intrusion(&now) > 0.0;
-    let start_cost = goal.cost(&now, start_inside);
+    let start_cost = goal.cost_now(fingers);
     let mut best = Gain {
         px: 0.0,
         time_s: 0.0,
@@ -195,7 +254,7 @@ pub fn gain(goal: &Goal, fingers: f32, command: [f32; 4]) -> Gain {
     };
     let mut reached = now;
     for k in 1..=PREVIEW_STEPS {
-        let next = goal.inside_arena(reached.advance(command, PREVIEW_STEP_S));
+        let next = goal.inside_arena(&reached, reached.advance(command, PREVIEW_STEP_S));
         let deeper = goal.intrusion(&next);
         let blocked = deeper > goal.intrusion(&reached) + 1e-3 && deeper > PUSHING_PX;
         if blocked {
@@ -247,6 +306,42 @@ mod tests {
         assert!(
             (near.time_s - 0.2).abs() < 1e-4 && (near.px - 10.0).abs() < 0.1,
             "{near:?}"
+        );
+    }
+
+    #[test]
+    fn a_target_inside_another_box_clearance_can_be_reached() {
+        // A grasp next to the other box lies inside its clearance: the way in may come as
+        // close to that box as the target itself.
+        let mut goal = goal_at(Pose2::new(Vec2::new(40.0, 0.0), 0.0));
+        goal.obstacles = vec![Obstacle {
+            position: Vec2::new(75.0, -30.0),
+            clearance: 81.0,
+        }];
+        let forward = gain(&goal, 0.0, [1.0, 0.0, 0.0, 0.0]);
+        assert!(forward.px > 35.0 && forward.left_px < 5.0, "{forward:?}");
+        // Deeper than the target is still a loss.
+        let mut deeper = goal.clone();
+        deeper.target.position = Vec2::new(40.0, 40.0);
+        let towards_box = gain(&deeper, 0.0, [0.0, -1.0, 0.0, 0.0]);
+        assert_eq!(towards_box.px, 0.0, "{towards_box:?}");
+    }
+
+    #[test]
+    fn fingers_do_not_open_into_a_wall() {
+        let open = [0.0, 0.0, 0.0, -1.0];
+        let mut goal = goal_at(Pose2::default());
+        goal.fingers = Some((0.0, 0.0));
+        let free = gain(&goal, 0.9, open);
+        assert!((free.px - 0.9 * FINGER_PX).abs() < 0.5, "{free:?}");
+        // At the right-hand wall, facing up the canvas: a finger points at the wall, 25 px
+        // away, so the fingers open only to 17.5 px from the centre line (closure 2/3).
+        goal.gripper = Pose2::new(Vec2::new(ARENA_LIMIT.x, 0.0), std::f32::consts::FRAC_PI_2);
+        let walled = gain(&goal, 0.9, open);
+        let room = (0.9 - 2.0 / 3.0) * FINGER_PX;
+        assert!(
+            (walled.px - room).abs() < 0.5,
+            "{walled:?}, expected {room}"
         );
     }
 }

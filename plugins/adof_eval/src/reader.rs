@@ -20,6 +20,15 @@ pub const MIN_PROGRESS_PX_PER_S: f32 = 1.0;
 /// limit cycle that never lets the idle switch come).
 pub const MIN_GAIN_PX: f32 = 2.0;
 
+/// Grasp command above which an input squeezes the held box.
+const SQUEEZE: f32 = 0.2;
+
+/// What squeezing a held box is worth, px of cost-to-go per second: the fingers hold a
+/// box only while they press on it (without, it slips out as the gripper moves), so a
+/// person carrying a box keeps the close input on where the DoFs offer it, and takes a
+/// slightly slower way that squeezes over a faster one that does not.
+pub const SQUEEZE_PX_PER_S: f32 = 10.0;
+
 /// Stick directions tried (evenly spaced).
 const STICK_DIRECTIONS: usize = 16;
 
@@ -42,6 +51,21 @@ pub struct DeviceValues {
     pub dof_buttons: [f32; 2],
     /// The stick on the two offered DoFs (option 5).
     pub stick: [f32; 2],
+}
+
+impl DeviceValues {
+    /// Whether `other` is the same input: the same buttons, the stick the same way.
+    pub fn same_input(&self, other: &Self) -> bool {
+        let way = |stick: [f32; 2]| bevy::math::Vec2::from(stick).normalize_or_zero();
+        self.cardinal_buttons == other.cardinal_buttons
+            && self.dof_buttons == other.dof_buttons
+            && way(self.stick).distance(way(other.stick)) < 1e-3
+    }
+
+    /// Whether nothing is pressed.
+    pub fn is_rest(&self) -> bool {
+        self.same_input(&Self::default())
+    }
 }
 
 impl Press {
@@ -142,16 +166,19 @@ fn command_of(offered: &DofMap, u: &[f32]) -> [f32; 4] {
 /// The press with the most progress towards `goal` per second among the inputs of
 /// `option` on the `offered` DoFs (fingers at `fingers`), each input's progress misjudged
 /// by a factor within 1 +- `noise`; rest when none gains [`MIN_GAIN_PX`] at
-/// [`MIN_PROGRESS_PX_PER_S`]. No button is pressed that adds nothing (its combination
-/// without it does as well). The input runs at full speed, or at the share that takes
-/// `settle_s` to its best point where full speed would get there sooner (tapped buttons,
-/// a smaller deflection: fine positioning).
+/// [`MIN_PROGRESS_PX_PER_S`]. Holding a box, an input that squeezes it counts
+/// [`SQUEEZE_PX_PER_S`] more. No button is pressed that adds nothing (its combination
+/// without it does as well, and squeezes if it does), and none of the `futile` inputs (pressed a while without
+/// the progress their arrows promised: something blocks them). The input runs at full
+/// speed, or at the share that takes `settle_s` to its best point where full speed would
+/// get there sooner (tapped buttons, a smaller deflection: fine positioning).
 pub fn read_arrows(
     option: ControlOption,
     offered: &DofMap,
     goal: &Goal,
     fingers: f32,
     (noise, settle_s): (f32, f32),
+    futile: &[DeviceValues],
     rng: &mut impl Rng,
 ) -> Press {
     let stick = option == ControlOption::AdaptiveStick;
@@ -160,26 +187,38 @@ pub fn read_arrows(
         .iter()
         .map(|c| gain(goal, fingers, command_of(offered, &c.u)))
         .collect();
+    let holding = goal.carried.is_some();
+    let squeezes: Vec<bool> = inputs
+        .iter()
+        .map(|c| holding && command_of(offered, &c.u)[3] > SQUEEZE)
+        .collect();
     let adds_nothing = |i: usize| {
         !stick
-            && inputs.iter().zip(&gains).any(|(other, g)| {
-                let fewer = other
-                    .u
-                    .iter()
-                    .zip(&inputs[i].u)
-                    .all(|(o, u)| *o == 0.0 || o == u)
-                    && other.u.iter().filter(|v| **v != 0.0).count() + 1
-                        == inputs[i].u.iter().filter(|v| **v != 0.0).count();
-                fewer && g.rate() >= gains[i].rate() - 1e-3
-            })
+            && inputs
+                .iter()
+                .zip(&gains)
+                .enumerate()
+                .any(|(j, (other, g))| {
+                    let fewer = other
+                        .u
+                        .iter()
+                        .zip(&inputs[i].u)
+                        .all(|(o, u)| *o == 0.0 || o == u)
+                        && other.u.iter().filter(|v| **v != 0.0).count() + 1
+                            == inputs[i].u.iter().filter(|v| **v != 0.0).count();
+                    fewer && g.rate() >= gains[i].rate() - 1e-3 && (squeezes[j] || !squeezes[i])
+                })
     };
     let mut best = (Press::rest(), MIN_PROGRESS_PX_PER_S);
     for (i, (candidate, found)) in inputs.iter().zip(&gains).enumerate() {
         let rate = found.rate();
-        let judged = rate * (1.0 + rng.random_range(-1.0..=1.0) * noise);
+        let squeeze = if squeezes[i] { SQUEEZE_PX_PER_S } else { 0.0 };
+        let judged = rate * (1.0 + rng.random_range(-1.0..=1.0) * noise) + squeeze;
         // Worth a press: a real gain, or most of what is left.
         let worth = found.px >= MIN_GAIN_PX.min(0.5 * (found.px + found.left_px));
-        if worth && rate >= MIN_PROGRESS_PX_PER_S && judged > best.1 && !adds_nothing(i) {
+        let blocked = futile.iter().any(|f| f.same_input(&candidate.values));
+        if worth && !blocked && rate >= MIN_PROGRESS_PX_PER_S && judged > best.1 && !adds_nothing(i)
+        {
             let share = (found.time_s / settle_s.max(1e-3)).clamp(0.0, 1.0);
             let mut values = candidate.values;
             values.stick = values.stick.map(|v| v * share);

@@ -23,6 +23,7 @@ use crate::device::{Tapping, operate};
 use crate::oracle::SharedIntention;
 use crate::policy::{LOOP_GAIN, PolicyConfig, TaskPolicy, TaskView};
 use crate::reader::{Press, read_arrows};
+use crate::watch::PressWatch;
 
 /// How a simulated person behaves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,6 +143,8 @@ pub struct SimulatedUser {
     next_decision: u64,
     /// Where the newest intention is published (for an oracle DoF source).
     shared: SharedIntention,
+    /// What the arrow reader's hands have pressed since when, and whether it works.
+    watch: PressWatch,
 }
 
 impl SimulatedUser {
@@ -155,6 +158,7 @@ impl SimulatedUser {
             acting: Decision::default(),
             next_decision: 0,
             shared: SharedIntention::default(),
+            watch: PressWatch::default(),
         }
     }
 
@@ -196,12 +200,22 @@ impl SimulatedUser {
                 (self.profile.reads_arrows && option != ControlOption::Gamepad).then(|| {
                     self.policy.goal(state, view).map_or(Press::rest(), |goal| {
                         let settle_s = self.profile.settle_s();
+                        let free = self.watch.look(
+                            self.acting.press.unwrap_or_default().input,
+                            (self.policy.phase(), goal.cost_now(state.fingers)),
+                            (step, offered),
+                            steps,
+                        );
+                        if free.wait {
+                            return Press::rest();
+                        }
                         read_arrows(
                             option,
                             offered,
                             &goal,
                             state.fingers,
                             (noise, settle_s),
+                            &free.futile,
                             &mut self.rng,
                         )
                     })
