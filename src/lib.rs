@@ -49,7 +49,7 @@ pub fn settings_file(given: Option<&Path>) -> Option<PathBuf> {
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct CaptureOptions {
     /// Close the window after this many seconds.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_seconds)]
     pub exit_after: Option<f64>,
     /// Save a screenshot (PNG) just before closing (with --exit-after).
     #[arg(long)]
@@ -61,6 +61,23 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
     let json = serde_json::to_string(value).map_err(|e| e.to_string())?;
     println!("{json}");
     Ok(())
+}
+
+/// The longest `--exit-after`, s (about 115 days; beyond, the window would never close).
+pub const MAX_EXIT_AFTER_S: f64 = 1e7;
+
+/// A number of seconds for `--exit-after`: finite, from 0 to [`MAX_EXIT_AFTER_S`].
+pub fn parse_seconds(text: &str) -> Result<f64, String> {
+    let seconds: f64 = text
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    if seconds.is_finite() && (0.0..=MAX_EXIT_AFTER_S).contains(&seconds) {
+        Ok(seconds)
+    } else {
+        Err(format!(
+            "{text} s is not a time to wait (0 to {MAX_EXIT_AFTER_S} s)"
+        ))
+    }
 }
 
 /// Parses `--observation`: `rasterizer` or `camera`.

@@ -333,3 +333,40 @@ fn broken_settings_are_reported_and_defaults_stay() {
     assert_eq!(fallback, defaults);
     assert!(missing[0].to_string().contains("/nonexistent/adof.toml"));
 }
+
+#[test]
+fn a_gamepad_table_may_set_one_value_and_bad_values_are_reported_at_their_line() {
+    // The README's advice for a drifting pad: only the dead zone.
+    let text = "option = \"Gamepad\"\n\n[gamepad]\ndead_zone = 0.2\n";
+    let (settings, errors) = ControlSettings::parse(Path::new("pad.toml"), text);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(settings.gamepad.dead_zone, 0.2);
+    assert_eq!(
+        settings.gamepad.snap,
+        ControlSettings::default().gamepad.snap
+    );
+
+    let text = "[gamepad]\ndead_zone = 0.1\nsnap = \"high\"\ndrift = 3\n";
+    let (settings, errors) = ControlSettings::parse(Path::new("pad.toml"), text);
+    assert_eq!(settings.gamepad.dead_zone, 0.1, "the good value applies");
+    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    assert_eq!(errors.len(), 2, "{described:?}");
+    for expected in [
+        "pad.toml:4, gamepad.drift: unknown",
+        "pad.toml:3, gamepad.snap:",
+    ] {
+        assert!(
+            described.iter().any(|d| d.starts_with(expected)),
+            "{described:?}"
+        );
+    }
+
+    let (settings, errors) =
+        ControlSettings::parse(Path::new("pad.toml"), "[gamepad]\ndead_zone = 1.5\n");
+    assert_eq!(settings.gamepad, ControlSettings::default().gamepad);
+    assert!(
+        errors[0]
+            .to_string()
+            .starts_with("pad.toml:2, gamepad.dead_zone: must lie")
+    );
+}

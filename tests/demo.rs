@@ -1,5 +1,6 @@
 //! The windowed app's plugins build and run a few frames without a window or GPU, and the
-//! arrows trace the motion a DoF would command.
+//! arrows trace the motion a DoF would command; `--exit-after` takes only times a window can
+//! wait.
 
 use adof::demo::{DemoOptions, DemoPlugin};
 use adof_control::{Controller, DofSourceSlot};
@@ -274,5 +275,25 @@ fn f3_starts_and_stops_recording_and_the_status_line_says_so() {
     assert!(recorder.status_line().unwrap().starts_with("saved "));
     for file in recorder.saved() {
         assert!(file.starts_with(&dir) && file.is_file(), "{file:?}");
+    }
+}
+
+#[test]
+fn exit_after_takes_only_a_time_a_window_can_wait() {
+    use adof::cli::{Cli, Command};
+    use clap::Parser;
+    let exit_after = |value: &str| {
+        let argument = format!("--exit-after={value}");
+        Cli::try_parse_from(["adof", "demo", &argument]).map(|cli| match cli.command {
+            Some(Command::Demo(options)) => options.capture.exit_after,
+            _ => None,
+        })
+    };
+    assert_eq!(exit_after("2.5").unwrap(), Some(2.5));
+    assert_eq!(exit_after("0").unwrap(), Some(0.0));
+    // Beyond these, `Duration::from_secs_f64` panicked when the window opened.
+    for bad in ["1e300", "-1", "inf", "NaN", "soon"] {
+        let error = exit_after(bad).unwrap_err().to_string();
+        assert!(error.contains("--exit-after"), "{bad}: {error}");
     }
 }

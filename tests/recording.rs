@@ -153,6 +153,21 @@ fn a_damaged_log_fails_the_replay_at_the_damaged_step_and_names_bad_lines() {
     let torn = folder.join("torn.jsonl");
     std::fs::write(&torn, format!("{}\n{cut}", lines[..5].join("\n"))).unwrap();
     assert!(read_log(&torn).is_ok());
+    // A session line whose step rate no scene can run is refused, naming line and field.
+    for bad in [0.0, -30.0, 1e300] {
+        let mut first: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+        first["step_hz"] = serde_json::json!(bad);
+        let mut edited = lines.clone();
+        let first = first.to_string();
+        edited[0] = &first;
+        let odd = folder.join("odd-rate.jsonl");
+        std::fs::write(&odd, edited[..5].join("\n") + "\n").unwrap();
+        let error = read_log(&odd).unwrap_err().to_string();
+        assert!(
+            error.contains("odd-rate.jsonl:1: field `step_hz`"),
+            "{error}"
+        );
+    }
     // Session lines are tagged by kind.
     assert!(matches!(
         serde_json::from_str::<LogLine>(text.lines().next().unwrap()).unwrap(),

@@ -16,8 +16,10 @@ use serde::{Deserialize, Serialize};
 use crate::device::ControlAction;
 use crate::option::ControlOption;
 
-/// The gamepad's dead zone and snapping of the original.
+/// The gamepad's dead zone and snapping of the original (a table that sets only one of
+/// them keeps the other's default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct GamepadSettings {
     /// Axis values with a smaller magnitude read as 0.
     pub dead_zone: f32,
@@ -242,7 +244,7 @@ impl ControlSettings {
                 }
                 "policy" => reader.read(None, key, value, &mut settings.policy),
                 "sign_rule" => reader.read(None, key, value, &mut settings.sign_rule),
-                "gamepad" => reader.read(None, key, value, &mut settings.gamepad),
+                "gamepad" => reader.read_gamepad(value, &mut settings.gamepad),
                 "keys" => reader.read_bindings(key, value, &mut settings.keys),
                 "buttons" => reader.read_bindings(key, value, &mut settings.buttons),
                 "model" => reader.read(None, key, value, &mut settings.model),
@@ -281,6 +283,39 @@ impl EntryReader<'_> {
         match value.clone().try_into::<T>() {
             Ok(parsed) => *into = parsed,
             Err(error) => self.report(section, key, error.message().to_string()),
+        }
+    }
+
+    /// The `[gamepad]` table entry by entry: each good value applies, each bad or unknown
+    /// one is reported at its own line and keeps its default.
+    fn read_gamepad(&mut self, value: &toml::Value, into: &mut GamepadSettings) {
+        const SECTION: &str = "gamepad";
+        let Some(entries) = value.as_table() else {
+            self.report(None, SECTION, "must be a table: [gamepad]".into());
+            return;
+        };
+        for (name, entry) in entries {
+            let (field, default) = match name.as_str() {
+                "dead_zone" => (&mut into.dead_zone, GamepadSettings::default().dead_zone),
+                "snap" => (&mut into.snap, GamepadSettings::default().snap),
+                _ => {
+                    self.report(Some(SECTION), name, "unknown setting".into());
+                    continue;
+                }
+            };
+            self.read(Some(SECTION), name, entry, field);
+            if !(0.0..=1.0).contains(&*field) {
+                self.report(Some(SECTION), name, "must lie between 0 and 1".into());
+                *field = default;
+            }
+        }
+        if into.dead_zone >= into.snap {
+            self.report(
+                Some(SECTION),
+                "snap",
+                format!("must be larger than dead_zone ({})", into.dead_zone),
+            );
+            *into = GamepadSettings::default();
         }
     }
 

@@ -246,6 +246,16 @@ pub fn read_log(path: &Path) -> Result<RecordedSession, LogError> {
                         ),
                     ));
                 }
+                // The replay steps a scene at this rate: it must be one a scene can run.
+                if !(line.step_hz.is_finite() && (1.0..=10_000.0).contains(&line.step_hz)) {
+                    return Err(error(
+                        number,
+                        format!(
+                            "field `step_hz`: {} is not a step rate (1 to 10000 steps per second)",
+                            line.step_hz
+                        ),
+                    ));
+                }
                 session = Some(line);
             }
             _ if session.is_none() => {
