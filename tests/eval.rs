@@ -335,3 +335,40 @@ fn shards_merge_into_the_report_of_the_whole_run() {
     assert!(error.contains("episodes.csv:2: column seed"), "{error}");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+#[test]
+fn a_run_with_several_users_reports_each_user_beside_the_pool() {
+    let row = |option: u8, user: &str, seed: u64, time_s: f64| adof_eval::EpisodeResult {
+        option,
+        user: user.into(),
+        seed,
+        success: true,
+        time_s,
+        first_delivery_s: None,
+        mode_switches: 0,
+        idle_share: 0.0,
+        button_presses: 0,
+        path_length_px: 0.0,
+        final_phase: "Done".into(),
+    };
+    let mut rows = Vec::new();
+    for seed in 1..=4 {
+        let base = 100.0 + seed as f64;
+        rows.push(row(2, "quick", seed, base));
+        rows.push(row(4, "quick", seed, base / 2.0 + seed as f64));
+        rows.push(row(2, "slow", seed, base));
+        rows.push(row(4, "slow", seed, base + seed as f64));
+    }
+    let summary = adof::eval::summarize(&rows);
+    assert_eq!(summary.options["4"].episodes, 8, "the pool has both users");
+    let ratio = |paired: &[adof::eval::PairedComparison]| paired[0].time_ratio;
+    let (quick, slow) = (&summary.users["quick"], &summary.users["slow"]);
+    assert_eq!(quick.options["4"].episodes, 4);
+    assert!(ratio(&quick.paired) < 0.6 && ratio(&slow.paired) > 1.0);
+    let pooled = ratio(&summary.paired);
+    assert!(ratio(&quick.paired) < pooled && pooled < ratio(&slow.paired));
+    // One user: no per-user part.
+    let alone: Vec<_> = rows.iter().filter(|r| r.user == "quick").cloned().collect();
+    let json = serde_json::to_value(adof::eval::summarize(&alone)).unwrap();
+    assert!(json.get("users").is_none(), "{json}");
+}

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 pub use merge::{MergeOptions, merge_dirs, run_merge};
 pub use report::{
-    CSV_HEADER, EvalSummary, OptionSummary, PairedComparison, Throughput, plot_times,
+    CSV_HEADER, EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary, plot_times,
     print_summary, read_csv, summarize, write_csv,
 };
 

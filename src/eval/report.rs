@@ -1,7 +1,8 @@
 //! The report of an evaluation: the summary per option (success, times with 95 %
-//! intervals, mode switches, idle share), paired t-tests of the adaptive options against
-//! options 2 and 3 on the same seeds, the episode CSV (written and read back, for merging
-//! shards) and a PNG of the completion-time distributions.
+//! intervals, mode switches, idle share; pooled and per user preset), paired t-tests of
+//! the adaptive options against options 2 and 3 on the same seeds, the episode CSV
+//! (written and read back, for merging shards) and a PNG of the completion-time
+//! distributions.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -84,6 +85,15 @@ pub struct Throughput {
     pub mean_forward_batch: f64,
 }
 
+/// The figures of one user preset (a run with several users pools them above).
+#[derive(Debug, Clone, Serialize)]
+pub struct UserSummary {
+    /// Keyed by option number.
+    pub options: BTreeMap<String, OptionSummary>,
+    /// Each adaptive option against option 2 (and against option 3 where it ran).
+    pub paired: Vec<PairedComparison>,
+}
+
 /// The report: per option and the paired tests.
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalSummary {
@@ -91,6 +101,9 @@ pub struct EvalSummary {
     pub options: BTreeMap<String, OptionSummary>,
     /// Each adaptive option against option 2 (and against option 3 where it ran).
     pub paired: Vec<PairedComparison>,
+    /// The same per user preset, when the run had more than one.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub users: BTreeMap<String, UserSummary>,
     /// How fast the run went (absent for merged shards).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub throughput: Option<Throughput>,
@@ -159,8 +172,8 @@ fn by_option(results: &[EpisodeResult]) -> BTreeMap<u8, Vec<&EpisodeResult>> {
     groups
 }
 
-/// The summary of `results`.
-pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
+/// The per-option figures and paired tests of `results`.
+fn summarize_rows(results: &[EpisodeResult]) -> UserSummary {
     let by_option = by_option(results);
     let options = by_option
         .iter()
@@ -172,9 +185,31 @@ pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
         .filter(|(a, b)| by_option.contains_key(a) && by_option.contains_key(b))
         .filter_map(|(a, b)| compare(results, a, b))
         .collect();
+    UserSummary { options, paired }
+}
+
+/// The summary of `results`: pooled over users, and per user when there are several.
+pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
+    let UserSummary { options, paired } = summarize_rows(results);
+    let mut by_user: BTreeMap<String, Vec<EpisodeResult>> = BTreeMap::new();
+    for row in results {
+        by_user
+            .entry(row.user.clone())
+            .or_default()
+            .push(row.clone());
+    }
+    let users = if by_user.len() > 1 {
+        by_user
+            .into_iter()
+            .map(|(user, rows)| (user, summarize_rows(&rows)))
+            .collect()
+    } else {
+        BTreeMap::new()
+    };
     EvalSummary {
         options,
         paired,
+        users,
         throughput: None,
     }
 }
@@ -266,26 +301,12 @@ pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result
     .save(path)
 }
 
-/// Prints the summary as text.
+/// Prints the summary as text: pooled, then per user when there are several.
 pub fn print_summary(summary: &EvalSummary) {
-    for (option, s) in &summary.options {
-        println!(
-            "option {option}: {} episodes, success {:.1} %, time mean {:.1} s [{:.1}, {:.1}], median {:.1} s, {:.1} mode switches, idle {:.0} %",
-            s.episodes,
-            100.0 * s.success_rate,
-            s.mean_time_s,
-            s.mean_time_95_s[0],
-            s.mean_time_95_s[1],
-            s.median_time_s,
-            s.mode_switches,
-            100.0 * s.idle_share
-        );
-    }
-    for p in &summary.paired {
-        println!(
-            "option {} vs {}: {:.2}x the time, mean difference {:.1} s (SD {:.1}), t {:.2}, df {}, p {:.4} (one-sided, {} faster: {:.4})",
-            p.a, p.b, p.time_ratio, p.mean_diff_s, p.sd_diff_s, p.t, p.df, p.p, p.a, p.p_faster
-        );
+    print_options("", &summary.options, &summary.paired);
+    for (user, figures) in &summary.users {
+        println!("user {user}:");
+        print_options("  ", &figures.options, &figures.paired);
     }
     if let Some(t) = &summary.throughput {
         println!(
@@ -299,6 +320,33 @@ pub fn print_summary(summary: &EvalSummary) {
             t.model_loads,
             t.forward_passes,
             t.mean_forward_batch
+        );
+    }
+}
+
+/// Prints the per-option lines and the paired tests, each line after `indent`.
+fn print_options(
+    indent: &str,
+    options: &BTreeMap<String, OptionSummary>,
+    paired: &[PairedComparison],
+) {
+    for (option, s) in options {
+        println!(
+            "{indent}option {option}: {} episodes, success {:.1} %, time mean {:.1} s [{:.1}, {:.1}], median {:.1} s, {:.1} mode switches, idle {:.0} %",
+            s.episodes,
+            100.0 * s.success_rate,
+            s.mean_time_s,
+            s.mean_time_95_s[0],
+            s.mean_time_95_s[1],
+            s.median_time_s,
+            s.mode_switches,
+            100.0 * s.idle_share
+        );
+    }
+    for p in paired {
+        println!(
+            "{indent}option {} vs {}: {:.2}x the time, mean difference {:.1} s (SD {:.1}), t {:.2}, df {}, p {:.4} (one-sided, {} faster: {:.4})",
+            p.a, p.b, p.time_ratio, p.mean_diff_s, p.sd_diff_s, p.t, p.df, p.p, p.a, p.p_faster
         );
     }
 }
