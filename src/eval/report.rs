@@ -270,26 +270,44 @@ const COLOURS: [RGBColor; 5] = [
     RGBColor(148, 103, 189),
 ];
 
-/// A PNG of the completion-time distributions: per option, the share of episodes
+/// `colour` mixed with white, more for each `shade` (0: as it is).
+fn lighter(colour: RGBColor, shade: usize) -> RGBColor {
+    let white = 0.4 * (shade.min(2) as f64);
+    let mix = |c: u8| (f64::from(c) + (255.0 - f64::from(c)) * white).round() as u8;
+    RGBColor(mix(colour.0), mix(colour.1), mix(colour.2))
+}
+
+/// A PNG of the completion-time distributions: per option (and per user, in lighter
+/// shades of the option's colour, when the run had several), the share of episodes
 /// completed by each time (the curve ends at the success rate).
 pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result<(), String> {
-    let by_option = by_option(results);
-    let series = by_option
+    let mut users: Vec<&str> = results.iter().map(|r| r.user.as_str()).collect();
+    users.sort_unstable();
+    users.dedup();
+    let series = users
         .iter()
-        .map(|(&option, rows)| {
-            let times: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.success)
-                .map(|r| r.time_s)
-                .collect();
-            let limit = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
-            Series::completion(
-                format!("option {option}"),
-                COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()],
-                times,
-                rows.len(),
-                limit,
-            )
+        .enumerate()
+        .flat_map(|(shade, &user)| {
+            let rows: Vec<EpisodeResult> =
+                results.iter().filter(|r| r.user == user).cloned().collect();
+            by_option(&rows)
+                .into_iter()
+                .map(|(option, rows)| {
+                    let times: Vec<f64> = rows
+                        .iter()
+                        .filter(|r| r.success)
+                        .map(|r| r.time_s)
+                        .collect();
+                    let limit = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
+                    let colour = COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()];
+                    let name = if users.len() > 1 {
+                        format!("option {option}, {user}")
+                    } else {
+                        format!("option {option}")
+                    };
+                    Series::completion(name, lighter(colour, shade), times, rows.len(), limit)
+                })
+                .collect::<Vec<_>>()
         })
         .collect();
     LinePlot {
