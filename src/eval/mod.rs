@@ -161,10 +161,7 @@ pub fn episode_specs(options: &EvalOptions) -> Result<Vec<EpisodeSpec>, String> 
         let option = ControlOption::from_number(number)
             .ok_or(format!("no control option {number} (1-5)"))?;
         for name in &options.users {
-            let user = UserProfile::preset(name).ok_or(format!(
-                "unknown user `{name}` ({})",
-                UserProfile::PRESETS.join(", ")
-            ))?;
+            let user = UserProfile::named(name)?;
             for i in 0..options.episodes {
                 specs.push(EpisodeSpec {
                     option,

@@ -188,20 +188,26 @@ fn summarize_rows(results: &[EpisodeResult]) -> UserSummary {
     UserSummary { options, paired }
 }
 
-/// The summary of `results`: pooled over users, and per user when there are several.
-pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
-    let UserSummary { options, paired } = summarize_rows(results);
-    let mut by_user: BTreeMap<String, Vec<EpisodeResult>> = BTreeMap::new();
+/// `results` grouped by user preset, in name order.
+fn by_user(results: &[EpisodeResult]) -> BTreeMap<&str, Vec<EpisodeResult>> {
+    let mut groups: BTreeMap<&str, Vec<EpisodeResult>> = BTreeMap::new();
     for row in results {
-        by_user
-            .entry(row.user.clone())
+        groups
+            .entry(row.user.as_str())
             .or_default()
             .push(row.clone());
     }
+    groups
+}
+
+/// The summary of `results`: pooled over users, and per user when there are several.
+pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
+    let UserSummary { options, paired } = summarize_rows(results);
+    let by_user = by_user(results);
     let users = if by_user.len() > 1 {
         by_user
             .into_iter()
-            .map(|(user, rows)| (user, summarize_rows(&rows)))
+            .map(|(user, rows)| (user.to_string(), summarize_rows(&rows)))
             .collect()
     } else {
         BTreeMap::new()
@@ -281,16 +287,13 @@ fn lighter(colour: RGBColor, shade: usize) -> RGBColor {
 /// shades of the option's colour, when the run had several), the share of episodes
 /// completed by each time (the curve ends at the success rate).
 pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result<(), String> {
-    let mut users: Vec<&str> = results.iter().map(|r| r.user.as_str()).collect();
-    users.sort_unstable();
-    users.dedup();
-    let series = users
+    let by_user = by_user(results);
+    let several = by_user.len() > 1;
+    let series = by_user
         .iter()
         .enumerate()
-        .flat_map(|(shade, &user)| {
-            let rows: Vec<EpisodeResult> =
-                results.iter().filter(|r| r.user == user).cloned().collect();
-            by_option(&rows)
+        .flat_map(|(shade, (user, rows))| {
+            by_option(rows)
                 .into_iter()
                 .map(|(option, rows)| {
                     let times: Vec<f64> = rows
@@ -300,7 +303,7 @@ pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result
                         .collect();
                     let limit = rows.iter().map(|r| r.time_s).fold(0.0, f64::max);
                     let colour = COLOURS[usize::from(option.saturating_sub(1)) % COLOURS.len()];
-                    let name = if users.len() > 1 {
+                    let name = if several {
                         format!("option {option}, {user}")
                     } else {
                         format!("option {option}")

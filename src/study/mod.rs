@@ -95,12 +95,7 @@ fn participant_folder(out: &Path, id: &str) -> Result<PathBuf, String> {
 fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String>), String> {
     check_participant(&options.participant)?;
     let simulated = match &options.simulated {
-        Some(name) => Some(UserProfile::preset(name).ok_or_else(|| {
-            format!(
-                "unknown simulated participant `{name}` ({})",
-                UserProfile::PRESETS.join(", ")
-            )
-        })?),
+        Some(name) => Some(UserProfile::named(name).map_err(|e| format!("--simulated: {e}"))?),
         None => None,
     };
     let (settings, protocol, notices) = match options.settings_path() {

@@ -119,9 +119,11 @@ impl Goal {
         let world = to_world(self.gripper, preview.pose.position);
         let kept = world.clamp(-ARENA_LIMIT, ARENA_LIMIT);
         let pose = Pose2::new(to_gripper(self.gripper, kept), preview.pose.angle);
-        let room = self.finger_room(pose);
+        // Only opening fingers can meet a wall (the room is checked only then).
         let fingers = if preview.fingers < before.fingers {
-            preview.fingers.max(room.min(before.fingers))
+            preview
+                .fingers
+                .max(self.finger_room(pose).min(before.fingers))
         } else {
             preview.fingers
         };
@@ -246,7 +248,7 @@ const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
 pub fn gain(goal: &Goal, fingers: f32, command: [f32; 4]) -> Gain {
     let now = Preview::now(fingers);
     let start_inside = goal.intrusion(&now) > 0.0;
-    let start_cost = goal.cost_now(fingers);
+    let start_cost = goal.cost(&now, start_inside);
     let mut best = Gain {
         px: 0.0,
         time_s: 0.0,

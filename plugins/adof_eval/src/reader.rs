@@ -183,15 +183,10 @@ pub fn read_arrows(
 ) -> Press {
     let stick = option == ControlOption::AdaptiveStick;
     let inputs = candidates(option);
-    let gains: Vec<Gain> = inputs
-        .iter()
-        .map(|c| gain(goal, fingers, command_of(offered, &c.u)))
-        .collect();
+    let commands: Vec<[f32; 4]> = inputs.iter().map(|c| command_of(offered, &c.u)).collect();
+    let gains: Vec<Gain> = commands.iter().map(|c| gain(goal, fingers, *c)).collect();
     let holding = goal.carried.is_some();
-    let squeezes: Vec<bool> = inputs
-        .iter()
-        .map(|c| holding && command_of(offered, &c.u)[3] > SQUEEZE)
-        .collect();
+    let squeezes: Vec<bool> = commands.iter().map(|c| holding && c[3] > SQUEEZE).collect();
     let adds_nothing = |i: usize| {
         !stick
             && inputs
@@ -209,7 +204,7 @@ pub fn read_arrows(
                     fewer && g.rate() >= gains[i].rate() - 1e-3 && (squeezes[j] || !squeezes[i])
                 })
     };
-    let mut best = (Press::rest(), MIN_PROGRESS_PX_PER_S);
+    let mut best: Option<(usize, f32)> = None;
     for (i, (candidate, found)) in inputs.iter().zip(&gains).enumerate() {
         let rate = found.rate();
         let squeeze = if squeezes[i] { SQUEEZE_PX_PER_S } else { 0.0 };
@@ -217,22 +212,38 @@ pub fn read_arrows(
         // Worth a press: a real gain, or most of what is left.
         let worth = found.px >= MIN_GAIN_PX.min(0.5 * (found.px + found.left_px));
         let blocked = futile.iter().any(|f| f.same_input(&candidate.values));
-        if worth && !blocked && rate >= MIN_PROGRESS_PX_PER_S && judged > best.1 && !adds_nothing(i)
-        {
-            let share = (found.time_s / settle_s.max(1e-3)).clamp(0.0, 1.0);
-            let mut values = candidate.values;
-            values.stick = values.stick.map(|v| v * share);
-            let share = if stick { 1.0 } else { share };
-            best = (
-                Press {
-                    input: values,
-                    share,
-                },
-                judged,
-            );
+        let better = judged > best.map_or(MIN_PROGRESS_PX_PER_S, |(_, b)| b);
+        if worth && !blocked && rate >= MIN_PROGRESS_PX_PER_S && better && !adds_nothing(i) {
+            best = Some((i, judged));
         }
     }
-    best.0
+    let Some((i, _)) = best else {
+        return Press::rest();
+    };
+    let share = (gains[i].time_s / settle_s.max(1e-3)).clamp(0.0, 1.0);
+    let values = inputs[i].values;
+    if !stick {
+        return Press {
+            input: values,
+            share,
+        };
+    }
+    // A smaller deflection is a press of its own, previewed again: kept where it still
+    // gains (its slower path is sampled more finely and may meet a box the full-speed
+    // preview stepped over), else the stick goes all the way.
+    let slow = commands[i].map(|v| v * share);
+    let deflection = if gain(goal, fingers, slow).px > 0.0 {
+        share
+    } else {
+        1.0
+    };
+    Press {
+        input: DeviceValues {
+            stick: values.stick.map(|v| v * deflection),
+            ..values
+        },
+        share: 1.0,
+    }
 }
 
 /// The DoF inputs u a press gives `option`.

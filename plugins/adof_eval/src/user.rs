@@ -107,6 +107,12 @@ impl UserProfile {
     /// The preset names [`UserProfile::preset`] knows.
     pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
 
+    /// A preset by name, or an error that lists the presets.
+    pub fn named(name: &str) -> Result<Self, String> {
+        Self::preset(name)
+            .ok_or_else(|| format!("unknown user `{name}` ({})", Self::PRESETS.join(", ")))
+    }
+
     /// A preset by name (one of [`UserProfile::PRESETS`]).
     pub fn preset(name: &str) -> Option<Self> {
         match name {
