@@ -73,7 +73,8 @@ pub struct Throughput {
     pub episodes_per_minute: f64,
     /// Worker threads.
     pub threads: usize,
-    /// Episodes stepped together per app.
+    /// Episodes stepped together per app at most (`--batch`; on several threads, apps
+    /// take at most a quarter of a thread's share at once).
     pub batch: usize,
     /// Scene (physics) steps per wall-clock second, summed over threads.
     pub scene_steps_per_s: f64,
@@ -331,7 +332,7 @@ pub fn print_summary(summary: &EvalSummary) {
     }
     if let Some(t) = &summary.throughput {
         println!(
-            "{} episodes in {:.1} s: {:.0} episodes per minute on {} threads ({} per app, {:.0} scene steps/s, {} model loads, {} forward passes of {:.1} inputs on average)",
+            "{} episodes in {:.1} s: {:.0} episodes per minute on {} threads (up to {} per app, {:.0} scene steps/s, {} model loads, {} forward passes of {:.1} inputs on average)",
             t.episodes,
             t.wall_s,
             t.episodes_per_minute,

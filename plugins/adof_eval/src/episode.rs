@@ -6,11 +6,15 @@
 use adof_control::ControlOption;
 use adof_infer::SceneModelPaths;
 use adof_sim::Completion;
-use rayon::prelude::*;
+use std::sync::atomic::AtomicUsize;
+use std::sync::{Mutex, PoisonError};
+
 use serde::{Deserialize, Serialize};
 
 use crate::UserProfile;
-use crate::lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
+use crate::lockstep::{
+    AppKey, LockstepStatistics, ModelLibrary, run_lockstep, run_lockstep_shared,
+};
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,8 +111,9 @@ impl Default for RunSettings {
 }
 
 /// Runs `specs` on worker threads: the episodes that share an app (option, completion,
-/// source) are split into one slice per thread, each slice stepped in lockstep in its own
-/// app, `settings.batch` episodes at a time; models are loaded once into `models`.
+/// source) are stepped in lockstep, `settings.batch` episodes at a time, in one app per
+/// thread that claims the next waiting episode as a scene finishes; models are loaded
+/// once into `models`.
 /// `on_done` is called as each episode ends. Results come in the order of `specs`, the
 /// same whatever the thread count and batch size.
 pub fn run_episodes(
@@ -130,38 +135,46 @@ pub fn run_episodes(
             None => groups.push((key, vec![index])),
         }
     }
-    let slices: Vec<Vec<usize>> = groups
+    let groups: Vec<(Vec<usize>, Vec<EpisodeSpec>, AtomicUsize)> = groups
         .into_iter()
-        .flat_map(|(_, members)| {
-            let per_slice = members.len().div_ceil(threads);
-            members
-                .chunks(per_slice.max(1))
-                .map(<[usize]>::to_vec)
-                .collect::<Vec<_>>()
+        .map(|(_, members)| {
+            let group_specs = members.iter().map(|&i| specs[i].clone()).collect();
+            (members, group_specs, AtomicUsize::new(0))
         })
         .collect();
-    let runs: Vec<(Vec<usize>, Vec<EpisodeResult>, LockstepStatistics)> = pool.install(|| {
-        slices
-            .into_par_iter()
-            .with_max_len(1)
-            .map(|slice| {
-                let slice_specs: Vec<EpisodeSpec> =
-                    slice.iter().map(|&i| specs[i].clone()).collect();
-                let (results, stats) = run_lockstep(&slice_specs, settings.batch, models, on_done);
-                (slice, results, stats)
-            })
-            .collect()
-    });
-    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
-    let mut stats = LockstepStatistics {
-        threads,
-        ..LockstepStatistics::default()
-    };
-    for (slice, slice_results, slice_stats) in runs {
-        stats = stats.combined(slice_stats);
-        for (index, result) in slice.into_iter().zip(slice_results) {
-            results[index] = Some(result);
+    let outcome = Mutex::new((
+        vec![None; specs.len()],
+        LockstepStatistics {
+            threads,
+            ..LockstepStatistics::default()
+        },
+    ));
+    // Each worker goes through the groups in order with one app per group, claiming the
+    // group's episodes one at a time as its scenes finish, so no worker idles while
+    // another still has episodes waiting.
+    pool.scope(|scope| {
+        for _ in 0..threads {
+            scope.spawn(|_| {
+                for (members, group_specs, queue) in &groups {
+                    // On several threads, at most a quarter of a worker's share at once,
+                    // so that the episodes still waiting near the end go to whichever
+                    // worker is free.
+                    let batch = match threads {
+                        1 => settings.batch,
+                        _ => settings.batch.min(members.len().div_ceil(4 * threads)),
+                    };
+                    let (finished, slice_stats) =
+                        run_lockstep_shared(group_specs, queue, batch, models, on_done);
+                    let mut outcome = outcome.lock().unwrap_or_else(PoisonError::into_inner);
+                    outcome.1 = outcome.1.combined(slice_stats);
+                    for (index, result) in finished {
+                        outcome.0[members[index]] = Some(result);
+                    }
+                }
+            });
         }
-    }
+    });
+    let (results, stats): (Vec<Option<EpisodeResult>>, _) =
+        outcome.into_inner().unwrap_or_else(PoisonError::into_inner);
     Ok((results.into_iter().flatten().collect(), stats))
 }

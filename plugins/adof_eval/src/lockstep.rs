@@ -229,9 +229,33 @@ pub fn run_lockstep(
     models: &ModelLibrary,
     on_done: &(dyn Fn(&EpisodeResult) + Sync),
 ) -> (Vec<EpisodeResult>, LockstepStatistics) {
+    let (mut finished, stats) =
+        run_lockstep_shared(specs, &AtomicUsize::new(0), batch, models, on_done);
+    finished.sort_by_key(|(index, _)| *index);
+    (
+        finished.into_iter().map(|(_, result)| result).collect(),
+        stats,
+    )
+}
+
+/// [`run_lockstep`] on the episodes of `specs` that this app claims from `queue` (the
+/// index of the next unclaimed spec, shared with other apps on other threads): a scene
+/// that finishes makes room for the next unclaimed episode, so apps on several threads
+/// share the work to its last episode. Returns the claimed episodes' `(index, result)`
+/// in the order they finished; builds no app when nothing is left to claim.
+pub(crate) fn run_lockstep_shared(
+    specs: &[EpisodeSpec],
+    queue: &AtomicUsize,
+    batch: usize,
+    models: &ModelLibrary,
+    on_done: &(dyn Fn(&EpisodeResult) + Sync),
+) -> (Vec<(usize, EpisodeResult)>, LockstepStatistics) {
     let Some(first) = specs.first() else {
         return (Vec::new(), LockstepStatistics::default());
     };
+    if queue.load(Ordering::Relaxed) >= specs.len() {
+        return (Vec::new(), LockstepStatistics::default());
+    }
     let key = AppKey::of(first);
     assert!(
         specs.iter().all(|s| AppKey::of(s) == key),
@@ -243,23 +267,26 @@ pub fn run_lockstep(
         .resource::<Time<Fixed>>()
         .timestep()
         .as_secs_f64();
-    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
-    let mut waiting = specs.iter().enumerate();
+    let mut finished: Vec<(usize, EpisodeResult)> = Vec::new();
+    let claim = || {
+        let index = queue.fetch_add(1, Ordering::Relaxed);
+        specs.get(index).map(|spec| (index, spec))
+    };
     let mut running: Vec<Running> = Vec::new();
     let mut stats = LockstepStatistics::default();
-    let finish = |app: &mut App, episode: &Running, results: &mut Vec<Option<_>>| {
+    let finish = |app: &mut App, episode: &Running, finished: &mut Vec<(usize, _)>| {
         let spec = &specs[episode.index];
         let result = episode
             .tracker
             .result(spec, app.world(), episode.parts.gripper);
         on_done(&result);
-        results[episode.index] = Some(result);
+        finished.push((episode.index, result));
         app.world_mut().entity_mut(episode.scene).despawn();
     };
     loop {
         let mut new = Vec::new();
         while running.len() + new.len() < batch.max(1) {
-            let Some((index, spec)) = waiting.next() else {
+            let Some((index, spec)) = claim() else {
                 break;
             };
             let scene = app
@@ -286,7 +313,7 @@ pub fn run_lockstep(
                 tracker: EpisodeTracker::default(),
             };
             if episode.limit == 0 {
-                finish(&mut app, &episode, &mut results);
+                finish(&mut app, &episode, &mut finished);
             } else {
                 running.push(episode);
             }
@@ -302,7 +329,7 @@ pub fn run_lockstep(
                 .tracker
                 .after_step(app.world(), episode.scene, &episode.parts);
             if done || episode.tracker.steps >= episode.limit {
-                finish(&mut app, &episode, &mut results);
+                finish(&mut app, &episode, &mut finished);
             } else {
                 still_running.push(episode);
             }
@@ -312,8 +339,7 @@ pub fn run_lockstep(
     if let Some(queue) = app.world().get_resource::<InferenceQueue>() {
         stats.inference = queue.statistics();
     }
-    let results = results.into_iter().flatten().collect();
-    (results, stats)
+    (finished, stats)
 }
 
 /// After a new scene's first update: its layout from the seed, the user on its gripper

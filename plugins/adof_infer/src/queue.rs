@@ -101,27 +101,28 @@ impl InferenceQueue {
 
     fn run_batch(&self, batch: Vec<QueuedRequest>) {
         let predictor = batch[0].predictor.clone();
-        let inputs: Vec<ModelInput> = batch.iter().map(|r| r.input.clone()).collect();
+        let (inputs, tickets): (Vec<ModelInput>, Vec<Ticket>) =
+            batch.into_iter().map(|r| (r.input, r.ticket)).unzip();
         let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict_batch(&inputs)));
         let results: Vec<Result<_, String>> = match run {
-            Ok(results) if results.len() == batch.len() => results
+            Ok(results) if results.len() == inputs.len() => results
                 .into_iter()
                 .map(|r| r.map_err(|e| e.to_string()))
                 .collect(),
             Ok(results) => {
-                let message = format!("{} answers to {} inputs", results.len(), batch.len());
-                vec![Err(message); batch.len()]
+                let message = format!("{} answers to {} inputs", results.len(), inputs.len());
+                vec![Err(message); inputs.len()]
             }
-            Err(_) => vec![Err(PANICKED.to_string()); batch.len()],
+            Err(_) => vec![Err(PANICKED.to_string()); inputs.len()],
         };
         {
             let mut state = lock(&self.0);
             state.stats.batches += 1;
-            state.stats.inputs += batch.len() as u64;
-            state.stats.largest_batch = state.stats.largest_batch.max(batch.len());
+            state.stats.inputs += inputs.len() as u64;
+            state.stats.largest_batch = state.stats.largest_batch.max(inputs.len());
         }
-        for (request, result) in batch.into_iter().zip(results) {
-            request.ticket.answer(Prediction { result });
+        for (ticket, result) in tickets.into_iter().zip(results) {
+            ticket.answer(Prediction { result });
         }
     }
 }

@@ -354,8 +354,20 @@ impl TrainedModel {
             }
         }
         for chunk in rows.chunks(256) {
-            let flat: Vec<f32> = chunk.iter().flat_map(|(_, v)| v.iter().copied()).collect();
-            match self.forward_rows(&flat, chunk.len()) {
+            // One row as it is; several joined by block copies.
+            let joined: Vec<f32>;
+            let flat: &[f32] = match chunk {
+                [(_, row)] => row,
+                _ => {
+                    joined = chunk
+                        .iter()
+                        .map(|(_, row)| row.as_slice())
+                        .collect::<Vec<_>>()
+                        .concat();
+                    &joined
+                }
+            };
+            match self.forward_rows(flat, chunk.len()) {
                 Ok(covariances) => {
                     for ((index, _), covariance) in chunk.iter().zip(covariances) {
                         results[*index] = Some(covariance);
@@ -391,7 +403,8 @@ impl TrainedModel {
                         config.image_size, image.size
                     )));
                 }
-                let mut values = image.data.clone();
+                let mut values = Vec::with_capacity(image.data.len() + 1);
+                values.extend_from_slice(&image.data);
                 if config.fingers {
                     values.push(*fingers as f32);
                 }

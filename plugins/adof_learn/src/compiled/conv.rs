@@ -4,6 +4,9 @@
 
 use super::values;
 
+#[cfg(target_arch = "x86_64")]
+mod x86;
+
 /// Output channels (and pixels of a row) a kernel step holds in registers.
 const BLOCK: usize = 8;
 
@@ -79,8 +82,12 @@ impl ConvLayer {
     ) {
         pad(input, self.in_channels, side, padded);
         let blocks = self.out_channels.div_ceil(BLOCK);
-        sums.clear();
-        sums.resize(blocks * BLOCK * side * side, 0.0);
+        // Every sum is written by the kernel: the buffer only grows, never cleared.
+        let len = blocks * BLOCK * side * side;
+        if sums.len() < len {
+            sums.resize(len, 0.0);
+        }
+        let sums = &mut sums[..len];
         convolve(&self.packed, self.in_channels, side, padded, sums);
         // ReLU and a common bias commute with the max, so pool first: relu(max + bias).
         let pixels = side * side;
@@ -126,18 +133,28 @@ fn pad(input: &[f32], channels: usize, side: usize, padded: &mut Vec<f32>) {
 fn convolve(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
     if super::has_avx2_fma() {
-        // SAFETY: the CPU has the features the function is compiled for.
-        unsafe { convolve_avx2(packed, channels, side, padded, sums) };
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has the features the function is compiled for.
+            unsafe { x86::convolve_avx512(packed, channels, side, padded, sums) };
+        } else {
+            // SAFETY: as above.
+            unsafe { x86::convolve_avx2(packed, channels, side, padded, sums) };
+        }
         return;
     }
     convolve_blocks::<false>(packed, channels, side, padded, sums);
 }
 
-/// [`convolve_blocks`] compiled for AVX2 with fused multiply-adds.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn convolve_avx2(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
-    convolve_blocks::<true>(packed, channels, side, padded, sums);
+/// Each tap's offset in `padded[channels, side + 2, side + 2]` from the top-left source
+/// pixel of an output pixel: tap `(c * 3 + dy) * 3 + dx`.
+fn tap_offsets(channels: usize, side: usize) -> Vec<usize> {
+    let wide = side + 2;
+    (0..channels * 9)
+        .map(|tap| {
+            let (c, dy, dx) = (tap / 9, tap / 3 % 3, tap % 3);
+            c * wide * wide + dy * wide + dx
+        })
+        .collect()
 }
 
 /// The direct convolution: for each block of 8 output channels and each run of 8 pixels
@@ -154,12 +171,7 @@ fn convolve_blocks<const FUSED: bool>(
 ) {
     let wide = side + 2;
     let taps = channels * 9;
-    let offsets: Vec<usize> = (0..taps)
-        .map(|tap| {
-            let (c, dy, dx) = (tap / 9, tap / 3 % 3, tap % 3);
-            c * wide * wide + dy * wide + dx
-        })
-        .collect();
+    let offsets = tap_offsets(channels, side);
     let pixels = side * side;
     for (block, weights) in packed.chunks_exact(taps * BLOCK).enumerate() {
         for y in 0..side {
@@ -227,8 +239,17 @@ mod tests {
 
     #[test]
     fn both_kernels_give_the_definitions_sums_for_any_channel_count_and_side() {
-        // 5 outputs leave a block part empty; side 6 leaves a run of 6 pixels.
-        for (channels, outputs, side) in [(3usize, 8usize, 16usize), (2, 5, 6), (4, 12, 8)] {
+        // 5 outputs leave a block part empty; side 6 leaves a run of 6 pixels; rows of 24,
+        // 30 and 64 take every tile (runs of 32, 16 and 8 pixels and a short run).
+        for (channels, outputs, side) in [
+            (3usize, 8usize, 16usize),
+            (2, 5, 6),
+            (4, 12, 8),
+            (3, 16, 24),
+            (2, 9, 30),
+            (3, 8, 64),
+            (2, 8, 62),
+        ] {
             let taps = channels * 9;
             let mut value = 0.37f32;
             let mut next = || {
@@ -252,6 +273,23 @@ mod tests {
             convolve_blocks::<false>(&packed, channels, side, &padded, &mut plain);
             let mut dispatched = plain.clone();
             convolve(&packed, channels, side, &padded, &mut dispatched);
+            #[cfg(target_arch = "x86_64")]
+            if crate::compiled::has_avx2_fma() {
+                // Each x86 kernel does the same multiply-adds in the same order: the same bits.
+                let mut fused = vec![0.0f32; blocks * BLOCK * side * side];
+                convolve_blocks::<true>(&packed, channels, side, &padded, &mut fused);
+                assert_eq!(fused, dispatched, "{channels} {outputs} {side}");
+                let mut tiled = vec![0.0f32; fused.len()];
+                // SAFETY: the CPU has AVX2 and FMA (checked above).
+                unsafe { x86::convolve_avx2(&packed, channels, side, &padded, &mut tiled) };
+                assert_eq!(fused, tiled, "AVX2 {channels} {outputs} {side}");
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    tiled.fill(0.0);
+                    // SAFETY: the CPU has AVX-512F too.
+                    unsafe { x86::convolve_avx512(&packed, channels, side, &padded, &mut tiled) };
+                    assert_eq!(fused, tiled, "AVX-512 {channels} {outputs} {side}");
+                }
+            }
             for (i, e) in expected.iter().enumerate() {
                 assert!(
                     (plain[i] - e).abs() < 1e-5,

@@ -207,11 +207,12 @@ impl CompiledNet {
         match self.input {
             InputKind::Cnn => {
                 let pixels = CHANNELS * self.image_size * self.image_size;
-                current.extend_from_slice(&row[..pixels]);
                 let mut side = self.image_size;
-                for conv in &member.convs {
+                for (index, conv) in member.convs.iter().enumerate() {
+                    // The first conv reads the row's image where it lies.
+                    let input = if index == 0 { &row[..pixels] } else { &current };
                     conv.forward(
-                        &current,
+                        input,
                         side,
                         &mut scratch.padded,
                         &mut scratch.sums,
@@ -219,6 +220,9 @@ impl CompiledNet {
                     );
                     std::mem::swap(&mut current, &mut scratch.next);
                     side /= 2;
+                }
+                if member.convs.is_empty() {
+                    current.extend_from_slice(&row[..pixels]);
                 }
                 // [c * side * side + extra], as burn's flatten then concatenation.
                 current.extend_from_slice(&row[pixels..pixels + self.extra_inputs]);
