@@ -92,6 +92,10 @@ pub fn run_episode(spec: &EpisodeSpec) -> EpisodeResult {
     results.pop().expect("one spec gives one result")
 }
 
+/// The fewest episodes an app on one of several threads may run at once (unless
+/// `--batch` asks for fewer).
+const MIN_SHARED_BATCH: usize = 16;
+
 /// How [`run_episodes`] spreads its work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RunSettings {
@@ -156,12 +160,15 @@ pub fn run_episodes(
         for _ in 0..threads {
             scope.spawn(|_| {
                 for (members, group_specs, queue) in &groups {
-                    // On several threads, at most a quarter of a worker's share at once,
-                    // so that the episodes still waiting near the end go to whichever
-                    // worker is free.
+                    // On several threads, at most a quarter of a worker's share at once
+                    // (but not under 16, whose updates and batched passes cost little
+                    // more per scene than 64's), so that the episodes still waiting near
+                    // the end go to whichever worker is free.
                     let batch = match threads {
                         1 => settings.batch,
-                        _ => settings.batch.min(members.len().div_ceil(4 * threads)),
+                        _ => settings
+                            .batch
+                            .min(members.len().div_ceil(4 * threads).max(MIN_SHARED_BATCH)),
                     };
                     let (finished, slice_stats) =
                         run_lockstep_shared(group_specs, queue, batch, models, on_done);
