@@ -1,5 +1,5 @@
 //! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
-//! `adof dofs pca`, `adof train`, `adof crossval`, `adof score`, `adof eval`,
+//! `adof dofs pca`, `adof train`, `adof crossval`, `adof score`, `adof eval`, `adof motion`,
 //! `adof replay`, `adof study`, `adof study-report`.
 
 use std::process::ExitCode;
@@ -34,6 +34,9 @@ pub enum Command {
     Score(ScoreOptions),
     /// Simulated users over seeded episodes per control option: success, times, paired tests.
     Eval(crate::eval::EvalOptions),
+    /// How demonstrations move (combined motions, turning in place, speed, grasp timing),
+    /// one line per file or folder: people's files beside `adof eval --record` folders.
+    Motion(crate::motion::MotionOptions),
     /// Join the folders of a sharded `adof eval` run into one report.
     EvalMerge(crate::eval::MergeOptions),
     /// Play a recorded session log back and check that its poses are reproduced.
@@ -121,6 +124,7 @@ pub fn run() -> ExitCode {
         Some(Command::Crossval(options)) => crate::crossval::run_crossval(&options),
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
+        Some(Command::Motion(options)) => crate::motion::run_motion(&options),
         Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),
         Some(Command::Study(options)) => crate::study::run_study(&options),

@@ -9,6 +9,7 @@ pub mod crossval;
 pub mod demo;
 pub mod dofs;
 pub mod eval;
+pub mod motion;
 #[cfg(feature = "window")]
 pub mod panel;
 pub mod plot;

@@ -120,8 +120,17 @@ fn an_episode_gives_the_same_row_in_any_batch_on_any_thread_count() {
     let specs = mixed_specs();
     let run = |threads: usize, batch: usize| {
         let models = ModelLibrary::default();
-        let (results, stats) =
-            run_episodes(&specs, RunSettings { threads, batch }, &models, &|_| {}).unwrap();
+        let (results, stats) = run_episodes(
+            &specs,
+            RunSettings {
+                threads,
+                batch,
+                record_frames: false,
+            },
+            &models,
+            &|_| {},
+        )
+        .unwrap();
         (results, stats, models.loads())
     };
     let (single, single_stats, _) = run(1, 1);

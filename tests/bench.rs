@@ -91,6 +91,7 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
         completion: "each-delivered".into(),
         shard: None,
         out: Some(dir.clone()),
+        record: None,
         json: true,
     })
     .unwrap();

@@ -216,6 +216,7 @@ pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
         completion: "each-delivered".into(),
         shard: None,
         out: None,
+        record: None,
         json: true,
     }
 }
@@ -225,8 +226,28 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let options = short_eval(&[2, 3, 4], &["expert", "novice"]);
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 3 * 2 * 2);
-    let one = adof::eval::run_specs(&specs, 1, 64, false).unwrap().results;
-    let two = adof::eval::run_specs(&specs, 2, 64, false).unwrap().results;
+    let one = adof::eval::run_specs(
+        &specs,
+        adof_eval::RunSettings {
+            threads: 1,
+            batch: 64,
+            record_frames: false,
+        },
+        false,
+    )
+    .unwrap()
+    .results;
+    let two = adof::eval::run_specs(
+        &specs,
+        adof_eval::RunSettings {
+            threads: 2,
+            batch: 64,
+            record_frames: false,
+        },
+        false,
+    )
+    .unwrap()
+    .results;
     assert_eq!(one, two);
     // The users moved, and the adaptive option used the model (no panic, real rows).
     assert!(
@@ -283,6 +304,7 @@ fn shards_merge_into_the_report_of_the_whole_run() {
         completion: "each-delivered".into(),
         shard: None,
         out: None,
+        record: None,
         json: true,
     };
     let root = std::env::temp_dir().join(format!("adof-eval-{}", std::process::id()));
@@ -291,10 +313,17 @@ fn shards_merge_into_the_report_of_the_whole_run() {
             shard,
             ..options.clone()
         };
-        let results =
-            adof::eval::run_specs(&adof::eval::episode_specs(&options).unwrap(), 1, 64, false)
-                .unwrap()
-                .results;
+        let results = adof::eval::run_specs(
+            &adof::eval::episode_specs(&options).unwrap(),
+            adof_eval::RunSettings {
+                threads: 1,
+                batch: 64,
+                record_frames: false,
+            },
+            false,
+        )
+        .unwrap()
+        .results;
         let dir = root.join(name);
         let summary = adof::eval::summarize(&results);
         adof::eval::write_outputs(&dir, &adof::eval::RunInfo::of(&options), &results, &summary)
@@ -350,6 +379,7 @@ fn a_run_with_several_users_reports_each_user_beside_the_pool() {
         button_presses: 0,
         path_length_px: 0.0,
         final_phase: "Done".into(),
+        frames: Vec::new(),
     };
     let mut rows = Vec::new();
     for seed in 1..=4 {

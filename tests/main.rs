@@ -13,6 +13,7 @@ mod devices;
 mod eval;
 mod infer;
 mod learn;
+mod motion;
 mod recording;
 mod reference_data;
 mod replay;

@@ -5,6 +5,8 @@
 
 use serde::Serialize;
 
+use adof_eval::RunSettings;
+
 use crate::bench::{SimBenchOptions, measure_sim};
 use crate::eval::{EvalOptions, Throughput, episode_specs, run_specs};
 
@@ -70,6 +72,7 @@ pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, Strin
         completion: "each-delivered".into(),
         shard: None,
         out: None,
+        record: None,
         json: true,
     };
     let specs = episode_specs(&eval)?;
@@ -81,10 +84,15 @@ pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, Strin
         seed: 1,
         json: true,
     });
-    let one_thread = run_specs(&specs, 1, batch, false)?.throughput();
+    let settings = |threads| RunSettings {
+        threads,
+        batch,
+        record_frames: false,
+    };
+    let one_thread = run_specs(&specs, settings(1), false)?.throughput();
     let all_cores = options
         .all_cores
-        .then(|| run_specs(&specs, 0, batch, false).map(|run| run.throughput()))
+        .then(|| run_specs(&specs, settings(0), false).map(|run| run.throughput()))
         .transpose()?;
     Ok(EvalBenchReport {
         ratio: one_thread.scene_steps_per_s / sim.steps_per_s,

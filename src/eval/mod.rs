@@ -70,6 +70,11 @@ pub struct EvalOptions {
     /// Folder for `episodes.csv`, `summary.json`, `run.json` and `times.png`.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Folder for each episode's frames in the reference CSV format (what `adof score`,
+    /// `adof train` and `adof motion` read), one file per episode:
+    /// `SCENE-optionN-USER-seedS.csv`.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -222,12 +227,11 @@ impl EpisodeRun {
     }
 }
 
-/// Runs the episodes on `threads` workers (0: all cores), `batch` at a time in each app,
-/// with a progress bar if `progress`; every model is loaded once.
+/// Runs the episodes as `settings` says (threads, episodes per app, frames kept), with a
+/// progress bar if `progress`; every model is loaded once.
 pub fn run_specs(
     specs: &[EpisodeSpec],
-    threads: usize,
-    batch: usize,
+    settings: RunSettings,
     progress: bool,
 ) -> Result<EpisodeRun, String> {
     let bar = if progress {
@@ -243,14 +247,12 @@ pub fn run_specs(
     };
     let models = ModelLibrary::default();
     let start = std::time::Instant::now();
-    let (results, stats) = run_episodes(specs, RunSettings { threads, batch }, &models, &|_| {
-        bar.inc(1)
-    })?;
+    let (results, stats) = run_episodes(specs, settings, &models, &|_| bar.inc(1))?;
     bar.finish_and_clear();
     Ok(EpisodeRun {
         results,
         wall_s: start.elapsed().as_secs_f64(),
-        batch,
+        batch: settings.batch,
         model_loads: models.loads(),
         stats,
     })
@@ -275,6 +277,27 @@ pub fn write_outputs(
     plot_times(&dir.join("times.png"), results, &title)
 }
 
+/// Writes each result's frames to `dir` as a reference CSV file,
+/// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
+pub fn write_frames(dir: &Path, scene: &str, results: &[EpisodeResult]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for result in results {
+        let name = format!(
+            "{scene}-option{}-{}-seed{}.csv",
+            result.option, result.user, result.seed
+        );
+        let mut text = adof_core::reference_data::COLUMNS.join(",") + "\n";
+        for row in &result.frames {
+            let fields: Vec<String> = row.iter().map(f32::to_string).collect();
+            text += &fields.join(",");
+            text.push('\n');
+        }
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
 /// Writes `value` as pretty JSON to `path`.
 fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
     let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
@@ -284,12 +307,15 @@ fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
 /// Runs `adof eval`.
 pub fn run_eval(options: &EvalOptions) -> Result<(), String> {
     let specs = episode_specs(options)?;
-    let run = run_specs(
-        &specs,
-        options.threads,
-        options.batch as usize,
-        !options.json,
-    )?;
+    let settings = RunSettings {
+        threads: options.threads,
+        batch: options.batch as usize,
+        record_frames: options.record.is_some(),
+    };
+    let run = run_specs(&specs, settings, !options.json)?;
+    if let Some(dir) = &options.record {
+        write_frames(dir, &options.scene, &run.results)?;
+    }
     let mut summary = summarize(&run.results);
     summary.throughput = Some(run.throughput());
     if let Some(dir) = &options.out {

@@ -265,6 +265,7 @@ pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
             button_presses: row.parse(8)?,
             path_length_px: row.parse(9)?,
             final_phase: row.text(10).to_string(),
+            frames: Vec::new(),
         })
     })
 }

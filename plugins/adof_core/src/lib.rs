@@ -12,7 +12,8 @@
 //! - [`cardinal`]: the cardinal sets of the 2D gripper and the Kinova Jaco.
 //! - [`observation`]: the gripper-centric image the networks look at.
 //! - [`reference_data`]: reader for the recorded demonstrations of the original study;
-//!   [`dataset`]: labels, sampling and seeded splits for training.
+//!   [`dataset`]: labels, sampling and seeded splits for training; [`motion`]: how a set
+//!   of demonstrations moves (combined motions, turning in place, speed, grasp timing).
 #![warn(missing_docs)]
 
 pub mod cardinal;
@@ -22,6 +23,7 @@ mod dof_map;
 mod dof_set;
 mod error;
 pub mod fingers;
+pub mod motion;
 pub mod observation;
 pub mod reference_data;
 pub mod scene;

@@ -79,6 +79,11 @@ pub struct EpisodeResult {
     pub path_length_px: f64,
     /// The user's phase when the episode ended (for a failure: where it got stuck).
     pub final_phase: String,
+    /// The episode's frames as reference CSV rows (the poses each step began from and
+    /// the command it applied, from the second step on), when [`RunSettings`] records
+    /// them; empty otherwise. Not a column of the results table.
+    #[serde(skip)]
+    pub frames: Vec<[f32; 12]>,
 }
 
 /// Runs one episode alone in its own app (loading its models).
@@ -103,6 +108,8 @@ pub struct RunSettings {
     pub threads: usize,
     /// Episodes stepped together in one app (at least 1).
     pub batch: usize,
+    /// Keep each episode's frames in its result ([`EpisodeResult::frames`]).
+    pub record_frames: bool,
 }
 
 impl Default for RunSettings {
@@ -110,6 +117,7 @@ impl Default for RunSettings {
         Self {
             threads: 0,
             batch: 64,
+            record_frames: false,
         }
     }
 }
@@ -170,8 +178,9 @@ pub fn run_episodes(
                             .batch
                             .min(members.len().div_ceil(4 * threads).max(MIN_SHARED_BATCH)),
                     };
+                    let app_settings = RunSettings { batch, ..settings };
                     let (finished, slice_stats) =
-                        run_lockstep_shared(group_specs, queue, batch, models, on_done);
+                        run_lockstep_shared(group_specs, queue, app_settings, models, on_done);
                     let mut outcome = outcome.lock().unwrap_or_else(PoisonError::into_inner);
                     outcome.1 = outcome.1.combined(slice_stats);
                     for (index, result) in finished {

@@ -13,6 +13,7 @@
 
 pub mod device;
 mod episode;
+mod frames;
 mod goal;
 mod lockstep;
 pub mod navigate;

@@ -21,7 +21,8 @@ use adof_sim::{Spikes, TaskProgress};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec};
+use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings};
+use crate::frames::FrameRecorder;
 use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin};
 
 /// The model folders of a process, each read from disk once and shared (the same `Arc`)
@@ -134,6 +135,8 @@ struct EpisodeTracker {
     last: Option<Vec2>,
     first_delivery_steps: Option<u64>,
     success: bool,
+    /// The episode's reference rows, when recording.
+    frames: Option<FrameRecorder>,
 }
 
 impl EpisodeTracker {
@@ -149,6 +152,9 @@ impl EpisodeTracker {
                 .any(|&v| v != 0.0);
             self.presses += u64::from(pressed && !self.was_pressed);
             self.was_pressed = pressed;
+        }
+        if let Some(frames) = &mut self.frames {
+            frames.after_step(world, parts);
         }
         if let Some(transform) = world.get::<Transform>(parts.gripper) {
             let at = transform.translation.truncate();
@@ -182,6 +188,11 @@ impl EpisodeTracker {
             idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
             button_presses: self.presses,
             path_length_px: self.path_px,
+            frames: self
+                .frames
+                .as_ref()
+                .map(|f| f.rows.clone())
+                .unwrap_or_default(),
             final_phase: world
                 .get::<SimulatedUser>(gripper)
                 .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
@@ -229,8 +240,12 @@ pub fn run_lockstep(
     models: &ModelLibrary,
     on_done: &(dyn Fn(&EpisodeResult) + Sync),
 ) -> (Vec<EpisodeResult>, LockstepStatistics) {
+    let settings = RunSettings {
+        batch,
+        ..RunSettings::default()
+    };
     let (mut finished, stats) =
-        run_lockstep_shared(specs, &AtomicUsize::new(0), batch, models, on_done);
+        run_lockstep_shared(specs, &AtomicUsize::new(0), settings, models, on_done);
     finished.sort_by_key(|(index, _)| *index);
     (
         finished.into_iter().map(|(_, result)| result).collect(),
@@ -242,11 +257,12 @@ pub fn run_lockstep(
 /// index of the next unclaimed spec, shared with other apps on other threads): a scene
 /// that finishes makes room for the next unclaimed episode, so apps on several threads
 /// share the work to its last episode. Returns the claimed episodes' `(index, result)`
-/// in the order they finished; builds no app when nothing is left to claim.
+/// in the order they finished; builds no app when nothing is left to claim. `settings`:
+/// its batch and whether to record frames (its thread count is not read).
 pub(crate) fn run_lockstep_shared(
     specs: &[EpisodeSpec],
     queue: &AtomicUsize,
-    batch: usize,
+    settings: RunSettings,
     models: &ModelLibrary,
     on_done: &(dyn Fn(&EpisodeResult) + Sync),
 ) -> (Vec<(usize, EpisodeResult)>, LockstepStatistics) {
@@ -285,7 +301,7 @@ pub(crate) fn run_lockstep_shared(
     };
     loop {
         let mut new = Vec::new();
-        while running.len() + new.len() < batch.max(1) {
+        while running.len() + new.len() < settings.batch.max(1) {
             let Some((index, spec)) = claim() else {
                 break;
             };
@@ -310,7 +326,10 @@ pub(crate) fn run_lockstep_shared(
                 scene,
                 parts: set_up(&mut app, scene, spec),
                 limit: (spec.time_limit_s / step_s).ceil() as u64,
-                tracker: EpisodeTracker::default(),
+                tracker: EpisodeTracker {
+                    frames: settings.record_frames.then(FrameRecorder::default),
+                    ..EpisodeTracker::default()
+                },
             };
             if episode.limit == 0 {
                 finish(&mut app, &episode, &mut finished);

@@ -30,14 +30,7 @@ pub fn mean(values: &[f64]) -> f64 {
 
 /// Median of `values` (NaN when empty).
 pub fn median(values: &[f64]) -> f64 {
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let n = sorted.len();
-    match n {
-        0 => f64::NAN,
-        _ if n % 2 == 1 => sorted[n / 2],
-        _ => (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0,
-    }
+    adof_core::motion::median(values).unwrap_or(f64::NAN)
 }
 
 /// Sample standard deviation (n - 1; NaN below two values).

@@ -1,0 +1,88 @@
+//! `adof motion`: how demonstrations move, one line per given file or folder (people's
+//! reference files beside simulated users' `adof eval --record` folders): share of frames
+//! with input, of combined motions, of turning in place, mean commanded speed, when the
+//! fingers first close and whether they close while moving.
+
+use std::path::PathBuf;
+
+use adof_core::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
+use adof_core::reference_data::read_paths;
+use serde::Serialize;
+
+/// Options of `adof motion`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MotionOptions {
+    /// CSV files or folders (read recursively) in the reference format; each is one set.
+    #[arg(required = true, num_args = 1..)]
+    pub paths: Vec<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One set's figures, as `adof motion --json` prints them.
+#[derive(Debug, Clone, Serialize)]
+pub struct MotionReport {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// Its figures.
+    pub statistics: MotionStatistics,
+}
+
+/// The figures of each path; an error names the file, line and column that do not read.
+pub fn motion_reports(paths: &[PathBuf]) -> Result<Vec<MotionReport>, String> {
+    paths
+        .iter()
+        .map(|path| {
+            let files = read_paths(std::slice::from_ref(path)).map_err(|e| e.to_string())?;
+            if files.is_empty() {
+                return Err(format!("{}: no CSV files", path.display()));
+            }
+            Ok(MotionReport {
+                path: path.clone(),
+                statistics: motion_statistics(&files),
+            })
+        })
+        .collect()
+}
+
+/// Runs `adof motion`.
+pub fn run_motion(options: &MotionOptions) -> Result<(), String> {
+    let reports = motion_reports(&options.paths)?;
+    if options.json {
+        return crate::print_json(&reports);
+    }
+    println!(
+        "a component counts as given above {ACTIVE_COMPONENT}; shares of frames with input unless said"
+    );
+    println!(
+        "{:<44} {:>5} {:>6} {:>8} {:>7} {:>9} {:>8} {:>9} {:>11} {:>12}",
+        "set",
+        "files",
+        "runs",
+        "frames",
+        "input",
+        "combined",
+        "turning",
+        "px/s",
+        "1st close s",
+        "close moving"
+    );
+    for report in &reports {
+        let s = &report.statistics;
+        println!(
+            "{:<44} {:>5} {:>6} {:>8} {:>6.1}% {:>8.1}% {:>7.1}% {:>9.1} {:>11} {:>11.1}%",
+            report.path.display().to_string(),
+            s.files,
+            s.runs,
+            s.frames,
+            100.0 * s.active_share,
+            100.0 * s.combined_share,
+            100.0 * s.turn_in_place_share,
+            s.mean_speed_px_s,
+            s.first_close_s.map_or("-".into(), |t| format!("{t:.1}")),
+            100.0 * s.close_while_moving_share
+        );
+    }
+    Ok(())
+}

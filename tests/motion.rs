@@ -1,0 +1,125 @@
+//! Human-likeness figures: the motion statistics on hand-made runs, and `adof eval
+//! --record` writing each episode's frames in the reference format without changing it.
+
+use adof_core::motion::motion_statistics;
+use adof_core::reference_data::{DataFile, ReferenceRow, Sequence, read_file};
+use adof_eval::RunSettings;
+
+use crate::common::scratch_dir;
+use crate::eval::short_eval;
+
+/// A frame with `command` and fixed poses (no pure-forward frame pair moves the goal, so
+/// the frame time is the nominal 1/30 s).
+fn frame(command: [f64; 4]) -> ReferenceRow {
+    ReferenceRow {
+        command,
+        target: [100.0, 0.0],
+        ..ReferenceRow::default()
+    }
+}
+
+#[test]
+fn motion_statistics_count_combined_turning_speed_and_grasp_timing() {
+    let first = vec![
+        frame([0.0; 4]),              // no input
+        frame([1.0, 0.0, 0.0, 0.0]),  // forward, 50 px/s
+        frame([0.6, 0.8, 0.0, 0.0]),  // combined, 50 px/s
+        frame([0.0, 0.0, -1.0, 0.0]), // turning in place
+        frame([0.05, 0.0, 1.0, 0.0]), // turning in place (0.05 is below the threshold)
+        frame([0.0, 0.0, 0.0, 1.0]),  // closing while still, first close at 5 frames
+        frame([0.3, 0.0, 0.0, 1.0]),  // closing while moving, combined, 15 px/s
+    ];
+    let second = vec![frame([0.0, 0.0, 0.0, 0.0]), frame([0.0, 0.0, 0.0, 1.0])];
+    let files = [DataFile {
+        path: "hand-made.csv".into(),
+        sequences: vec![
+            Sequence {
+                first_line: 2,
+                rows: first,
+            },
+            Sequence {
+                first_line: 10,
+                rows: second,
+            },
+        ],
+    }];
+    let s = motion_statistics(&files);
+    assert_eq!((s.files, s.runs, s.frames), (1, 2, 9));
+    // 7 frames with input of 9.
+    assert!((s.active_share - 7.0 / 9.0).abs() < 1e-12, "{s:?}");
+    assert!((s.combined_share - 2.0 / 7.0).abs() < 1e-12, "{s:?}");
+    assert!((s.turn_in_place_share - 2.0 / 7.0).abs() < 1e-12, "{s:?}");
+    // 50 + 50 + 0 + 2.5 + 0 + 15 + 0 over 7 (the 0.05 counts in the speed, not as given).
+    assert!((s.mean_speed_px_s - 117.5 / 7.0).abs() < 1e-9, "{s:?}");
+    // First close: 5 and 1 frames in, median 3 frames.
+    assert!(
+        (s.first_close_s.unwrap() - 3.0 / 30.0).abs() < 1e-12,
+        "{s:?}"
+    );
+    // Of 3 closing frames, one translates.
+    assert!(
+        (s.close_while_moving_share - 1.0 / 3.0).abs() < 1e-12,
+        "{s:?}"
+    );
+    // No closing at all: no timing.
+    let still = [DataFile {
+        path: "still.csv".into(),
+        sequences: vec![Sequence {
+            first_line: 2,
+            rows: vec![frame([1.0, 0.0, 0.0, 0.0])],
+        }],
+    }];
+    assert_eq!(motion_statistics(&still).first_close_s, None);
+}
+
+#[test]
+fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result() {
+    let dir = scratch_dir("eval-record");
+    let mut options = short_eval(&[3], &["expert"]);
+    options.record = Some(dir.clone());
+    let specs = adof::eval::episode_specs(&options).unwrap();
+    let settings = |record_frames| RunSettings {
+        threads: 1,
+        batch: 64,
+        record_frames,
+    };
+    let plain = adof::eval::run_specs(&specs, settings(false), false)
+        .unwrap()
+        .results;
+    let recorded = adof::eval::run_specs(&specs, settings(true), false)
+        .unwrap()
+        .results;
+    for (a, b) in plain.iter().zip(&recorded) {
+        assert!(a.frames.is_empty());
+        let without_frames = adof_eval::EpisodeResult {
+            frames: Vec::new(),
+            ..b.clone()
+        };
+        assert_eq!(*a, without_frames, "recording changed a result");
+    }
+    adof::eval::write_frames(&dir, &options.scene, &recorded).unwrap();
+    let mut files = 0;
+    for result in &recorded {
+        let path = dir.join(format!("square-option3-expert-seed{}.csv", result.seed));
+        let sequences = read_file(&path).unwrap();
+        assert_eq!(sequences.len(), 1, "{}", path.display());
+        let rows = &sequences[0].rows;
+        // One row per step after the first.
+        let steps = (result.time_s * 30.0).round() as usize;
+        assert_eq!(rows.len(), steps - 1, "{}", path.display());
+        assert!(rows.iter().any(|r| r.command.iter().any(|&v| v != 0.0)));
+        // The goal lies where the scene puts it: inside the canvas, relative to the gripper.
+        assert!(
+            rows.iter()
+                .all(|r| r.target[0].abs() < 800.0 && r.target[1].abs() < 800.0)
+        );
+        files += 1;
+    }
+    assert_eq!(files, 2);
+    let reports = adof::motion::motion_reports(std::slice::from_ref(&dir)).unwrap();
+    let total: usize = recorded.iter().map(|r| r.frames.len()).sum();
+    assert_eq!(reports[0].statistics.frames, total);
+    assert!(reports[0].statistics.active_share > 0.5);
+    assert!(adof::motion::motion_reports(&[dir.join("missing")]).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
