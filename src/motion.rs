@@ -53,10 +53,10 @@ pub fn run_motion(options: &MotionOptions) -> Result<(), String> {
         return crate::print_json(&reports);
     }
     println!(
-        "a component counts as given above {ACTIVE_COMPONENT}; shares of frames with input unless said"
+        "a component counts as given above {ACTIVE_COMPONENT}; shares of frames with input, but `input` and `fingers` (any finger command) of all frames"
     );
     println!(
-        "{:<44} {:>5} {:>6} {:>8} {:>7} {:>9} {:>8} {:>9} {:>11} {:>12}",
+        "{:<44} {:>5} {:>6} {:>8} {:>7} {:>9} {:>8} {:>9} {:>11} {:>12} {:>8}",
         "set",
         "files",
         "runs",
@@ -66,12 +66,13 @@ pub fn run_motion(options: &MotionOptions) -> Result<(), String> {
         "turning",
         "px/s",
         "1st close s",
-        "close moving"
+        "close moving",
+        "fingers"
     );
     for report in &reports {
         let s = &report.statistics;
         println!(
-            "{:<44} {:>5} {:>6} {:>8} {:>6.1}% {:>8.1}% {:>7.1}% {:>9.1} {:>11} {:>11.1}%",
+            "{:<44} {:>5} {:>6} {:>8} {:>6.1}% {:>8.1}% {:>7.1}% {:>9.1} {:>11} {:>11.1}% {:>7.1}%",
             report.path.display().to_string(),
             s.files,
             s.runs,
@@ -81,7 +82,8 @@ pub fn run_motion(options: &MotionOptions) -> Result<(), String> {
             100.0 * s.turn_in_place_share,
             s.mean_speed_px_s,
             s.first_close_s.map_or("-".into(), |t| format!("{t:.1}")),
-            100.0 * s.close_while_moving_share
+            100.0 * s.close_while_moving_share,
+            100.0 * s.finger_command_share
         );
     }
     Ok(())

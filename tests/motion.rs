@@ -61,6 +61,8 @@ fn motion_statistics_count_combined_turning_speed_and_grasp_timing() {
         (s.close_while_moving_share - 1.0 / 3.0).abs() < 1e-12,
         "{s:?}"
     );
+    // 3 of 9 frames command the fingers at all.
+    assert!((s.finger_command_share - 3.0 / 9.0).abs() < 1e-12, "{s:?}");
     // No closing at all: no timing.
     let still = [DataFile {
         path: "still.csv".into(),

@@ -36,6 +36,9 @@ pub struct MotionStatistics {
     pub first_close_s: Option<f64>,
     /// Of the frames that close the fingers, the share that translate at the same time.
     pub close_while_moving_share: f64,
+    /// Share of all frames whose finger command is not exactly zero (under the original
+    /// label weighting, 5000 on the fingers, any such frame's label is nearly pure grasp).
+    pub finger_command_share: f64,
 }
 
 /// The motion statistics of `files`, each file's runs timed by its own frame time
@@ -43,7 +46,7 @@ pub struct MotionStatistics {
 pub fn motion_statistics(files: &[DataFile]) -> MotionStatistics {
     let given = |v: f64| v.abs() > ACTIVE_COMPONENT;
     let (mut runs, mut frames, mut active, mut combined, mut turning) = (0, 0, 0, 0, 0);
-    let (mut speed_sum, mut closing, mut closing_moving) = (0.0, 0, 0);
+    let (mut speed_sum, mut closing, mut closing_moving, mut fingers) = (0.0, 0, 0, 0);
     let mut first_close = Vec::new();
     for file in files {
         let frame_s = estimate_frame_time(&file.sequences).unwrap_or(NOMINAL_FRAME_S);
@@ -59,6 +62,7 @@ pub fn motion_statistics(files: &[DataFile]) -> MotionStatistics {
             }
             for row in &sequence.rows {
                 let [forward, sideways, rotation, grasp] = row.command;
+                fingers += usize::from(grasp != 0.0);
                 let components = row.command.iter().filter(|&&v| given(v)).count();
                 if components == 0 {
                     continue;
@@ -86,6 +90,7 @@ pub fn motion_statistics(files: &[DataFile]) -> MotionStatistics {
         mean_speed_px_s: speed_sum / active.max(1) as f64,
         first_close_s: median(&first_close),
         close_while_moving_share: share(closing_moving, closing),
+        finger_command_share: share(fingers, frames),
     }
 }
 
