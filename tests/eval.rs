@@ -192,6 +192,39 @@ fn t_distribution_and_paired_test_match_published_values() {
     assert!((low - 1.036_757).abs() < 1e-5 && (high - 4.963_243).abs() < 1e-5);
 }
 
+#[test]
+fn small_p_values_keep_their_digits() {
+    use adof_eval::stats::{t_cdf, t_sf};
+    // Closed forms without cancellation: with 1 df (Cauchy) P(T > t) = atan(1 / t) / pi;
+    // with 2 df, P(T > t) = 1 / (t^2 + 2 + t sqrt(t^2 + 2)).
+    for t in [1e3, 1e6, 1e11] {
+        let cauchy = (1.0f64 / t).atan() / std::f64::consts::PI;
+        let two = 1.0 / (t * t + 2.0 + t * (t * t + 2.0).sqrt());
+        assert!(
+            (t_sf(t, 1.0) / cauchy - 1.0).abs() < 1e-6,
+            "t {t}: {}",
+            t_sf(t, 1.0)
+        );
+        assert!(
+            (t_sf(t, 2.0) / two - 1.0).abs() < 1e-6,
+            "t {t}: {}",
+            t_sf(t, 2.0)
+        );
+        assert!((t_cdf(-t, 1.0) / cauchy - 1.0).abs() < 1e-6);
+    }
+    assert!(t_sf(1e11, 1.0) < 1e-10 && t_sf(1e11, 1.0) > 0.0);
+    // A paired test whose p is far below 1e-10: 100 differences of 10 +- 1 (t about 100).
+    let b: Vec<f64> = (0..100).map(f64::from).collect();
+    let a: Vec<f64> = b
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v + 10.0 + if i % 2 == 0 { 1.0 } else { -1.0 })
+        .collect();
+    let test = adof_eval::stats::paired_t_test(&a, &b).unwrap();
+    assert!(test.p > 0.0 && test.p < 1e-10, "{test:?}");
+    assert!((test.p - 2.0 * t_sf(test.t, 99.0)).abs() < 1e-300);
+}
+
 proptest::proptest! {
     #[test]
     fn t_quantile_inverts_the_cdf(p in 0.01f64..0.99, df in 1.0f64..200.0) {
