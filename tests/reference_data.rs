@@ -27,3 +27,39 @@ fn missing_file_is_an_error_naming_it() {
     let error = read_file(&fixture("nope.csv")).unwrap_err();
     assert!(error.to_string().contains("nope.csv"), "{error}");
 }
+
+#[test]
+fn folders_are_walked_recursively_for_csv_files_sorted_by_path() {
+    use adof_core::reference_data::csv_files;
+    let root = crate::common::scratch_dir("csv-walk");
+    for name in [
+        "b.csv",
+        "a/x.CSV",
+        "a/deep/y.csv",
+        "a-c.csv",
+        "notes.txt",
+        "a/z.json",
+    ] {
+        let path = root.join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, "").unwrap();
+    }
+    let found: Vec<String> = csv_files(&root)
+        .unwrap()
+        .iter()
+        .map(|p| p.strip_prefix(&root).unwrap().display().to_string())
+        .collect();
+    // Sorted component by component (a folder's files before a sibling named `a-c.csv`).
+    assert_eq!(found, ["a/deep/y.csv", "a/x.CSV", "a-c.csv", "b.csv"]);
+    assert_eq!(
+        csv_files(&root.join("b.csv")).unwrap(),
+        [root.join("b.csv")]
+    );
+    let missing = csv_files(&root.join("none")).unwrap_err();
+    assert!(missing.to_string().contains("none"), "{missing}");
+    assert!(
+        missing.to_string().contains("cannot read folder"),
+        "{missing}"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}

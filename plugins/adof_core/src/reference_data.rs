@@ -179,21 +179,20 @@ pub fn csv_files(path: &Path) -> Result<Vec<PathBuf>, DataError> {
     if path.is_file() {
         return Ok(vec![path.to_path_buf()]);
     }
-    let entries = std::fs::read_dir(path).map_err(|e| error(format!("cannot read folder: {e}")))?;
     let mut files = Vec::new();
-    for entry in entries {
-        let entry = entry
-            .map_err(|e| error(format!("cannot read folder: {e}")))?
-            .path();
-        if entry.is_dir() {
-            files.extend(csv_files(&entry)?);
-        } else if entry
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    for entry in walkdir::WalkDir::new(path).follow_links(true) {
+        // walkdir's error names the entry it could not read.
+        let entry = entry.map_err(|e| error(format!("cannot read folder: {e}")))?;
+        if entry.file_type().is_file()
+            && entry
+                .path()
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
         {
-            files.push(entry);
+            files.push(entry.into_path());
         }
     }
+    // Sorted by path, component by component, as before the walk was walkdir's.
     files.sort();
     Ok(files)
 }
