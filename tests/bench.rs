@@ -54,7 +54,7 @@ fn sim_bench_reports_consistent_figures() {
 #[test]
 fn eval_bench_and_eval_report_the_runners_throughput() {
     let report = adof::bench::measure_eval(&adof::bench::EvalBenchOptions {
-        scene: "square".into(),
+        scene: adof::eval::SceneChoice::Square,
         options: vec![2, 4],
         episodes: 2,
         time_limit: 2.0,
@@ -79,7 +79,7 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
 
     let dir = scratch_dir("eval-throughput");
     adof::eval::run_eval(&adof::eval::EvalOptions {
-        scene: "square".into(),
+        scene: adof::eval::SceneChoice::Square,
         options: vec![2],
         users: vec!["expert".into()],
         episodes: 3,

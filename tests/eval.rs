@@ -237,7 +237,7 @@ proptest::proptest! {
 /// MLP models, one thread.
 pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
     adof::eval::EvalOptions {
-        scene: "square".into(),
+        scene: adof::eval::SceneChoice::Square,
         options: options.to_vec(),
         users: users.iter().map(|u| u.to_string()).collect(),
         episodes: 2,
@@ -313,19 +313,31 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     for key in ["mean_diff_s", "sd_diff_s", "t", "df", "p"] {
         assert!(paired.get(key).is_some(), "paired.{key}");
     }
+    // Choices are checked as the command line is read, naming what is allowed.
+    use clap::Parser;
+    let moon = adof::cli::Cli::try_parse_from(["adof", "eval", "--scene", "moon"]).unwrap_err();
+    let text = moon.to_string();
     assert!(
-        adof::eval::episode_specs(&adof::eval::EvalOptions {
-            scene: "moon".into(),
-            ..options
-        })
-        .is_err()
+        text.contains("moon") && text.contains("square") && text.contains("spikes"),
+        "{text}"
     );
+    let rule =
+        adof::cli::Cli::try_parse_from(["adof", "eval", "--completion", "never"]).unwrap_err();
+    assert!(rule.to_string().contains("both-at-once"), "{rule}");
+    let parsed = adof::cli::Cli::try_parse_from(["adof", "eval", "--scene", "spikes"]).unwrap();
+    assert!(matches!(
+        parsed.command,
+        Some(adof::cli::Command::Eval(adof::eval::EvalOptions {
+            scene: adof::eval::SceneChoice::Spikes,
+            ..
+        }))
+    ));
 }
 
 #[test]
 fn shards_merge_into_the_report_of_the_whole_run() {
     let options = adof::eval::EvalOptions {
-        scene: "square".into(),
+        scene: adof::eval::SceneChoice::Square,
         options: vec![2, 4],
         users: vec!["expert".into()],
         episodes: 3,

@@ -99,7 +99,7 @@ fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result
         };
         assert_eq!(*a, without_frames, "recording changed a result");
     }
-    adof::eval::write_frames(&dir, &options.scene, &recorded).unwrap();
+    adof::eval::write_frames(&dir, options.scene, &recorded).unwrap();
     let mut files = 0;
     for result in &recorded {
         let path = dir.join(format!("square-option3-expert-seed{}.csv", result.seed));

@@ -8,14 +8,14 @@ use serde::Serialize;
 use adof_eval::RunSettings;
 
 use crate::bench::{SimBenchOptions, measure_sim};
-use crate::eval::{EvalOptions, Throughput, episode_specs, run_specs};
+use crate::eval::{EvalOptions, SceneChoice, Throughput, episode_specs, run_specs};
 
 /// Options of `adof bench eval`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct EvalBenchOptions {
-    /// `square` or `spikes`.
-    #[arg(long, default_value = "square")]
-    pub scene: String,
+    /// The scene.
+    #[arg(long, value_enum, default_value_t = SceneChoice::Square)]
+    pub scene: SceneChoice,
     /// Control options, e.g. `2,4`.
     #[arg(long, value_delimiter = ',', default_value = "2,4")]
     pub options: Vec<u8>,
@@ -60,7 +60,7 @@ pub struct EvalBenchReport {
 /// Runs the baseline and the runner.
 pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, String> {
     let eval = EvalOptions {
-        scene: options.scene.clone(),
+        scene: options.scene,
         options: options.options.clone(),
         users: vec!["expert".into()],
         episodes: options.episodes,

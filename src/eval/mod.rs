@@ -27,12 +27,46 @@ pub use report::{
     print_summary, read_csv, summarize, write_csv,
 };
 
+/// The scene an evaluation runs (`--scene`; `run.json` holds its name).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SceneChoice {
+    /// Two boxes without spikes.
+    Square,
+    /// Each box with a spike on one side (graspable from the other).
+    Spikes,
+}
+
+impl SceneChoice {
+    /// Whether its boxes carry spikes.
+    pub fn spikes(self) -> bool {
+        self == Self::Spikes
+    }
+
+    /// Its name on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Square => "square",
+            Self::Spikes => "spikes",
+        }
+    }
+}
+
+impl std::fmt::Display for SceneChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The completion rules' names, as `--completion` takes them.
+const COMPLETIONS: [&str; 2] = ["each-delivered", "both-at-once"];
+
 /// Options of `adof eval`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct EvalOptions {
-    /// `square` or `spikes`.
-    #[arg(long, default_value = "square")]
-    pub scene: String,
+    /// The scene.
+    #[arg(long, value_enum, default_value_t = SceneChoice::Square)]
+    pub scene: SceneChoice,
     /// Control options to compare, e.g. `2,4`.
     #[arg(long, value_delimiter = ',', default_value = "2,4")]
     pub options: Vec<u8>,
@@ -61,7 +95,7 @@ pub struct EvalOptions {
     pub model: String,
     /// What completes a run: `each-delivered` (each box brought to the goal once) or
     /// `both-at-once` (both boxes on the goal together).
-    #[arg(long, default_value = "each-delivered")]
+    #[arg(long, default_value = "each-delivered", value_parser = clap::builder::PossibleValuesParser::new(COMPLETIONS))]
     pub completion: String,
     /// Run only the episodes `I`, `I + N`, `I + 2N`, ... of the full list (`I/N`, I from 0),
     /// for runs spread over several machines; join the folders with `adof eval-merge`.
@@ -112,8 +146,8 @@ pub fn parse_shard(text: &str) -> Result<Shard, String> {
 /// What a run was (written as `run.json`, so shards can be checked when merged).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
-    /// `square` or `spikes`.
-    pub scene: String,
+    /// The scene.
+    pub scene: SceneChoice,
     /// The options compared.
     pub options: Vec<u8>,
     /// The user presets.
@@ -136,7 +170,7 @@ impl RunInfo {
     /// The run `options` describe.
     pub fn of(options: &EvalOptions) -> Self {
         Self {
-            scene: options.scene.clone(),
+            scene: options.scene,
             options: options.options.clone(),
             users: options.users.clone(),
             episodes: options.episodes,
@@ -151,11 +185,7 @@ impl RunInfo {
 
 /// The episodes `options` asks for, in a fixed order (only its shard's, with `--shard`).
 pub fn episode_specs(options: &EvalOptions) -> Result<Vec<EpisodeSpec>, String> {
-    let spikes = match options.scene.as_str() {
-        "square" => false,
-        "spikes" => true,
-        other => return Err(format!("unknown scene `{other}` (square or spikes)")),
-    };
+    let spikes = options.scene.spikes();
     let completion = Completion::from_name(&options.completion).ok_or(format!(
         "unknown completion `{}` (each-delivered or both-at-once)",
         options.completion
@@ -279,7 +309,11 @@ pub fn write_outputs(
 
 /// Writes each result's frames to `dir` as a reference CSV file,
 /// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
-pub fn write_frames(dir: &Path, scene: &str, results: &[EpisodeResult]) -> Result<(), String> {
+pub fn write_frames(
+    dir: &Path,
+    scene: SceneChoice,
+    results: &[EpisodeResult],
+) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     for result in results {
         let name = format!(
@@ -314,7 +348,7 @@ pub fn run_eval(options: &EvalOptions) -> Result<(), String> {
     };
     let run = run_specs(&specs, settings, !options.json)?;
     if let Some(dir) = &options.record {
-        write_frames(dir, &options.scene, &run.results)?;
+        write_frames(dir, options.scene, &run.results)?;
     }
     let mut summary = summarize(&run.results);
     summary.throughput = Some(run.throughput());
