@@ -151,28 +151,8 @@ fn arrow_user_episodes_do_not_depend_on_the_thread_count() {
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 4 * 2 * 2);
     assert!(specs.iter().all(|s| s.user.reads_arrows));
-    let one = adof::eval::run_specs(
-        &specs,
-        adof_eval::RunSettings {
-            threads: 1,
-            batch: 64,
-            record_frames: false,
-        },
-        false,
-    )
-    .unwrap()
-    .results;
-    let two = adof::eval::run_specs(
-        &specs,
-        adof_eval::RunSettings {
-            threads: 2,
-            batch: 7,
-            record_frames: false,
-        },
-        false,
-    )
-    .unwrap()
-    .results;
+    let one = crate::eval::run_on(&specs, 1, 64);
+    let two = crate::eval::run_on(&specs, 2, 7);
     assert_eq!(one, two);
     // The users pressed and moved in most episodes (8 s: some wait for a mode switch).
     let moved = one.iter().filter(|r| r.path_length_px > 0.0).count();

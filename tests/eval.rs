@@ -233,6 +233,22 @@ proptest::proptest! {
     }
 }
 
+/// The results of `specs` run on `threads` threads, `batch` per app, frames not kept.
+pub fn run_on(
+    specs: &[adof_eval::EpisodeSpec],
+    threads: usize,
+    batch: usize,
+) -> Vec<adof_eval::EpisodeResult> {
+    let settings = adof_eval::RunSettings {
+        threads,
+        batch,
+        record_frames: false,
+    };
+    adof::eval::run_specs(specs, settings, false)
+        .unwrap()
+        .results
+}
+
 /// An `adof eval` run of 2 episodes per option and user from seed 5, 8 s each, on the
 /// MLP models, one thread.
 pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
@@ -259,28 +275,8 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let options = short_eval(&[2, 3, 4], &["expert", "novice"]);
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 3 * 2 * 2);
-    let one = adof::eval::run_specs(
-        &specs,
-        adof_eval::RunSettings {
-            threads: 1,
-            batch: 64,
-            record_frames: false,
-        },
-        false,
-    )
-    .unwrap()
-    .results;
-    let two = adof::eval::run_specs(
-        &specs,
-        adof_eval::RunSettings {
-            threads: 2,
-            batch: 64,
-            record_frames: false,
-        },
-        false,
-    )
-    .unwrap()
-    .results;
+    let one = run_on(&specs, 1, 64);
+    let two = run_on(&specs, 2, 64);
     assert_eq!(one, two);
     // The users moved, and the adaptive option used the model (no panic, real rows).
     assert!(
@@ -358,17 +354,7 @@ fn shards_merge_into_the_report_of_the_whole_run() {
             shard,
             ..options.clone()
         };
-        let results = adof::eval::run_specs(
-            &adof::eval::episode_specs(&options).unwrap(),
-            adof_eval::RunSettings {
-                threads: 1,
-                batch: 64,
-                record_frames: false,
-            },
-            false,
-        )
-        .unwrap()
-        .results;
+        let results = run_on(&adof::eval::episode_specs(&options).unwrap(), 1, 64);
         let dir = root.join(name);
         let summary = adof::eval::summarize(&results);
         adof::eval::write_outputs(&dir, &adof::eval::RunInfo::of(&options), &results, &summary)
