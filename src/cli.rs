@@ -88,6 +88,7 @@ pub enum DofsCommand {
 #[cfg(feature = "window")]
 fn run_demo(options: crate::demo::DemoOptions) -> Result<(), String> {
     use bevy::prelude::*;
+    crate::display::require_display("the demo")?;
     let exit = App::new()
         .add_plugins(crate::demo::DemoPlugin {
             options,

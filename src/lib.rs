@@ -7,6 +7,8 @@ pub mod cli;
 pub mod crossval;
 #[cfg(feature = "window")]
 pub mod demo;
+#[cfg(feature = "window")]
+pub mod display;
 pub mod dofs;
 pub mod eval;
 pub mod motion;

@@ -66,6 +66,7 @@ fn replay_in_window(
     tolerance: ReplayTolerance,
 ) -> Result<adof_record::ReplayReport, String> {
     use adof_record::{ReplayPlugin, ReplayReport};
+    crate::display::require_display("the windowed replay")?;
     use bevy::prelude::*;
 
     let step_hz = adof_sim::constants::DEFAULT_STEP_HZ;

@@ -297,3 +297,25 @@ fn exit_after_takes_only_a_time_a_window_can_wait() {
         assert!(error.contains("--exit-after"), "{bad}: {error}");
     }
 }
+
+#[test]
+fn a_missing_display_is_a_clear_error_before_the_window_opens() {
+    use adof::display::check_display;
+    use std::ffi::OsString;
+    let none = check_display("the demo", |_| None).unwrap_err();
+    for needed in [
+        "the demo",
+        "DISPLAY",
+        "WAYLAND_DISPLAY",
+        "xvfb-run",
+        "--headless",
+    ] {
+        assert!(none.contains(needed), "{needed}: {none}");
+    }
+    // An empty variable is no display either.
+    assert!(check_display("the demo", |_| Some(OsString::new())).is_err());
+    for name in adof::display::DISPLAY_VARIABLES {
+        let only = |asked: &str| (asked == name).then(|| OsString::from(":99"));
+        assert!(check_display("the demo", only).is_ok(), "{name}");
+    }
+}

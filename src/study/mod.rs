@@ -143,6 +143,11 @@ fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String
 
 /// Runs `adof study`.
 pub fn run_study(options: &StudyOptions) -> Result<(), String> {
+    // Before the participant's folder is made: a windowed study without a display ends here.
+    #[cfg(feature = "window")]
+    if !options.headless {
+        crate::display::require_display("the windowed study")?;
+    }
     let (study, settings, notices) = prepare(options)?;
     for notice in &notices {
         eprintln!("adof: {notice}");
