@@ -71,15 +71,32 @@ pub const MAX_EXIT_AFTER_S: f64 = 1e7;
 
 /// A number of seconds for `--exit-after`: finite, from 0 to [`MAX_EXIT_AFTER_S`].
 pub fn parse_seconds(text: &str) -> Result<f64, String> {
+    seconds_within(text, 0.0, MAX_EXIT_AFTER_S, "a time to wait")
+}
+
+/// The longest `--time-limit` of an episode, scene seconds (about 11 days; beyond, a stuck
+/// episode would hold its worker for good).
+pub const MAX_TIME_LIMIT_S: f64 = 1e6;
+
+/// An episode's `--time-limit`: finite, above 0 and at most [`MAX_TIME_LIMIT_S`].
+pub fn parse_time_limit(text: &str) -> Result<f64, String> {
+    let seconds = seconds_within(text, 0.0, MAX_TIME_LIMIT_S, "an episode's time limit")?;
+    if seconds > 0.0 {
+        Ok(seconds)
+    } else {
+        Err(format!("{text} s is not an episode's time limit (above 0)"))
+    }
+}
+
+/// `text` as seconds from `low` to `high` (finite); the error names `what` it is for.
+fn seconds_within(text: &str, low: f64, high: f64, what: &str) -> Result<f64, String> {
     let seconds: f64 = text
         .parse()
         .map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    if seconds.is_finite() && (0.0..=MAX_EXIT_AFTER_S).contains(&seconds) {
+    if seconds.is_finite() && (low..=high).contains(&seconds) {
         Ok(seconds)
     } else {
-        Err(format!(
-            "{text} s is not a time to wait (0 to {MAX_EXIT_AFTER_S} s)"
-        ))
+        Err(format!("{text} s is not {what} ({low} to {high} s)"))
     }
 }
 

@@ -320,6 +320,16 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let rule =
         adof::cli::Cli::try_parse_from(["adof", "eval", "--completion", "never"]).unwrap_err();
     assert!(rule.to_string().contains("both-at-once"), "{rule}");
+    for limit in ["0", "-5", "NaN", "inf", "1e300", "soon"] {
+        let argument = format!("--time-limit={limit}");
+        let error = adof::cli::Cli::try_parse_from(["adof", "eval", argument.as_str()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains(limit) && error.contains("time-limit"),
+            "{error}"
+        );
+    }
     let parsed = adof::cli::Cli::try_parse_from(["adof", "eval", "--scene", "spikes"]).unwrap();
     assert!(matches!(
         parsed.command,

@@ -22,8 +22,8 @@ pub struct EvalBenchOptions {
     /// Episodes per option (seeds 1, 2, ...).
     #[arg(long, default_value_t = 100)]
     pub episodes: u64,
-    /// Scene seconds before an episode counts as failed.
-    #[arg(long, default_value_t = 300.0)]
+    /// Scene seconds before an episode counts as failed (above 0, at most 1e6).
+    #[arg(long, default_value_t = 300.0, value_parser = crate::parse_time_limit)]
     pub time_limit: f64,
     /// The adaptive options' DoF source (as `adof eval --model`).
     #[arg(long, default_value = "cnn")]

@@ -79,8 +79,8 @@ pub struct EvalOptions {
     /// The first seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Scene seconds before an episode counts as failed.
-    #[arg(long, default_value_t = 120.0)]
+    /// Scene seconds before an episode counts as failed (above 0, at most 1e6).
+    #[arg(long, default_value_t = 120.0, value_parser = crate::parse_time_limit)]
     pub time_limit: f64,
     /// Worker threads (0: all cores).
     #[arg(long, default_value_t = 0)]
