@@ -322,8 +322,7 @@ pub fn write_frames(
         );
         let mut text = adof_core::reference_data::COLUMNS.join(",") + "\n";
         for row in &result.frames {
-            let fields: Vec<String> = row.iter().map(f32::to_string).collect();
-            text += &fields.join(",");
+            text += &adof_core::reference_data::csv_line(row);
             text.push('\n');
         }
         let path = dir.join(name);

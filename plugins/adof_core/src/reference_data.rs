@@ -24,6 +24,13 @@ pub const COLUMNS: [&str; 12] = [
     "box2Rot",
 ];
 
+/// One frame's line in the reference format: its 12 values, comma-separated, in
+/// [`COLUMNS`] order (what the study's recorder and `adof eval --record` write).
+pub fn csv_line(values: &[f32; 12]) -> String {
+    let fields: Vec<String> = values.iter().map(f32::to_string).collect();
+    fields.join(",")
+}
+
 /// One frame: the user's command on the four cardinal DoFs and the poses of goal and boxes
 /// relative to the gripper (pixels, gripper frame; angles in radians).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

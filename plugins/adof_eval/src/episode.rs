@@ -147,11 +147,23 @@ pub fn run_episodes(
             None => groups.push((key, vec![index])),
         }
     }
-    let groups: Vec<(Vec<usize>, Vec<EpisodeSpec>, AtomicUsize)> = groups
+    // Per group: its members, their specs, the queue of the next unclaimed one and the
+    // settings of its apps. On several threads an app takes at most a quarter of a
+    // thread's share at once (but not under 16, whose updates and batched passes cost
+    // little more per scene than 64's), so that the episodes still waiting near the end
+    // go to whichever thread is free.
+    let groups: Vec<(Vec<usize>, Vec<EpisodeSpec>, AtomicUsize, RunSettings)> = groups
         .into_iter()
         .map(|(_, members)| {
             let group_specs = members.iter().map(|&i| specs[i].clone()).collect();
-            (members, group_specs, AtomicUsize::new(0))
+            let batch = match threads {
+                1 => settings.batch,
+                _ => settings
+                    .batch
+                    .min(members.len().div_ceil(4 * threads).max(MIN_SHARED_BATCH)),
+            };
+            let app_settings = RunSettings { batch, ..settings };
+            (members, group_specs, AtomicUsize::new(0), app_settings)
         })
         .collect();
     let outcome = Mutex::new((
@@ -167,20 +179,9 @@ pub fn run_episodes(
     pool.scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|_| {
-                for (members, group_specs, queue) in &groups {
-                    // On several threads, at most a quarter of a worker's share at once
-                    // (but not under 16, whose updates and batched passes cost little
-                    // more per scene than 64's), so that the episodes still waiting near
-                    // the end go to whichever worker is free.
-                    let batch = match threads {
-                        1 => settings.batch,
-                        _ => settings
-                            .batch
-                            .min(members.len().div_ceil(4 * threads).max(MIN_SHARED_BATCH)),
-                    };
-                    let app_settings = RunSettings { batch, ..settings };
+                for (members, group_specs, queue, app_settings) in &groups {
                     let (finished, slice_stats) =
-                        run_lockstep_shared(group_specs, queue, app_settings, models, on_done);
+                        run_lockstep_shared(group_specs, queue, *app_settings, models, on_done);
                     let mut outcome = outcome.lock().unwrap_or_else(PoisonError::into_inner);
                     outcome.1 = outcome.1.combined(slice_stats);
                     for (index, result) in finished {

@@ -173,7 +173,8 @@ impl EpisodeTracker {
         self.success
     }
 
-    fn result(&self, spec: &EpisodeSpec, world: &World, gripper: Entity) -> EpisodeResult {
+    /// The episode's result (its recorded frames move into it).
+    fn result(&mut self, spec: &EpisodeSpec, world: &World, gripper: Entity) -> EpisodeResult {
         let step_s = world.resource::<Time<Fixed>>().timestep().as_secs_f64();
         let controller = world.get::<Controller>(gripper);
         let (idle_s, total_s) = controller.map_or((0.0, 0.0), |c| c.selector().idle_and_total_s());
@@ -188,11 +189,7 @@ impl EpisodeTracker {
             idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
             button_presses: self.presses,
             path_length_px: self.path_px,
-            frames: self
-                .frames
-                .as_ref()
-                .map(|f| f.rows.clone())
-                .unwrap_or_default(),
+            frames: self.frames.take().map_or_else(Vec::new, |f| f.rows),
             final_phase: world
                 .get::<SimulatedUser>(gripper)
                 .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
@@ -290,7 +287,7 @@ pub(crate) fn run_lockstep_shared(
     };
     let mut running: Vec<Running> = Vec::new();
     let mut stats = LockstepStatistics::default();
-    let finish = |app: &mut App, episode: &Running, finished: &mut Vec<(usize, _)>| {
+    let finish = |app: &mut App, mut episode: Running, finished: &mut Vec<(usize, _)>| {
         let spec = &specs[episode.index];
         let result = episode
             .tracker
@@ -332,7 +329,7 @@ pub(crate) fn run_lockstep_shared(
                 },
             };
             if episode.limit == 0 {
-                finish(&mut app, &episode, &mut finished);
+                finish(&mut app, episode, &mut finished);
             } else {
                 running.push(episode);
             }
@@ -348,7 +345,7 @@ pub(crate) fn run_lockstep_shared(
                 .tracker
                 .after_step(app.world(), episode.scene, &episode.parts);
             if done || episode.tracker.steps >= episode.limit {
-                finish(&mut app, &episode, &mut finished);
+                finish(&mut app, episode, &mut finished);
             } else {
                 still_running.push(episode);
             }

@@ -2,6 +2,7 @@
 //! row and a log line, the task's messages give event lines, failed writes are retried.
 
 use adof_control::{ControlSettings, Controller, DeviceInput};
+use adof_core::reference_data::csv_line;
 use adof_sim::frames::Pose2;
 use adof_sim::{
     BoxDelivered, BoxGrasped, BoxReleased, EpisodeComplete, GripperCommand, GripperState, InScene,
@@ -112,8 +113,7 @@ pub(crate) fn record_step(
         return Ok(());
     }
     let state = GripperState::from_world(command.0, poses[0], goal, [poses[3], poses[4]]);
-    let row: Vec<String> = state.to_row().iter().map(|v| v.to_string()).collect();
-    session.csv.push(&row.join(","));
+    session.csv.push(&csv_line(&state.to_row()));
     let step_s = fixed.timestep().as_secs_f64();
     let offered = controller.offered();
     let dofs = (0..offered.input_dofs())
