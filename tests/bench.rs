@@ -44,7 +44,15 @@ fn sim_bench_reports_consistent_figures() {
         json: true,
     });
     assert!(report.steps_per_s > 0.0 && report.raw_steps_per_s > 0.0);
-    assert!((report.ratio - report.steps_per_s / report.raw_steps_per_s).abs() < 1e-9);
+    // The counted steps are steps the scenes really took: the app's fixed clock advanced
+    // by as many steps per scene.
+    let fixed_steps = report.plugin_scene_s * adof_sim::constants::DEFAULT_STEP_HZ;
+    assert!(report.plugin_steps > 0);
+    assert_eq!(
+        report.plugin_steps,
+        fixed_steps.round() as u64 * 2,
+        "{report:?}"
+    );
     let json = serde_json::to_value(&report).unwrap();
     for key in ["steps_per_s", "raw_steps_per_s", "ratio"] {
         assert!(json[key].is_f64(), "missing {key} in {json}");
@@ -68,7 +76,6 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
     let one = &report.one_thread;
     assert_eq!((one.episodes, one.threads, one.batch), (4, 1, 3));
     assert!(one.scene_steps_per_s > 0.0 && report.sim_steps_per_s > 0.0);
-    assert!((report.ratio - one.scene_steps_per_s / report.sim_steps_per_s).abs() < 1e-9);
     // Option 4's episodes asked the model: two folders read once, batched passes run.
     assert_eq!(one.model_loads, 2);
     assert!(
@@ -105,5 +112,12 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
         "{summary}"
     );
     assert!(throughput["wall_s"].as_f64().unwrap() > 0.0);
+    // The steps behind steps per second are the episodes' own: each ran its time in steps.
+    let results = adof::eval::read_csv(&dir.join("episodes.csv")).unwrap();
+    let steps: f64 = results
+        .iter()
+        .map(|r| (r.time_s * adof_sim::constants::DEFAULT_STEP_HZ).round())
+        .sum();
+    assert_eq!(throughput["scene_steps"].as_f64(), Some(steps), "{summary}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -264,9 +264,19 @@ fn keep_index_policy_applies_new_dofs_during_input() {
         .insert(DofSourceSlot(Box::new(ManualSource(inbox.clone()))));
     set_input(&mut app, &parts, |i| i.dof_buttons = [1.0, 0.0]);
     step(&mut app, 2);
-    *inbox.lock().unwrap() = Some(skewed_set());
+    let new = skewed_set();
+    *inbox.lock().unwrap() = Some(new.clone());
     step(&mut app, 1);
-    assert_ne!(gripper_command(&app, &parts), [1.0, 0.0, 0.0, 0.0]);
+    // The held button now drives the new set's first DoF, not the old cardinal one.
+    let expected = as_command(new.dof(0).unwrap().iter().copied());
+    let command = gripper_command(&app, &parts);
+    assert!(
+        expected[1].abs() > 0.1,
+        "the new DoF is not cardinal: {expected:?}"
+    );
+    for (a, b) in command.iter().zip(&expected) {
+        assert!((a - b).abs() < 1e-6, "{command:?} vs {expected:?}");
+    }
 }
 
 #[test]

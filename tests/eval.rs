@@ -225,11 +225,28 @@ fn small_p_values_keep_their_digits() {
     assert!((test.p - 2.0 * t_sf(test.t, 99.0)).abs() < 1e-300);
 }
 
-proptest::proptest! {
-    #[test]
-    fn t_quantile_inverts_the_cdf(p in 0.01f64..0.99, df in 1.0f64..200.0) {
+#[test]
+fn t_quantiles_match_the_printed_tables() {
+    // Student's t critical values (two-sided 95 % and 99 %, one-sided 95 %), as printed in
+    // statistics tables to four decimals.
+    for (p, df, table) in [
+        (0.975, 1.0, 12.7062),
+        (0.975, 2.0, 4.3027),
+        (0.975, 5.0, 2.5706),
+        (0.975, 10.0, 2.2281),
+        (0.975, 30.0, 2.0423),
+        (0.975, 120.0, 1.9799),
+        (0.95, 10.0, 1.8125),
+        (0.995, 20.0, 2.8453),
+        (0.025, 10.0, -2.2281),
+    ] {
         let t = adof_eval::stats::t_quantile(p, df);
-        proptest::prop_assert!((adof_eval::stats::t_cdf(t, df) - p).abs() < 1e-9);
+        assert!(
+            (t - table).abs() < 6e-5,
+            "t({p}, {df}) = {t}, tables: {table}"
+        );
+        let back = adof_eval::stats::t_cdf(t, df);
+        assert!((back - p).abs() < 1e-9, "cdf({t}, {df}) = {back}");
     }
 }
 

@@ -20,5 +20,6 @@ mod replay;
 mod scene;
 mod shipped_models;
 mod study;
+mod tables;
 #[cfg(feature = "window")]
 mod vision;

@@ -63,3 +63,50 @@ fn folders_are_walked_recursively_for_csv_files_sorted_by_path() {
     );
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// The original study's files, where this checkout has them beside it.
+fn original_dataset() -> Option<std::path::PathBuf> {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/reference-2d");
+    path.is_dir().then_some(path)
+}
+
+/// A digest of everything the reader makes of the files (FNV-1a, stable across
+/// platforms): paths, sequence starts, every value's bits and the estimated finger closure.
+fn digest_of(
+    files: &[adof_core::reference_data::DataFile],
+    root: &std::path::Path,
+) -> (usize, usize, u64) {
+    let mut words: Vec<u32> = Vec::new();
+    let mut rows = 0;
+    for file in files {
+        let name = file.path.strip_prefix(root).unwrap().display().to_string();
+        words.extend(name.bytes().map(u32::from));
+        for sequence in &file.sequences {
+            words.push(sequence.first_line as u32);
+            for row in &sequence.rows {
+                rows += 1;
+                for value in row.to_array().iter().chain([&row.fingers]) {
+                    let bits = value.to_bits();
+                    words.extend([bits as u32, (bits >> 32) as u32]);
+                }
+            }
+        }
+    }
+    let hash = adof_sim::hash_floats(words.into_iter().map(f32::from_bits));
+    (files.len(), rows, hash)
+}
+
+#[test]
+fn the_original_files_read_as_pinned() {
+    let Some(root) = original_dataset() else {
+        eprintln!("skipped: ../shared/datasets/reference-2d is not beside this checkout");
+        return;
+    };
+    let files = adof_core::reference_data::read_paths(std::slice::from_ref(&root)).unwrap();
+    // Pinned with the hand-written reader the csv crate replaced (main at 771fe5a).
+    assert_eq!(
+        digest_of(&files, &root),
+        (123, 472_898, 14_346_134_503_084_504_902)
+    );
+}

@@ -57,16 +57,88 @@ fn shipped_models_decode_and_give_unit_trace_covariances() {
 }
 
 #[test]
-fn shipped_models_beat_the_uninformed_covariance_on_the_fixture() {
-    for (name, fixture_dir) in [("square-mlp", "square"), ("spikes-cnn", "spikes")] {
-        let model = TrainedModel::load(&shipped(name)).unwrap();
-        let rows = fixture_rows(fixture_dir);
-        let scores = adof::score::score_rows(&model, &rows).unwrap();
+fn shipped_models_beat_their_baselines_on_the_fixture() {
+    for (name, fixture_dir) in [
+        ("square-cnn", "square"),
+        ("square-mlp", "square"),
+        ("spikes-cnn", "spikes"),
+        ("spikes-mlp", "spikes"),
+    ] {
+        let report = adof::score::score_report(&adof::score::ScoreOptions {
+            model: shipped(name).display().to_string(),
+            data: vec![fixture(fixture_dir)],
+            held_out: false,
+            dead_zone: 0.0,
+            json: true,
+        })
+        .unwrap();
+        let (scores, baselines) = (report.scores, report.baselines.unwrap());
         assert!(scores.rows > 1000, "{name}: {scores:?}");
+        // On the same rows: a lower loss than the training set's static S, and more of
+        // each label offered than by the best fixed cardinal pair.
+        let best_static = baselines.static_root.unwrap_or(baselines.static_labels);
         assert!(
-            scores.loss < 4.0 && scores.c1 > 0.25 && scores.c2 > 0.5,
-            "{name}: {scores:?}"
+            scores.loss < best_static.loss && scores.c2 > baselines.cardinal.c2,
+            "{name}: {scores:?} against {baselines:?}"
         );
+    }
+}
+
+#[test]
+fn shipped_models_reproduce_the_readmes_held_out_figures() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/reference-2d");
+    if !data.is_dir() {
+        eprintln!("skipped: ../shared/datasets/reference-2d is not beside this checkout");
+        return;
+    }
+    // The README's table "Held-out figures of the shipped models": rows, L, C1, C2 as
+    // recorded, printed to three decimals.
+    for (name, folder, rows, figures) in [
+        (
+            "square-cnn",
+            "Dataset_square_boxes",
+            51_551,
+            [2.657, 0.739, 0.930],
+        ),
+        (
+            "square-mlp",
+            "Dataset_square_boxes",
+            51_551,
+            [2.380, 0.777, 0.954],
+        ),
+        (
+            "spikes-cnn",
+            "Dataset_boxes_with_poles",
+            21_449,
+            [3.089, 0.587, 0.816],
+        ),
+        (
+            "spikes-mlp",
+            "Dataset_boxes_with_poles",
+            21_449,
+            [2.780, 0.676, 0.868],
+        ),
+    ] {
+        let report = adof::score::score_report(&adof::score::ScoreOptions {
+            model: shipped(name).display().to_string(),
+            data: vec![data.join(folder)],
+            held_out: true,
+            dead_zone: 0.0,
+            json: true,
+        })
+        .unwrap();
+        let ours = report.scores;
+        assert_eq!(ours.rows, rows, "{name}");
+        for (what, value, printed) in [
+            ("L", ours.loss, figures[0]),
+            ("C1", ours.c1, figures[1]),
+            ("C2", ours.c2, figures[2]),
+        ] {
+            assert!(
+                (value - printed).abs() <= 5e-4 + 1e-9,
+                "{name}: {what} {value:.4}, the README prints {printed}"
+            );
+        }
     }
 }
 

@@ -48,12 +48,18 @@ pub struct SimBenchReport {
     pub us_per_step: f64,
     /// Microseconds per scene step of raw rapier2d.
     pub raw_us_per_step: f64,
+    /// Scene steps counted under the plugins while timed (all scenes).
+    pub plugin_steps: u64,
+    /// Scene seconds the plugins' fixed clock advanced while timed: `plugin_steps` must be
+    /// this many fixed steps for each scene, or the count does not measure real steps.
+    pub plugin_scene_s: f64,
 }
 
 /// Runs both sides for `options.seconds` each, on this thread.
 pub fn measure_sim(options: &SimBenchOptions) -> SimBenchReport {
     let budget = Duration::from_secs_f64(options.seconds.max(0.1));
-    let plugin_steps_per_s = measure_plugins(options, budget);
+    let plugins = measure_plugins(options, budget);
+    let plugin_steps_per_s = plugins.steps as f64 / plugins.wall_s;
     let raw_steps_per_s = measure_raw(options, budget);
     SimBenchReport {
         steps_per_s: plugin_steps_per_s,
@@ -63,14 +69,26 @@ pub fn measure_sim(options: &SimBenchOptions) -> SimBenchReport {
         steps_per_update: options.steps_per_update,
         us_per_step: 1e6 / plugin_steps_per_s,
         raw_us_per_step: 1e6 / raw_steps_per_s,
+        plugin_steps: plugins.steps,
+        plugin_scene_s: plugins.scene_s,
     }
+}
+
+/// What the plugins' side did while timed.
+struct PluginMeasurement {
+    /// Scene steps counted, all scenes.
+    steps: u64,
+    /// Wall-clock seconds.
+    wall_s: f64,
+    /// Scene seconds of the app's fixed clock.
+    scene_s: f64,
 }
 
 fn commander_seed(seed: u64, scene: usize) -> u64 {
     seed.wrapping_mul(1_000_003).wrapping_add(scene as u64)
 }
 
-fn measure_plugins(options: &SimBenchOptions, budget: Duration) -> f64 {
+fn measure_plugins(options: &SimBenchOptions, budget: Duration) -> PluginMeasurement {
     let plugin = SimPlugin {
         startup_scenes: options.scenes,
         seed: options.seed,
@@ -92,14 +110,19 @@ fn measure_plugins(options: &SimBenchOptions, budget: Duration) -> f64 {
     for _ in 0..5 {
         app.update();
     }
+    let scene_clock = |app: &App| app.world().resource::<Time<Fixed>>().elapsed_secs_f64();
+    let scene_start = scene_clock(&app);
     let start = Instant::now();
     let mut updates = 0u64;
     while start.elapsed() < budget {
         app.update();
         updates += 1;
     }
-    let steps = updates * u64::from(options.steps_per_update) * options.scenes as u64;
-    steps as f64 / start.elapsed().as_secs_f64()
+    PluginMeasurement {
+        steps: updates * u64::from(options.steps_per_update) * options.scenes as u64,
+        wall_s: start.elapsed().as_secs_f64(),
+        scene_s: scene_clock(&app) - scene_start,
+    }
 }
 
 fn measure_raw(options: &SimBenchOptions, budget: Duration) -> f64 {

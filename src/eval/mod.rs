@@ -245,6 +245,7 @@ impl EpisodeRun {
             episodes_per_minute: self.results.len() as f64 / self.wall_s.max(1e-9) * 60.0,
             threads: self.stats.threads,
             batch: self.batch,
+            scene_steps: self.stats.scene_steps,
             scene_steps_per_s: self.stats.scene_steps as f64 / self.wall_s.max(1e-9),
             model_loads: self.model_loads,
             forward_passes: self.stats.inference.batches,

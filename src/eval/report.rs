@@ -76,6 +76,8 @@ pub struct Throughput {
     /// Episodes stepped together per app at most (`--batch`; on several threads, apps
     /// take at most a quarter of a thread's share at once).
     pub batch: usize,
+    /// Scene (physics) steps run, all episodes: each episode's time over the step.
+    pub scene_steps: u64,
     /// Scene (physics) steps per wall-clock second, summed over threads.
     pub scene_steps_per_s: f64,
     /// Model folders read from disk.
@@ -224,49 +226,25 @@ pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
 /// The header of `episodes.csv`.
 pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase";
 
-/// Writes one CSV row per episode (numbers in full, so reading them back is exact).
+/// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
+/// quoted where it needs it).
 pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> Result<(), String> {
-    let mut text = format!("{CSV_HEADER}\n");
-    for r in results {
-        text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{}\n",
-            r.option,
-            r.user,
-            r.seed,
-            r.success,
-            r.time_s,
-            r.first_delivery_s.map_or(String::new(), |t| t.to_string()),
-            r.mode_switches,
-            r.idle_share,
-            r.button_presses,
-            r.path_length_px,
-            r.final_phase
-        ));
-    }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    crate::table::write_table(path, &episode_columns(), results)
+}
+
+/// The columns of [`CSV_HEADER`].
+fn episode_columns() -> Vec<&'static str> {
+    CSV_HEADER.split(',').collect()
 }
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
 pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
-    let columns: Vec<&str> = CSV_HEADER.split(',').collect();
-    crate::table::read_table(path, &columns, |row| {
-        Ok(EpisodeResult {
-            option: row.parse(0)?,
-            user: row.text(1).to_string(),
-            seed: row.parse(2)?,
-            success: row.parse(3)?,
-            time_s: row.parse(4)?,
-            first_delivery_s: match row.text(5) {
-                "" => None,
-                _ => Some(row.parse(5)?),
-            },
-            mode_switches: row.parse(6)?,
-            idle_share: row.parse(7)?,
-            button_presses: row.parse(8)?,
-            path_length_px: row.parse(9)?,
-            final_phase: row.text(10).to_string(),
-            frames: Vec::new(),
-        })
+    use crate::table::finite;
+    crate::table::read_table(path, &episode_columns(), &|row: &EpisodeResult| {
+        finite("time_s", row.time_s)?;
+        finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
+        finite("idle_share", row.idle_share)?;
+        finite("path_length_px", row.path_length_px)
     })
 }
 

@@ -339,8 +339,13 @@ fn watch_run(
         result.time_s,
         result.mode_switches
     );
-    study.runs_file.push(&result.to_csv());
-    study.error = study.runs_file.error().map(str::to_string);
+    match result.to_csv() {
+        Ok(line) => {
+            study.runs_file.push(&line);
+            study.error = study.runs_file.error().map(str::to_string);
+        }
+        Err(error) => study.error = Some(error),
+    }
     study.results.push(result);
     *input = DeviceInput::default();
     if let Some(recorder) = world.recorder.as_mut() {

@@ -51,19 +51,8 @@ pub struct RunResult {
 
 impl RunResult {
     /// The CSV row (full precision).
-    pub fn to_csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{}",
-            self.run,
-            self.block,
-            self.option,
-            self.spikes,
-            self.seed,
-            self.success,
-            self.time_s,
-            self.mode_switches,
-            self.idle_share
-        )
+    pub fn to_csv(&self) -> Result<String, String> {
+        crate::table::record_line(self)
     }
 }
 
@@ -135,17 +124,9 @@ pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
 
 /// Reads `runs.csv`; errors name the file, line and column.
 pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, String> {
-    crate::table::read_table(path, &RUN_COLUMNS, |row| {
-        Ok(RunResult {
-            run: row.parse(0)?,
-            block: row.parse(1)?,
-            option: row.parse(2)?,
-            spikes: row.parse(3)?,
-            seed: row.parse(4)?,
-            success: row.parse(5)?,
-            time_s: row.finite(6)?,
-            mode_switches: row.parse(7)?,
-            idle_share: row.finite(8)?,
-        })
+    use crate::table::finite;
+    crate::table::read_table(path, &RUN_COLUMNS, &|run: &RunResult| {
+        finite("time_s", run.time_s)?;
+        finite("idle_share", run.idle_share)
     })
 }

@@ -204,7 +204,25 @@ pub fn csv_files(path: &Path) -> Result<Vec<PathBuf>, DataError> {
     Ok(files)
 }
 
-/// Parses reference CSV `text`; `path` only names the source in errors.
+/// The 1-based line on which the CSV record at `position` in `text` starts. The `csv`
+/// crate gives a record the position its read began at, before any blank lines it skipped,
+/// so those lines are counted here.
+pub fn csv_record_line(text: &[u8], position: Option<&csv::Position>) -> usize {
+    let Some(position) = position else { return 0 };
+    let start = usize::try_from(position.byte()).unwrap_or(usize::MAX);
+    let skipped = text
+        .get(start..)
+        .unwrap_or_default()
+        .iter()
+        .take_while(|&&b| b == b'\n' || b == b'\r')
+        .filter(|&&b| b == b'\n')
+        .count();
+    position.line() as usize + skipped
+}
+
+/// Parses reference CSV `text`; `path` only names the source in errors. Fields are read
+/// by the `csv` crate (quotes honoured, spaces around a field trimmed); lines that are
+/// empty or only spaces are skipped.
 pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
     let error = |line: usize, column: Option<&'static str>, message: String| DataError {
         file: path.to_path_buf(),
@@ -212,31 +230,43 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
         column,
         message,
     };
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
-    let Some((_, header)) = lines.by_ref().find(|(_, l)| !l.trim().is_empty()) else {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records().filter_map(|record| {
+        let line = |position| csv_record_line(text.as_bytes(), position);
+        match record {
+            Ok(r) if r.len() == 1 && r[0].is_empty() => None,
+            Ok(r) => Some(Ok((line(r.position()), r))),
+            Err(e) => Some(Err(error(line(e.position()), None, e.to_string()))),
+        }
+    });
+    let Some(header) = records.next().transpose()? else {
         return Err(error(0, None, "empty file: no header row".into()));
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let (header_line, names) = header;
     // Some of the original files carry a placeholder header of column letters.
     const LETTERS: [&str; 12] = ["A", "B", "C", "D", "E", "F", "G", "H", "I", "J", "K", "L"];
-    let known = |expected: &[&str]| names.len() >= 12 && names[..12] == *expected;
+    let known =
+        |expected: &[&str]| names.len() >= 12 && names.iter().take(12).eq(expected.iter().copied());
     if !known(&COLUMNS) && !known(&LETTERS) {
+        let found: Vec<&str> = names.iter().collect();
         return Err(error(
-            1,
+            header_line,
             None,
             format!(
-                "header must start with {}, found {header:?}",
-                COLUMNS.join(",")
+                "header must start with {}, found {:?}",
+                COLUMNS.join(","),
+                found.join(",")
             ),
         ));
     }
     let mut sequences = Vec::new();
     let mut current = Sequence::default();
-    for (number, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+    for record in records {
+        let (number, fields) = record?;
         let extra_ok = fields.len() == COLUMNS.len() + 1 && fields[COLUMNS.len()].is_empty();
         if fields.len() != COLUMNS.len() && !extra_ok {
             return Err(error(
@@ -246,7 +276,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Vec<Sequence>, DataError> {
             ));
         }
         let mut values = [0.0; 12];
-        for (index, (value, field)) in values.iter_mut().zip(&fields).enumerate() {
+        for (index, (value, field)) in values.iter_mut().zip(fields.iter()).enumerate() {
             let column = Some(COLUMNS[index]);
             *value = field
                 .parse::<f64>()
@@ -319,6 +349,12 @@ mod tests {
         assert_eq!((short.line, short.column), (2, None));
         assert!(parse_str("").unwrap_err().message.contains("empty"));
         assert!(parse_str("a,b\n").unwrap_err().message.contains("header"));
+        // Blank and space-only lines are skipped but counted, CR LF line ends read.
+        let late = parse_str(&format!("{HEADER}\r\n\r\n   \n\n1,0,0,0,1,2,3,4,y,6,7,8\n"));
+        assert_eq!(late.unwrap_err().line, 5);
+        // Quoted fields are read as the csv crate reads them.
+        let quoted = format!("{HEADER}\n\"1\",0,0,0,\"2\",2,3,4,5,6,7,8\n");
+        assert_eq!(parse_str(&quoted).unwrap()[0].rows[0].target, [2.0, 2.0]);
         let letters = "A,B,C,D,E,F,G,H,I,J,K,L\n1,0,0,0,1,2,3,4,5,6,7,8\n";
         assert_eq!(parse_str(letters).unwrap()[0].rows[0].box2, [6.0, 7.0, 8.0]);
     }

@@ -1,0 +1,92 @@
+//! The CSV tables (`episodes.csv`, `runs.csv`): text fields quoted where they need it and
+//! read back exactly, bad rows named by file, line and column.
+
+use adof_eval::EpisodeResult;
+
+fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
+    EpisodeResult {
+        option: 4,
+        user: user.into(),
+        seed: 7,
+        success: true,
+        time_s,
+        first_delivery_s: Some(12.5),
+        mode_switches: 3,
+        idle_share: 0.25,
+        button_presses: 9,
+        path_length_px: 1e-7,
+        final_phase: final_phase.into(),
+        frames: Vec::new(),
+    }
+}
+
+#[test]
+fn text_with_commas_quotes_and_line_ends_reads_back_exactly() {
+    let dir = crate::common::scratch_dir("table-quoting");
+    let path = dir.join("episodes.csv");
+    let rows = vec![
+        episode("expert, tired", "Carry(\"box 1\")", 31.0),
+        episode("novice\nline two", "", 240.0),
+        EpisodeResult {
+            first_delivery_s: None,
+            ..episode("plain", "Done", 0.1 + 0.2)
+        },
+    ];
+    adof::eval::write_csv(&path, &rows).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("\"expert, tired\""), "{text}");
+    assert_eq!(adof::eval::read_csv(&path).unwrap(), rows);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_rows_name_file_line_and_column() {
+    let dir = crate::common::scratch_dir("table-errors");
+    let path = dir.join("episodes.csv");
+    adof::eval::write_csv(&path, &[episode("expert", "Done", 30.0)]).unwrap();
+    let good = std::fs::read_to_string(&path).unwrap();
+    let (header, row) = good.split_once('\n').unwrap();
+    let read_with = |body: &str| {
+        std::fs::write(&path, format!("{header}\n{body}")).unwrap();
+        adof::eval::read_csv(&path).unwrap_err()
+    };
+    // A blank line is skipped, so the bad row is still named by its own line.
+    let error = read_with(&format!("\n{}", row.replacen("4,", "x,", 1)));
+    assert!(error.contains("episodes.csv:3: column option"), "{error}");
+    let error = read_with(&row.replacen("30.0", "NaN", 1));
+    assert!(error.contains(":2: column time_s: not finite"), "{error}");
+    let error = read_with("4,expert,7\n");
+    assert!(error.contains(":2: 3 fields, expected 11"), "{error}");
+    std::fs::write(&path, "option,seed\n").unwrap();
+    let error = adof::eval::read_csv(&path).unwrap_err();
+    assert!(
+        error.contains("episodes.csv:1: expected the header"),
+        "{error}"
+    );
+    let error = adof::eval::read_csv(&dir.join("none.csv")).unwrap_err();
+    assert!(error.contains("none.csv: cannot read"), "{error}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_study_run_line_reads_back_through_the_runs_file() {
+    use adof::study::results::{RUN_COLUMNS, RunResult, read_runs};
+    let run = RunResult {
+        run: 2,
+        block: 1,
+        option: 3,
+        spikes: true,
+        seed: 11,
+        success: false,
+        time_s: 300.0,
+        mode_switches: 17,
+        idle_share: 0.5,
+    };
+    let dir = crate::common::scratch_dir("table-runs");
+    let path = dir.join("runs.csv");
+    let line = run.to_csv().unwrap();
+    assert!(!line.ends_with('\n'), "{line:?}");
+    std::fs::write(&path, format!("{}\n{line}\n", RUN_COLUMNS.join(","))).unwrap();
+    assert_eq!(read_runs(&path).unwrap(), [run]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
