@@ -453,3 +453,22 @@ fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
         None
     );
 }
+
+#[test]
+fn a_sources_samples_stay_bounded_and_the_latest_are_kept() {
+    use adof_infer::{KEPT_SAMPLES, SourceStatistics};
+    use std::time::Duration;
+    let mut stats = SourceStatistics::default();
+    let total = KEPT_SAMPLES as u32 + 25;
+    for i in 0..total {
+        stats.record(Duration::from_micros(u64::from(i)), i);
+    }
+    assert_eq!(stats.latencies.len(), KEPT_SAMPLES);
+    assert_eq!(stats.polls_waited.len(), KEPT_SAMPLES);
+    let (latencies, polls) = stats.latest(3);
+    assert_eq!(polls, [total - 3, total - 2, total - 1]);
+    assert_eq!(latencies[2], Duration::from_micros(u64::from(total - 1)));
+    // More updates asked for than kept: the kept ones.
+    assert_eq!(stats.latest(u64::MAX).1.len(), KEPT_SAMPLES);
+    assert_eq!(stats.latest(u64::MAX).1[0], 25);
+}

@@ -55,6 +55,15 @@ fn hash_after(seed: u64, steps: usize) -> u64 {
 
 /// Update after a deliberate change of the simulation: run the test and paste the
 /// printed hash here.
+///
+/// What the pin guarantees: the same build on the same target (x86-64 Linux, where it was
+/// taken and where CI runs) gives the same bits, run after run and machine after machine,
+/// so any change of the simulation shows. It is not a cross-platform promise: rapier runs
+/// without its `enhanced-determinism` feature (that feature swaps the platform's `sin`,
+/// `cos` and SIMD paths for libm and scalar maths, which would move every figure of the
+/// README and rebuild the whole glam / Bevy stack), and our own code calls the platform's
+/// `f32::sin_cos` too, so another OS's libm or another architecture may differ in the
+/// last bits and the hash with them.
 const PINNED_HASH_SEED_7_600_STEPS: u64 = 13736674830127297696;
 
 #[test]

@@ -145,11 +145,8 @@ pub fn measure_live(
         slot.0 = Box::new(CardinalSource);
     }
     let without_model = run_frames(&mut app, frames);
-    let skip = stats_before.latencies.len();
-    let latencies: Vec<f64> = stats.latencies[skip..]
-        .iter()
-        .map(|d| d.as_secs_f64() * 1e3)
-        .collect();
+    let (latencies, polls_waited) = stats.latest(stats.updates - stats_before.updates);
+    let latencies: Vec<f64> = latencies.iter().map(|d| d.as_secs_f64() * 1e3).collect();
     let within = latencies
         .iter()
         .filter(|&&ms| ms <= FRAME.as_secs_f64() * 1e3 * 1.05)
@@ -163,11 +160,7 @@ pub fn measure_live(
         latency_median_ms,
         latency_p99_ms,
         within_one_frame: within as f64 / latencies.len().max(1) as f64,
-        polls_waited_max: stats.polls_waited[skip..]
-            .iter()
-            .copied()
-            .max()
-            .unwrap_or(0),
+        polls_waited_max: polls_waited.into_iter().max().unwrap_or(0),
         frames_over_20_ms: [over(&with_model), over(&without_model)],
         frame_ms_with_model: spread(with_model),
         frame_ms_without_model: spread(without_model),

@@ -22,8 +22,8 @@ pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load
 pub use observe::RasterizerClock;
 pub use queue::{InferenceQueue, QueueStatistics};
 pub use source::{
-    FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStatistics,
-    SourceStats,
+    FallbackSource, InferenceMode, KEPT_SAMPLES, ModelSource, NamedModel, Predictor,
+    SourceStatistics, SourceStats,
 };
 
 /// Ordering of the plugin's systems (`FixedUpdate`, inside `SimSystems::Input`, before

@@ -65,6 +65,10 @@ impl Predictor for NamedModel {
     }
 }
 
+/// How many of the latest updates [`SourceStatistics`] keeps samples of (at 30 updates a
+/// second, about five and a half minutes).
+pub const KEPT_SAMPLES: usize = 10_000;
+
 /// Figures of a model source, shared with whoever holds a [`SourceStats`] handle.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SourceStatistics {
@@ -72,14 +76,40 @@ pub struct SourceStatistics {
     pub requests: u64,
     /// Predictions handed on as DoF sets.
     pub updates: u64,
-    /// For each update: time from the observation's capture (or the state's poll) to the
-    /// step that handed the DoFs on.
-    pub latencies: Vec<Duration>,
-    /// For each update: polls from the request to the hand-over (the control plugin polls
-    /// early in the frame, in each fixed step and at the end of the frame).
-    pub polls_waited: Vec<u32>,
+    /// For each of the latest [`KEPT_SAMPLES`] updates (older ones are dropped, so a long
+    /// session's memory stays bounded): time from the observation's capture (or the
+    /// state's poll) to the step that handed the DoFs on.
+    pub latencies: VecDeque<Duration>,
+    /// For the same updates: polls from the request to the hand-over (the control plugin
+    /// polls early in the frame, in each fixed step and at the end of the frame).
+    pub polls_waited: VecDeque<u32>,
     /// The latest eigenvalues (weights of the DoFs, largest first).
     pub eigenvalues: Vec<f64>,
+}
+
+impl SourceStatistics {
+    /// Counts an update's latency and polls, dropping the oldest sample past
+    /// [`KEPT_SAMPLES`].
+    pub fn record(&mut self, latency: Duration, polls: u32) {
+        if self.latencies.len() == KEPT_SAMPLES {
+            self.latencies.pop_front();
+            self.polls_waited.pop_front();
+        }
+        self.latencies.push_back(latency);
+        self.polls_waited.push_back(polls);
+    }
+
+    /// The samples of the last `updates` updates (fewer where older ones were dropped):
+    /// latencies and polls waited.
+    pub fn latest(&self, updates: u64) -> (Vec<Duration>, Vec<u32>) {
+        let kept =
+            usize::try_from(updates).map_or(self.latencies.len(), |n| n.min(self.latencies.len()));
+        let from = self.latencies.len() - kept;
+        (
+            self.latencies.range(from..).copied().collect(),
+            self.polls_waited.range(from..).copied().collect(),
+        )
+    }
 }
 
 /// A shared handle on a source's [`SourceStatistics`].
@@ -281,8 +311,7 @@ impl ModelSource {
         Some(prediction.result.inspect(|set| {
             let mut stats = self.lock();
             stats.updates += 1;
-            stats.latencies.push(request.captured.elapsed());
-            stats.polls_waited.push(request.polls);
+            stats.record(request.captured.elapsed(), request.polls);
             stats.eigenvalues = set.weights().iter().copied().collect();
         }))
     }

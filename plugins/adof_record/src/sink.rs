@@ -1,7 +1,9 @@
 //! Append-only line files that lose nothing: every line is written to the file as it
 //! comes (a crash or kill leaves every line written so far), lines that cannot be written
-//! (full disk, unwritable folder) wait in memory and are retried, and the file lives under
-//! a `.partial` name until it is finished, when one rename moves it into place.
+//! (full disk, unwritable folder) wait in memory and are retried, up to
+//! [`MAX_PENDING_BYTES`] (past it new lines are refused and counted, and [`LineFile::error`]
+//! says how many), and the file lives under a `.partial` name until it is finished, when
+//! one rename moves it into place.
 
 use std::collections::VecDeque;
 use std::fs::{File, OpenOptions};
@@ -19,6 +21,10 @@ pub fn partial_path(path: &Path) -> PathBuf {
     PathBuf::from(name)
 }
 
+/// How many bytes of lines a [`LineFile`] keeps in memory while it cannot write them (at a
+/// recording's 30 rows a second of about 100 bytes, over five hours).
+pub const MAX_PENDING_BYTES: usize = 64 << 20;
+
 /// A text file written line by line under its partial name.
 #[derive(Debug)]
 pub struct LineFile {
@@ -29,7 +35,16 @@ pub struct LineFile {
     written: u64,
     /// Lines (with their newline) not written yet, oldest first.
     pending: VecDeque<String>,
+    /// Their bytes.
+    pending_bytes: usize,
+    /// At most this many pending bytes are kept.
+    pending_limit: usize,
+    /// Lines refused because `pending_limit` was reached.
+    refused: u64,
+    /// The last write error.
     error: Option<String>,
+    /// How many lines were refused, once one was.
+    refusal: Option<String>,
     retry_interval: Duration,
     next_retry: Option<Instant>,
     opened_once: bool,
@@ -45,11 +60,29 @@ impl LineFile {
             file: None,
             written: 0,
             pending: VecDeque::new(),
+            pending_bytes: 0,
+            pending_limit: MAX_PENDING_BYTES,
+            refused: 0,
             error: None,
+            refusal: None,
             retry_interval,
             next_retry: None,
             opened_once: false,
         }
+    }
+
+    /// The same file keeping at most `bytes` of unwritten lines in memory.
+    pub fn with_pending_limit(self, bytes: usize) -> Self {
+        Self {
+            pending_limit: bytes,
+            ..self
+        }
+    }
+
+    /// Lines refused while the memory for unwritten lines was full: they are not in the
+    /// file, and [`Self::error`] says so.
+    pub fn refused_lines(&self) -> u64 {
+        self.refused
     }
 
     /// Where the finished file goes.
@@ -62,17 +95,34 @@ impl LineFile {
         self.pending.len()
     }
 
-    /// The last write error, until a write succeeds again.
+    /// The last write error, until a write succeeds again; after that, if lines were
+    /// refused, a note of how many.
     pub fn error(&self) -> Option<&str> {
-        self.error.as_deref()
+        self.error.as_deref().or(self.refusal.as_deref())
     }
 
     /// Queues `line` (without its newline) and writes what is queued, unless a retry after
     /// a failure is not due yet.
     pub fn push(&mut self, line: &str) {
+        let size = line.len() + 1;
+        if self.pending_bytes + size > self.pending_limit {
+            // No room: try writing first, and refuse the line if that does not make room.
+            self.retry();
+            if self.pending_bytes + size > self.pending_limit {
+                self.refused += 1;
+                self.refusal = Some(format!(
+                    "{}: {} line(s) not recorded: the {} bytes that could not be written yet fill the memory kept for them",
+                    self.partial.display(),
+                    self.refused,
+                    self.pending_bytes
+                ));
+                return;
+            }
+        }
         let mut text = String::with_capacity(line.len() + 1);
         text.push_str(line);
         text.push('\n');
+        self.pending_bytes += text.len();
         self.pending.push_back(text);
         if self.next_retry.is_none_or(|at| Instant::now() >= at) {
             self.flush();
@@ -101,7 +151,7 @@ impl LineFile {
                 self.next_retry = Some(Instant::now() + self.retry_interval);
             }
         }
-        self.error()
+        self.error.as_deref()
     }
 
     fn open(&mut self) -> std::io::Result<&mut File> {
@@ -145,6 +195,7 @@ impl LineFile {
             lines += 1;
         }
         self.written += done;
+        self.pending_bytes -= done as usize;
         self.pending.drain(..lines);
         result
     }
@@ -282,6 +333,31 @@ mod tests {
         assert_eq!(file.error(), None);
         assert_eq!(file.finish().unwrap(), path);
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "a\nb\nc\nd\n");
+    }
+
+    #[test]
+    fn lines_past_the_memory_limit_are_refused_counted_and_told() {
+        let dir = folder("limit");
+        std::fs::write(dir.join("not-a-folder"), "").unwrap();
+        let path = dir.join("not-a-folder").join("d.csv");
+        // Room for two lines of "xxxx\n".
+        let mut file = LineFile::new(path.clone(), Duration::ZERO).with_pending_limit(10);
+        for line in ["xxx1", "xxx2", "xxx3", "xxx4"] {
+            file.push(line);
+        }
+        assert_eq!((file.pending_lines(), file.refused_lines()), (2, 2));
+        // The write error is told first; the folder is made writable again...
+        assert!(file.error().unwrap().contains("d.csv.partial"));
+        std::fs::remove_file(dir.join("not-a-folder")).unwrap();
+        // ...and the kept lines land, the refused ones stay told.
+        file.push("xxx5");
+        let note = file.error().expect("the refusal note").to_string();
+        assert!(note.contains("2 line(s) not recorded"), "{note}");
+        assert_eq!(file.finish().unwrap(), path);
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "xxx1\nxxx2\nxxx5\n"
+        );
     }
 
     #[test]
