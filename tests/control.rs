@@ -301,8 +301,54 @@ fn settings_round_trip_through_toml() {
 }
 
 #[test]
+fn settings_spell_values_in_snake_case_and_read_the_older_spelling() {
+    let settings = ControlSettings {
+        option: ControlOption::AdaptiveButtons,
+        policy: UpdatePolicy::KeepIndex,
+        sign_rule: SignRule::MatchPrevious,
+        ..default()
+    };
+    let text = settings.to_toml();
+    for value in [
+        "option = \"adaptive_buttons\"",
+        "policy = \"keep_index\"",
+        "sign_rule = \"match_previous\"",
+        "observation = \"rasterizer\"",
+    ] {
+        assert!(text.contains(value), "{value} in\n{text}");
+    }
+    // Files written before the change (CamelCase names) still read.
+    let older =
+        "option = \"AdaptiveButtons\"\npolicy = \"KeepIndex\"\nsign_rule = \"MatchPrevious\"\n";
+    let (parsed, errors) = ControlSettings::parse(Path::new("old.toml"), older);
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(
+        (parsed.option, parsed.policy, parsed.sign_rule),
+        (settings.option, settings.policy, settings.sign_rule)
+    );
+}
+
+#[test]
+fn lines_come_from_tomls_spans_for_every_way_of_writing_a_table() {
+    // A dotted key, an inline table and a table header: each error names its own line.
+    let text = "spikes = true\ngamepad.snap = \"x\"\nkeys = { dof1_plus = [\"NotAKey\"] }\n\n[buttons]\n# a comment\nfly = [\"South\"]\n";
+    let (_, errors) = ControlSettings::parse(Path::new("ways.toml"), text);
+    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    for expected in [
+        "ways.toml:2, gamepad.snap:",
+        "ways.toml:3, keys.dof1_plus:",
+        "ways.toml:7, buttons.fly: unknown action",
+    ] {
+        assert!(
+            described.iter().any(|d| d.starts_with(expected)),
+            "{expected} in {described:?}"
+        );
+    }
+}
+
+#[test]
 fn broken_settings_are_reported_and_defaults_stay() {
-    let text = "option = \"AdaptiveButtons\"\nidle_switch_s = \"soon\"\n\n[keys]\ndof1_plus = [\"KeyU\"]\nfly = [\"KeyF\"]\ndof2_plus = [\"NotAKey\"]\n";
+    let text = "option = \"adaptive_buttons\"\nidle_switch_s = \"soon\"\n\n[keys]\ndof1_plus = [\"KeyU\"]\nfly = [\"KeyF\"]\ndof2_plus = [\"NotAKey\"]\n";
     let (settings, errors) = ControlSettings::parse(Path::new("my.toml"), text);
     // The good entries apply.
     assert_eq!(settings.option, ControlOption::AdaptiveButtons);
@@ -336,9 +382,9 @@ fn broken_settings_are_reported_and_defaults_stay() {
         "{described:?}"
     );
 
-    let (_, syntax) = ControlSettings::parse(Path::new("my.toml"), "option = \n[keys\n");
+    let (_, syntax) = ControlSettings::parse(Path::new("my.toml"), "spikes = true\noption = \n");
     assert_eq!(syntax.len(), 1);
-    assert!(syntax[0].line >= 1, "{:?}", syntax[0]);
+    assert_eq!(syntax[0].line, 2, "{:?}", syntax[0]);
     let (fallback, missing) = ControlSettings::load(Path::new("/nonexistent/adof.toml"));
     assert_eq!(fallback, defaults);
     assert!(missing[0].to_string().contains("/nonexistent/adof.toml"));

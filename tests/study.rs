@@ -251,7 +251,7 @@ fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
     let path = dir.join("adof.toml");
     std::fs::write(
         &path,
-        "option = \"AdaptiveButtons\"\n\n[study]\nruns = 4\nruns_per_block = 2\n",
+        "option = \"adaptive_buttons\"\n\n[study]\nruns = 4\nruns_per_block = 2\n",
     )
     .unwrap();
     let (mut settings, errors) = ControlSettings::load(&path);

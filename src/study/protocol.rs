@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use adof_control::{ControlOption, settings_line};
+use adof_control::{ControlOption, settings_line, toml_error_line};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -69,9 +69,10 @@ impl StudyProtocol {
 
     /// Parses the `[study]` section of settings `text` (`path` names it in errors).
     pub fn parse(path: &Path, text: &str) -> Result<Self, String> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| format!("{}: {}", path.display(), e.message()))?;
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            let line = toml_error_line(text, &e);
+            format!("{}:{line}: {}", path.display(), e.message().trim())
+        })?;
         let mut protocol = Self::default();
         let Some(section) = table.get("study") else {
             return Ok(protocol);

@@ -20,7 +20,9 @@ use leafwing_input_manager::plugin::InputManagerPlugin;
 pub use controller::Controller;
 pub use device::{ControlAction, DeviceInput, shape_axis};
 pub use option::ControlOption;
-pub use settings::{APP_SECTIONS, ControlSettings, GamepadSettings, SettingsError, settings_line};
+pub use settings::{
+    APP_SECTIONS, ControlSettings, GamepadSettings, SettingsError, settings_line, toml_error_line,
+};
 pub use source::{
     CardinalSource, DofSource, DofSourceNotice, DofSourceSlot, SourceInput, StaticSource,
     StoredDofSet, label_covariance,

@@ -4,18 +4,24 @@ use serde::{Deserialize, Serialize};
 
 /// How the user's device drives the gripper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ControlOption {
     /// 1: eight buttons, one pair per cardinal DoF.
+    #[serde(alias = "CardinalButtons")]
     CardinalButtons,
     /// 2: four buttons (two DoFs) over the cardinal pairs (forward, sideways) and
     /// (rotation, grasp), switched after an idle time (the study's standard control).
     #[default]
+    #[serde(alias = "CardinalPairs")]
     CardinalPairs,
     /// 3: a gamepad: all four cardinal DoFs continuous (the data's recording mode).
+    #[serde(alias = "Gamepad")]
     Gamepad,
     /// 4: adaptive: 1 or 2 DoFs on buttons from the current complete DoF set.
+    #[serde(alias = "AdaptiveButtons")]
     AdaptiveButtons,
     /// 5: adaptive on a continuous stick.
+    #[serde(alias = "AdaptiveStick")]
     AdaptiveStick,
 }
 

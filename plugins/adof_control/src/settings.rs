@@ -46,6 +46,11 @@ pub fn settings_line(text: &str, section: Option<&str>, key: &str) -> usize {
     line_of(text, section, key)
 }
 
+/// The 1-based line a TOML parse `error` in `text` points at, 0 if it has no place.
+pub fn toml_error_line(text: &str, error: &toml::de::Error) -> usize {
+    error.span().map_or(0, |span| line_at(text, span.start))
+}
+
 /// Everything the control plugin can be told; `Default` is the original's behaviour.
 #[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControlSettings {
@@ -212,9 +217,7 @@ impl ControlSettings {
         let table: toml::Table = match text.parse() {
             Ok(table) => table,
             Err(error) => {
-                let line = error
-                    .span()
-                    .map_or(0, |span| text[..span.start].lines().count().max(1));
+                let line = toml_error_line(text, &error);
                 let message = error.message().to_string();
                 return (settings, vec![SettingsError::new(path, line, "", message)]);
             }
@@ -344,24 +347,30 @@ impl EntryReader<'_> {
     }
 }
 
-/// The 1-based line where `key = ...` is set (inside `[section]` if given), 0 if not found.
+/// The 1-based line where `key` is set (inside the table `section` if given), 0 if not
+/// found, from the spans of toml's own parse: tables written as `[section]`, as dotted keys
+/// (`section.key = ...`) or inline (`section = { key = ... }`) are all found.
 fn line_of(text: &str, section: Option<&str>, key: &str) -> usize {
-    let mut current: Option<String> = None;
-    for (index, line) in text.lines().enumerate() {
-        let trimmed = line.trim();
-        if let Some(header) = trimmed.strip_prefix('[').and_then(|h| h.strip_suffix(']')) {
-            current = Some(header.trim().to_string());
-            continue;
-        }
-        let in_section = current.as_deref() == section;
-        let sets_key = trimmed
-            .strip_prefix(key)
-            .is_some_and(|rest| rest.trim_start().starts_with('='));
-        if in_section && sets_key {
-            return index + 1;
-        }
-    }
-    0
+    let Ok(document) = toml::de::DeTable::parse(text) else {
+        return 0;
+    };
+    let top = document.get_ref();
+    let table = match section {
+        None => Some(top),
+        Some(name) => top.get(name).and_then(|value| value.get_ref().as_table()),
+    };
+    table
+        .and_then(|table| table.get_key_value(key))
+        .map_or(0, |(key, _)| line_at(text, key.span().start))
+}
+
+/// The 1-based line of byte `offset` in `text`.
+fn line_at(text: &str, offset: usize) -> usize {
+    text.as_bytes()[..offset.min(text.len())]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// A settings entry that could not be used.

@@ -9,15 +9,19 @@ use crate::{CompleteDofSet, DofMap, SignRule, apply_sign_rule, track_dofs};
 
 /// How a new complete DoF set from the source replaces the current one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum UpdatePolicy {
     /// Keep the DoFs frozen while any input is non-zero; apply the newest set at zero
     /// input (the original's default and the study's setting).
     #[default]
+    #[serde(alias = "ApplyAtZeroInput")]
     ApplyAtZeroInput,
     /// Apply at once, reordered so each chosen index keeps following the DoF it best
     /// matches (either sign).
+    #[serde(alias = "TrackPermutation")]
     TrackPermutation,
     /// Apply at once at the same indices.
+    #[serde(alias = "KeepIndex")]
     KeepIndex,
 }
 

@@ -8,12 +8,15 @@ use crate::CompleteDofSet;
 
 /// How each new DoF is oriented (an eigenvector's sign is arbitrary).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum SignRule {
     /// Flip so the largest-magnitude component is positive (the original's default).
     #[default]
+    #[serde(alias = "LargestComponentPositive")]
     LargestComponentPositive,
     /// Flip so the DoF points the same way as the previous DoF at the same index
     /// (falls back to the first rule where there is no previous set of the same size).
+    #[serde(alias = "MatchPrevious")]
     MatchPrevious,
 }
 
