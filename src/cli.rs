@@ -45,6 +45,9 @@ pub enum Command {
     Study(crate::study::StudyOptions),
     /// Ratings, times and the paired t-tests over a study's participants, and a PNG.
     StudyReport(crate::study::ReportOptions),
+    /// Fuzz the file readers: seeded mutations of valid files, no panic, no hang, values
+    /// read back as written.
+    Fuzz(crate::fuzz::FuzzOptions),
     /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
@@ -125,6 +128,7 @@ pub fn run() -> ExitCode {
         Some(Command::Crossval(options)) => crate::crossval::run_crossval(&options),
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
+        Some(Command::Fuzz(options)) => crate::fuzz::run_fuzz(&options),
         Some(Command::Motion(options)) => crate::motion::run_motion(&options),
         Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),

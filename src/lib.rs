@@ -11,6 +11,7 @@ pub mod demo;
 pub mod display;
 pub mod dofs;
 pub mod eval;
+pub mod fuzz;
 pub mod motion;
 #[cfg(feature = "window")]
 pub mod panel;

@@ -48,18 +48,8 @@ pub fn write_table<T: Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> R
     std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
-/// Reads the table at `path` whose header is `columns`: one `T` per row, each passing
-/// `check`. Blank lines are skipped.
-pub fn read_table<T: DeserializeOwned>(
-    path: &Path,
-    columns: &[&str],
-    check: RecordCheck<T>,
-) -> Result<Vec<T>, String> {
-    let text = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    parse_table(path, &text, columns, check)
-}
-
-/// Parses table `text` as [`read_table`] does; `path` only names the source in errors.
+/// Parses table `text` whose header is `columns`: one `T` per row, each passing `check`
+/// (blank lines are skipped); `path` only names the source in errors.
 pub fn parse_table<T: DeserializeOwned>(
     path: &Path,
     text: &[u8],
@@ -69,7 +59,8 @@ pub fn parse_table<T: DeserializeOwned>(
     let at = |line: usize| format!("{}:{line}", path.display());
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
-        .trim(csv::Trim::All)
+        // Fields are read as written (text keeps its spaces); only the header is trimmed.
+        .trim(csv::Trim::Headers)
         .from_reader(text);
     let mut records = reader.records();
     let header = columns.join(",");

@@ -11,6 +11,7 @@ mod crossval;
 mod demo;
 mod devices;
 mod eval;
+mod fuzz;
 mod infer;
 mod learn;
 mod motion;

@@ -27,6 +27,7 @@ fn text_with_commas_quotes_and_line_ends_reads_back_exactly() {
     let rows = vec![
         episode("expert, tired", "Carry(\"box 1\")", 31.0),
         episode("novice\nline two", "", 240.0),
+        episode("  padded  ", " x ", 1.0),
         EpisodeResult {
             first_delivery_s: None,
             ..episode("plain", "Done", 0.1 + 0.2)

@@ -233,14 +233,20 @@ pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> Result<(), String> {
 }
 
 /// The columns of [`CSV_HEADER`].
-fn episode_columns() -> Vec<&'static str> {
+pub fn episode_columns() -> Vec<&'static str> {
     CSV_HEADER.split(',').collect()
 }
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
 pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
+    let text = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    parse_csv(path, &text)
+}
+
+/// Parses the text of an `episodes.csv` as [`read_csv`] does (`path` names it in errors).
+pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, String> {
     use crate::table::finite;
-    crate::table::read_table(path, &episode_columns(), &|row: &EpisodeResult| {
+    crate::table::parse_table(path, text, &episode_columns(), &|row: &EpisodeResult| {
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;

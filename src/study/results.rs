@@ -124,8 +124,14 @@ pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
 
 /// Reads `runs.csv`; errors name the file, line and column.
 pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, String> {
+    let text = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    parse_runs(path, &text)
+}
+
+/// Parses the text of a `runs.csv` as [`read_runs`] does (`path` names it in errors).
+pub fn parse_runs(path: &Path, text: &[u8]) -> Result<Vec<RunResult>, String> {
     use crate::table::finite;
-    crate::table::read_table(path, &RUN_COLUMNS, &|run: &RunResult| {
+    crate::table::parse_table(path, text, &RUN_COLUMNS, &|run: &RunResult| {
         finite("time_s", run.time_s)?;
         finite("idle_share", run.idle_share)
     })

@@ -149,7 +149,12 @@ impl StoredDofSet {
     pub fn load(path: &Path, n: usize) -> Result<CompleteDofSet, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-        let stored: StoredDofSet = serde_json::from_str(&text)
+        Self::parse(path, &text, n)
+    }
+
+    /// Parses and checks a stored set's `text` as [`Self::load`] does (`path` names it).
+    pub fn parse(path: &Path, text: &str, n: usize) -> Result<CompleteDofSet, String> {
+        let stored: StoredDofSet = serde_json::from_str(text)
             .map_err(|e| format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))?;
         stored
             .to_set(n)

@@ -83,8 +83,13 @@ impl ModelCard {
     /// Reads a card.
     pub fn load(path: &Path) -> Result<Self, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses a card's `text` (`path` names it in errors).
+    pub fn parse(path: &Path, text: &str) -> Result<Self, String> {
         let error = |e: serde_json::Error| format!("{}: {e}", path.display());
-        let mut value: serde_json::Value = serde_json::from_str(&text).map_err(error)?;
+        let mut value: serde_json::Value = serde_json::from_str(text).map_err(error)?;
         if let Some(training) = value.get_mut("training") {
             crate::training::fill_training_defaults(training);
         }

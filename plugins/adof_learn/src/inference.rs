@@ -37,7 +37,8 @@ pub struct ModelSpec {
 }
 
 /// Reads a [`SPEC_FILE`].
-fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
+/// Parses `model.json`'s text (options written before they existed get their defaults).
+pub fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
     let mut value: serde_json::Value = serde_json::from_str(text)?;
     if let Some(model) = value.get_mut("model") {
         fill_config_defaults(model);

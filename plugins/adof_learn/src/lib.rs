@@ -14,7 +14,7 @@ pub mod training;
 pub use card::ModelCard;
 pub use compiled::CompiledNet;
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
-pub use inference::{ModelError, ModelInput, ModelSpec, TrainedModel, resolve_model};
+pub use inference::{ModelError, ModelInput, ModelSpec, TrainedModel, parse_spec, resolve_model};
 pub use metrics::{BaselineCovariances, ScoreSum, Scores};
 pub use model::{CovarianceNet, InputKind, ModelConfig};
 pub use training::{

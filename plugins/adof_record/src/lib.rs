@@ -22,7 +22,7 @@ use adof_control::ControlSystems;
 use adof_sim::SimSystems;
 use bevy::prelude::*;
 
-pub use log::{RecordedRun, RecordedSession, read_log};
+pub use log::{RecordedRun, RecordedSession, parse_log, read_log};
 pub use recorder::{Recorder, RecordingRequest, utc_stamp};
 pub use replay::{
     ReplayPlugin, ReplayReport, ReplaySystems, ReplayTolerance, layout_of, replay_headless,

@@ -206,12 +206,21 @@ impl std::error::Error for LogError {}
 
 /// Reads a session log. A last line without its newline (a kill mid-write) is ignored.
 pub fn read_log(path: &Path) -> Result<RecordedSession, LogError> {
+    let text = std::fs::read_to_string(path).map_err(|e| LogError {
+        file: path.to_path_buf(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
+    parse_log(path, &text)
+}
+
+/// Parses a session log's `text` as [`read_log`] does; `path` only names it in errors.
+pub fn parse_log(path: &Path, text: &str) -> Result<RecordedSession, LogError> {
     let error = |line: usize, message: String| LogError {
         file: path.to_path_buf(),
         line,
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| error(0, format!("cannot read: {e}")))?;
     let whole = match text.rfind('\n') {
         Some(end) => &text[..=end],
         None => "",
@@ -297,6 +306,26 @@ pub fn read_log(path: &Path) -> Result<RecordedSession, LogError> {
         runs,
         ended,
     })
+}
+
+impl RecordedSession {
+    /// The session as log text that [`parse_log`] reads back equal: the session line,
+    /// each run's line, steps and events, and the end line if it had one.
+    pub fn to_log_text(&self) -> String {
+        let mut lines = vec![LogLine::Session(self.session.clone())];
+        for run in &self.runs {
+            lines.push(LogLine::Run(run.header.clone()));
+            lines.extend(run.steps.iter().cloned().map(LogLine::Step));
+            lines.extend(run.events.iter().cloned().map(LogLine::Event));
+        }
+        if self.ended {
+            lines.push(LogLine::End(EndLine {
+                runs: self.runs.len() as u32,
+                steps: self.runs.iter().map(|r| r.steps.len() as u64).sum(),
+            }));
+        }
+        lines.iter().map(|line| line.to_json() + "\n").collect()
+    }
 }
 
 impl LogLine {
