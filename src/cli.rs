@@ -134,9 +134,7 @@ pub fn run() -> ExitCode {
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),
         Some(Command::Study(options)) => crate::study::run_study(&options),
         Some(Command::StudyReport(options)) => crate::study::run_report(&options),
-        Some(Command::Settings { out }) => adof_control::ControlSettings::default()
-            .save(&out)
-            .map_err(|e| format!("{}: {e}", out.display())),
+        Some(Command::Settings { out }) => adof_control::ControlSettings::default().save(&out),
         Some(Command::Dofs {
             which: DofsCommand::Pca(options),
         }) => run_pca(&options),

@@ -164,7 +164,7 @@ pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
     print_report(&report);
     let path: PathBuf = root.join("crossval.json");
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    std::fs::write(&path, json + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    adof_core::files::write_atomically(&path, (json + "\n").as_bytes())?;
     println!("wrote {}", path.display());
     Ok(())
 }

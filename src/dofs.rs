@@ -42,8 +42,7 @@ pub fn run_pca(options: &PcaOptions) -> Result<(), String> {
     if let Some(parent) = options.out.parent() {
         std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     }
-    std::fs::write(&options.out, json + "\n")
-        .map_err(|e| format!("{}: {e}", options.out.display()))?;
+    adof_core::files::write_atomically(&options.out, (json + "\n").as_bytes())?;
     println!(
         "{}: {labelled} labelled rows, eigenvalues {:?}",
         options.out.display(),

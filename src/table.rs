@@ -45,7 +45,7 @@ fn serialized<T: Serialize>(
 /// Writes `rows` under the header `columns` to `path`.
 pub fn write_table<T: Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> Result<(), String> {
     let text = table_text(columns, rows).map_err(|e| format!("{}: {e}", path.display()))?;
-    std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    adof_core::files::write_atomically(path, text.as_bytes())
 }
 
 /// Parses table `text` whose header is `columns`: one `T` per row, each passing `check`

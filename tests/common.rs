@@ -107,10 +107,35 @@ pub fn async_pool_turn() -> std::sync::MutexGuard<'static, ()> {
     ASYNC_POOL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// A fresh, empty folder for this test process under the system's temporary folder.
-pub fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("adof-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("a scratch folder");
-    dir
+/// A fresh folder for one test, removed when the value is dropped (also when the test
+/// fails), through `tempfile`: use it as a `PathBuf`.
+pub struct ScratchDir {
+    path: PathBuf,
+    _folder: tempfile::TempDir,
+}
+
+impl std::ops::Deref for ScratchDir {
+    type Target = PathBuf;
+
+    fn deref(&self) -> &PathBuf {
+        &self.path
+    }
+}
+
+impl AsRef<std::path::Path> for ScratchDir {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+/// A [`ScratchDir`] whose name starts with `adof-NAME-`.
+pub fn scratch_dir(name: &str) -> ScratchDir {
+    let folder = tempfile::Builder::new()
+        .prefix(&format!("adof-{name}-"))
+        .tempdir()
+        .expect("a scratch folder");
+    ScratchDir {
+        path: folder.path().to_path_buf(),
+        _folder: folder,
+    }
 }

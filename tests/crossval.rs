@@ -130,7 +130,8 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
         "{error}"
     );
 
-    let out = scratch_dir("crossval-refused").display().to_string();
+    let out_folder = scratch_dir("crossval-refused");
+    let out = out_folder.display().to_string();
     // `adof crossval ARGS --data <square fixture> --input mlp --out ...`'s error.
     let crossval_error = |args: &[&str]| {
         let mut all = vec!["adof", "crossval"];

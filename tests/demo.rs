@@ -168,8 +168,8 @@ fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
     use adof::panel::{PanelState, SaveSettings, SettingsEdit};
     use adof_control::{ControlOption, ControlSettings};
     let _turn = crate::common::async_pool_turn();
-    let file = std::env::temp_dir().join(format!("adof-panel-{}.toml", std::process::id()));
-    let _ = std::fs::remove_file(&file);
+    let folder = crate::common::scratch_dir("panel");
+    let file = folder.join("adof.toml");
     let mut app = demo_app(DemoOptions {
         option: Some(4),
         settings: Some(file.clone()),

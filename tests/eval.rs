@@ -375,7 +375,7 @@ fn shards_merge_into_the_report_of_the_whole_run() {
         record: None,
         json: true,
     };
-    let root = std::env::temp_dir().join(format!("adof-eval-{}", std::process::id()));
+    let root = crate::common::scratch_dir("eval");
     let run = |shard: Option<adof::eval::Shard>, name: &str| {
         let options = adof::eval::EvalOptions {
             shard,

@@ -359,9 +359,7 @@ fn a_bad_output_a_failed_task_or_a_misfit_image_fall_back_with_a_notice() {
 #[test]
 fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
     let _turn = async_pool_turn();
-    let broken = std::env::temp_dir().join(format!("adof-infer-{}-broken", std::process::id()));
-    let _ = std::fs::remove_dir_all(&broken);
-    std::fs::create_dir_all(&broken).unwrap();
+    let broken = crate::common::scratch_dir("infer-broken");
     std::fs::write(broken.join(adof_learn::inference::SPEC_FILE), "{ not json").unwrap();
     let missing = broken.join("nowhere");
     let (mut app, parts) = infer_app(

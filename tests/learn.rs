@@ -2,8 +2,6 @@
 //! fixture (loss falls, same seed same run), model folders (round trip and every failure
 //! mode), the split, and the shipped models.
 
-use std::path::PathBuf;
-
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::{ReferenceRow, read_paths};
 use adof_core::{Covariance, DVector};
@@ -18,10 +16,8 @@ use proptest::prelude::*;
 
 use crate::common::{fixture, fixture_rows};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("adof-learn-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+fn scratch(name: &str) -> crate::common::ScratchDir {
+    crate::common::scratch_dir(&format!("learn-{name}"))
 }
 
 proptest! {

@@ -327,7 +327,7 @@ pub fn write_frames(
             text.push('\n');
         }
         let path = dir.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        adof_core::files::write_atomically(&path, text.as_bytes())?;
     }
     Ok(())
 }
@@ -335,7 +335,7 @@ pub fn write_frames(
 /// Writes `value` as pretty JSON to `path`.
 fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
     let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
-    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
+    adof_core::files::write_atomically(path, (text + "\n").as_bytes())
 }
 
 /// Runs `adof eval`.

@@ -86,14 +86,10 @@ pub struct ParticipantRecord {
     pub ratings: Vec<Rating>,
 }
 
-/// Writes `participant.json` via a temporary file and a rename.
+/// Writes `participant.json` atomically (a temporary file and a rename).
 pub fn write_participant(folder: &Path, record: &ParticipantRecord) -> Result<(), String> {
-    let path = folder.join(PARTICIPANT_FILE);
-    let temporary = folder.join(format!("{PARTICIPANT_FILE}.partial"));
     let json = serde_json::to_string_pretty(record).map_err(|e| e.to_string())?;
-    std::fs::write(&temporary, json + "\n")
-        .and_then(|()| std::fs::rename(&temporary, &path))
-        .map_err(|e| format!("{}: {e}", path.display()))
+    adof_core::files::write_atomically(&folder.join(PARTICIPANT_FILE), (json + "\n").as_bytes())
 }
 
 /// A participant read back.

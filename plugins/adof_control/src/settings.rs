@@ -175,9 +175,9 @@ impl ControlSettings {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// Writes the settings to `path`, keeping the application's own sections
-    /// ([`APP_SECTIONS`]) of the file there.
-    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+    /// Writes the settings to `path` atomically, keeping the application's own sections
+    /// ([`APP_SECTIONS`]) of the file there; the error names the file.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
         let mut text = self.to_toml();
         let existing = std::fs::read_to_string(path).unwrap_or_default();
         if let Ok(table) = existing.parse::<toml::Table>() {
@@ -190,7 +190,7 @@ impl ControlSettings {
                 text.push_str(&toml::to_string_pretty(&kept).unwrap_or_default());
             }
         }
-        std::fs::write(path, text)
+        adof_core::files::write_atomically(path, text.as_bytes())
     }
 
     /// Reads settings from `path`: every valid entry applies, every bad one is reported

@@ -22,6 +22,7 @@ pub mod dataset;
 mod dof_map;
 mod dof_set;
 mod error;
+pub mod files;
 pub mod fingers;
 pub mod motion;
 pub mod observation;

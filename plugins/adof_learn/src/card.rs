@@ -77,7 +77,7 @@ impl ModelCard {
     /// Writes the card as pretty JSON.
     pub fn save(&self, path: &Path) -> Result<(), String> {
         let json = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
-        std::fs::write(path, json + "\n").map_err(|e| format!("{}: {e}", path.display()))
+        adof_core::files::write_atomically(path, (json + "\n").as_bytes())
     }
 
     /// Reads a card.

@@ -201,8 +201,7 @@ impl TrainedModel {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let spec = serde_json::to_string_pretty(&self.spec).map_err(|e| e.to_string())?;
         let spec_path = dir.join(SPEC_FILE);
-        std::fs::write(&spec_path, spec + "\n")
-            .map_err(|e| format!("{}: {e}", spec_path.display()))?;
+        adof_core::files::write_atomically(&spec_path, (spec + "\n").as_bytes())?;
         let weights = dir.join(WEIGHTS_FILE);
         self.network
             .clone()

@@ -284,16 +284,19 @@ pub fn free_name(path: &Path, tag: &str) -> PathBuf {
 mod tests {
     use super::*;
 
-    fn folder(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("adof-sink-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder, removed when the test ends (kept alive by the returned guard).
+    fn folder(name: &str) -> (tempfile::TempDir, PathBuf) {
+        let guard = tempfile::Builder::new()
+            .prefix(&format!("adof-sink-{name}-"))
+            .tempdir()
+            .unwrap();
+        let dir = guard.path().to_path_buf();
+        (guard, dir)
     }
 
     #[test]
     fn lines_are_on_disk_as_they_come_and_finish_renames() {
-        let dir = folder("plain");
+        let (_guard, dir) = folder("plain");
         let path = dir.join("a.csv");
         let mut file = LineFile::new(path.clone(), Duration::ZERO);
         file.push("one");
@@ -312,7 +315,7 @@ mod tests {
         if !Path::new("/dev/full").exists() {
             return;
         }
-        let dir = folder("full");
+        let (_guard, dir) = folder("full");
         let path = dir.join("b.csv");
         // The partial name points at /dev/full: every write fails with ENOSPC.
         std::os::unix::fs::symlink("/dev/full", partial_path(&path)).unwrap();
@@ -337,7 +340,7 @@ mod tests {
 
     #[test]
     fn lines_past_the_memory_limit_are_refused_counted_and_told() {
-        let dir = folder("limit");
+        let (_guard, dir) = folder("limit");
         std::fs::write(dir.join("not-a-folder"), "").unwrap();
         let path = dir.join("not-a-folder").join("d.csv");
         // Room for two lines of "xxxx\n".
@@ -362,7 +365,7 @@ mod tests {
 
     #[test]
     fn an_unwritable_folder_is_an_error_naming_the_file() {
-        let dir = folder("unwritable");
+        let (_guard, dir) = folder("unwritable");
         std::fs::write(dir.join("not-a-folder"), "").unwrap();
         let path = dir.join("not-a-folder").join("c.csv");
         let mut file = LineFile::new(path, Duration::from_secs(3600));
@@ -376,7 +379,7 @@ mod tests {
 
     #[test]
     fn recovery_cuts_a_torn_last_line_and_keeps_existing_files() {
-        let dir = folder("recover");
+        let (_guard, dir) = folder("recover");
         std::fs::write(dir.join("s.csv"), "old\n").unwrap();
         std::fs::write(dir.join("s.csv.partial"), "h\n1\n2").unwrap();
         std::fs::write(dir.join("t.jsonl.partial"), "{}\n").unwrap();
