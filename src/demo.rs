@@ -54,7 +54,7 @@ pub struct DemoOptions {
     pub dofs: Option<PathBuf>,
     /// Who draws the model's observation: `rasterizer` (CPU) or `camera` (render to
     /// texture). Default: the settings file's, else the rasterizer.
-    #[arg(long, value_parser = crate::parse_observation)]
+    #[arg(long, value_parser = crate::observation_parser())]
     pub observation: Option<ObservationSource>,
     /// Start with the settings panel open (F2 toggles it).
     #[arg(long)]

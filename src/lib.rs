@@ -101,13 +101,16 @@ fn seconds_within(text: &str, low: f64, high: f64, what: &str) -> Result<f64, St
     }
 }
 
-/// Parses `--observation`: `rasterizer` or `camera`.
-pub fn parse_observation(text: &str) -> Result<adof_sim::ObservationSource, String> {
-    match text {
-        "rasterizer" => Ok(adof_sim::ObservationSource::Rasterizer),
-        "camera" => Ok(adof_sim::ObservationSource::Camera),
-        other => Err(format!(
-            "unknown observation `{other}` (rasterizer or camera)"
-        )),
-    }
+/// `--observation`'s parser: clap checks the choice and lists `rasterizer` and `camera`
+/// (the settings file's spelling) when it is wrong.
+pub fn observation_parser()
+-> impl clap::builder::TypedValueParser<Value = adof_sim::ObservationSource> {
+    use adof_sim::ObservationSource;
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["rasterizer", "camera"]).map(|name| {
+        match name.as_str() {
+            "camera" => ObservationSource::Camera,
+            _ => ObservationSource::Rasterizer,
+        }
+    })
 }

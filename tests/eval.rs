@@ -337,6 +337,24 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let rule =
         adof::cli::Cli::try_parse_from(["adof", "eval", "--completion", "never"]).unwrap_err();
     assert!(rule.to_string().contains("both-at-once"), "{rule}");
+    let user = adof::cli::Cli::try_parse_from(["adof", "eval", "--users", "expert,robot"])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        user.contains("robot") && user.contains("arrow-novice"),
+        "{user}"
+    );
+    let camera = ["adof", "bench", "infer", "--observation", "cam"];
+    let observation = adof::cli::Cli::try_parse_from(camera)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        observation.contains("rasterizer") && observation.contains("camera"),
+        "{observation}"
+    );
+    let parsed =
+        adof::cli::Cli::try_parse_from(["adof", "bench", "infer", "--observation", "camera"]);
+    assert!(parsed.is_ok(), "{:?}", parsed.err());
     for limit in ["0", "-5", "NaN", "inf", "1e300", "soon"] {
         let argument = format!("--time-limit={limit}");
         let error = adof::cli::Cli::try_parse_from(["adof", "eval", argument.as_str()])

@@ -34,7 +34,7 @@ pub struct InferBenchOptions {
     #[arg(long, default_value_t = 300)]
     pub live_frames: usize,
     /// Who draws the live path's observations: `rasterizer` or `camera`.
-    #[arg(long, value_parser = crate::parse_observation, default_value = "rasterizer")]
+    #[arg(long, value_parser = crate::observation_parser(), default_value = "rasterizer")]
     pub observation: ObservationSource,
     /// Print one JSON object instead of text.
     #[arg(long)]

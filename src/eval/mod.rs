@@ -71,7 +71,12 @@ pub struct EvalOptions {
     #[arg(long, value_delimiter = ',', default_value = "2,4")]
     pub options: Vec<u8>,
     /// User presets, e.g. `expert,novice` (`arrow-expert` and `arrow-novice` read the arrows).
-    #[arg(long, value_delimiter = ',', default_value = "expert")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "expert",
+        value_parser = clap::builder::PossibleValuesParser::new(UserProfile::PRESETS)
+    )]
     pub users: Vec<String>,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
     #[arg(long, default_value_t = 20)]

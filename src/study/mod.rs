@@ -43,8 +43,8 @@ pub struct StudyOptions {
     /// `adof.toml` if it exists.
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// A simulated participant instead of a person: `expert` or `novice`.
-    #[arg(long)]
+    /// A simulated participant instead of a person: a user preset of `adof eval`.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(adof_eval::UserProfile::PRESETS))]
     pub simulated: Option<String>,
     /// Without a window (needs --simulated).
     #[arg(long, requires = "simulated")]
