@@ -3,11 +3,82 @@
 //! they need it, the header is checked, and a field that does not read is an error naming
 //! file, line and column.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use adof_core::reference_data::csv_record_line;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
+
+/// What is wrong with a table, and where: each names the file, and the line and column
+/// where there is one.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableError {
+    /// The file cannot be read.
+    #[error("{}: cannot read: {message}", file.display())]
+    Read {
+        /// The table's file.
+        file: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+    /// The first line is not the expected header.
+    #[error("{}:1: expected the header `{expected}`", file.display())]
+    Header {
+        /// The table's file.
+        file: PathBuf,
+        /// The header it must have.
+        expected: String,
+    },
+    /// A row has too many or too few fields.
+    #[error("{}:{line}: {found} fields, expected {expected}", file.display())]
+    FieldCount {
+        /// The table's file.
+        file: PathBuf,
+        /// 1-based line of the row.
+        line: usize,
+        /// Fields found.
+        found: usize,
+        /// Fields expected (the header's).
+        expected: usize,
+    },
+    /// A field's value cannot be used.
+    #[error("{}:{line}: column {column}: {message}", file.display())]
+    Field {
+        /// The table's file.
+        file: PathBuf,
+        /// 1-based line of the row.
+        line: usize,
+        /// The column's name.
+        column: String,
+        /// What is wrong with the value.
+        message: String,
+    },
+    /// The text is not CSV at this line (or cannot be written as CSV, line 0).
+    #[error("{}:{line}: {message}", file.display())]
+    Csv {
+        /// The table's file.
+        file: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The csv crate's message.
+        message: String,
+    },
+}
+
+/// The message, for the callers that still report errors as text.
+impl From<TableError> for String {
+    fn from(error: TableError) -> String {
+        error.to_string()
+    }
+}
+
+/// Reads the file at `path` for [`parse_table`].
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TableError> {
+    std::fs::read(path).map_err(|e| TableError::Read {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
 
 /// A check of one record read: `Err((column, message))` refuses it.
 pub type RecordCheck<'a, T> = &'a dyn Fn(&T) -> Result<(), (&'static str, String)>;
@@ -55,48 +126,61 @@ pub fn parse_table<T: DeserializeOwned>(
     text: &[u8],
     columns: &[&str],
     check: RecordCheck<T>,
-) -> Result<Vec<T>, String> {
-    let at = |line: usize| format!("{}:{line}", path.display());
+) -> Result<Vec<T>, TableError> {
+    let file = || path.to_path_buf();
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         // Fields are read as written (text keeps its spaces); only the header is trimmed.
         .trim(csv::Trim::Headers)
         .from_reader(text);
     let mut records = reader.records();
-    let header = columns.join(",");
     match records.next() {
         Some(Ok(first)) if first.iter().eq(columns.iter().copied()) => {}
-        _ => return Err(format!("{}: expected the header `{header}`", at(1))),
+        _ => {
+            return Err(TableError::Header {
+                file: file(),
+                expected: columns.join(","),
+            });
+        }
     }
     let mut rows = Vec::new();
     for record in records {
         let record = record.map_err(|e| described(path, text, &e, columns))?;
         let line = csv_record_line(text, record.position());
-        let column_error =
-            |column: &str, message: String| format!("{}: column {column}: {message}", at(line));
+        let field_error = |column: &str, message: String| TableError::Field {
+            file: file(),
+            line,
+            column: column.to_string(),
+            message,
+        };
         let row: T = record.deserialize(None).map_err(|e| match e.kind() {
             csv::ErrorKind::Deserialize { err, .. } => {
                 let column = err.field().and_then(|f| columns.get(f as usize));
-                column_error(column.copied().unwrap_or("?"), err.kind().to_string())
+                field_error(column.copied().unwrap_or("?"), err.kind().to_string())
             }
             _ => described(path, text, &e, columns),
         })?;
-        check(&row).map_err(|(column, message)| column_error(column, message))?;
+        check(&row).map_err(|(column, message)| field_error(column, message))?;
         rows.push(row);
     }
     Ok(rows)
 }
 
 /// A csv error that is not about one field's value, with file and line.
-fn described(path: &Path, text: &[u8], error: &csv::Error, columns: &[&str]) -> String {
+fn described(path: &Path, text: &[u8], error: &csv::Error, columns: &[&str]) -> TableError {
     let line = csv_record_line(text, error.position());
     match error.kind() {
-        csv::ErrorKind::UnequalLengths { len, .. } => format!(
-            "{}:{line}: {len} fields, expected {}",
-            path.display(),
-            columns.len()
-        ),
-        _ => format!("{}:{line}: {error}", path.display()),
+        csv::ErrorKind::UnequalLengths { len, .. } => TableError::FieldCount {
+            file: path.to_path_buf(),
+            line,
+            found: *len as usize,
+            expected: columns.len(),
+        },
+        _ => TableError::Csv {
+            file: path.to_path_buf(),
+            line,
+            message: error.to_string(),
+        },
     }
 }
 

@@ -49,3 +49,28 @@ fn mutations_are_seeded() {
     assert_ne!(run(3), run(4));
     assert!(run(3).iter().any(|m| m != &corpus[0]));
 }
+
+#[test]
+fn inputs_the_fuzzer_found_stay_fixed() {
+    // Each file in tests/fixtures/fuzz once broke its reader's contract; the name's first
+    // word is the target.
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&folder).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let target = match name.split('-').next() {
+            Some("log") => FuzzTarget::Log,
+            Some("episodes") => FuzzTarget::EpisodesCsv,
+            other => panic!("{name}: no target {other:?}"),
+        };
+        let input = std::fs::read(&path).unwrap();
+        assert!(
+            target.check(&input).is_ok(),
+            "{name}: {:?}",
+            target.check(&input)
+        );
+        checked += 1;
+    }
+    assert!(checked >= 2, "{checked} fixtures");
+}

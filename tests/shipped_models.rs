@@ -56,6 +56,18 @@ fn shipped_models_decode_and_give_unit_trace_covariances() {
     }
 }
 
+/// `adof score` of the shipped model `name` on `data` (as recorded, no dead zone).
+fn score_shipped(name: &str, data: PathBuf, held_out: bool) -> adof::score::ScoreReport {
+    adof::score::score_report(&adof::score::ScoreOptions {
+        model: shipped(name).display().to_string(),
+        data: vec![data],
+        held_out,
+        dead_zone: 0.0,
+        json: true,
+    })
+    .unwrap()
+}
+
 #[test]
 fn shipped_models_beat_their_baselines_on_the_fixture() {
     for (name, fixture_dir) in [
@@ -64,14 +76,7 @@ fn shipped_models_beat_their_baselines_on_the_fixture() {
         ("spikes-cnn", "spikes"),
         ("spikes-mlp", "spikes"),
     ] {
-        let report = adof::score::score_report(&adof::score::ScoreOptions {
-            model: shipped(name).display().to_string(),
-            data: vec![fixture(fixture_dir)],
-            held_out: false,
-            dead_zone: 0.0,
-            json: true,
-        })
-        .unwrap();
+        let report = score_shipped(name, fixture(fixture_dir), false);
         let (scores, baselines) = (report.scores, report.baselines.unwrap());
         assert!(scores.rows > 1000, "{name}: {scores:?}");
         // On the same rows: a lower loss than the training set's static S, and more of
@@ -119,14 +124,7 @@ fn shipped_models_reproduce_the_readmes_held_out_figures() {
             [2.780, 0.676, 0.868],
         ),
     ] {
-        let report = adof::score::score_report(&adof::score::ScoreOptions {
-            model: shipped(name).display().to_string(),
-            data: vec![data.join(folder)],
-            held_out: true,
-            dead_zone: 0.0,
-            json: true,
-        })
-        .unwrap();
+        let report = score_shipped(name, data.join(folder), true);
         let ours = report.scores;
         assert_eq!(ours.rows, rows, "{name}");
         for (what, value, printed) in [

@@ -1,6 +1,7 @@
 //! The CSV tables (`episodes.csv`, `runs.csv`): text fields quoted where they need it and
 //! read back exactly, bad rows named by file, line and column.
 
+use adof::table::TableError;
 use adof_eval::EpisodeResult;
 
 fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
@@ -53,19 +54,45 @@ fn bad_rows_name_file_line_and_column() {
     };
     // A blank line is skipped, so the bad row is still named by its own line.
     let error = read_with(&format!("\n{}", row.replacen("4,", "x,", 1)));
-    assert!(error.contains("episodes.csv:3: column option"), "{error}");
-    let error = read_with(&row.replacen("30.0", "NaN", 1));
+    assert!(
+        matches!(&error, TableError::Field { line: 3, column, .. } if column == "option"),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains("episodes.csv:3: column option"),
+        "{error}"
+    );
+    let error = read_with(&row.replacen("30.0", "NaN", 1)).to_string();
     assert!(error.contains(":2: column time_s: not finite"), "{error}");
     let error = read_with("4,expert,7\n");
-    assert!(error.contains(":2: 3 fields, expected 11"), "{error}");
+    assert!(
+        matches!(
+            error,
+            TableError::FieldCount {
+                line: 2,
+                found: 3,
+                expected: 11,
+                ..
+            }
+        ),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains(":2: 3 fields, expected 11"),
+        "{error}"
+    );
     std::fs::write(&path, "option,seed\n").unwrap();
-    let error = adof::eval::read_csv(&path).unwrap_err();
+    let error = adof::eval::read_csv(&path).unwrap_err().to_string();
     assert!(
         error.contains("episodes.csv:1: expected the header"),
         "{error}"
     );
     let error = adof::eval::read_csv(&dir.join("none.csv")).unwrap_err();
-    assert!(error.contains("none.csv: cannot read"), "{error}");
+    assert!(matches!(error, TableError::Read { .. }), "{error:?}");
+    assert!(
+        error.to_string().contains("none.csv: cannot read"),
+        "{error}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -4,6 +4,7 @@
 //! (written and read back, for merging shards) and a PNG of the completion-time
 //! distributions.
 
+use crate::table::TableError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -238,13 +239,12 @@ pub fn episode_columns() -> Vec<&'static str> {
 }
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
-pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, String> {
-    let text = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    parse_csv(path, &text)
+pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, TableError> {
+    parse_csv(path, &crate::table::read_bytes(path)?)
 }
 
 /// Parses the text of an `episodes.csv` as [`read_csv`] does (`path` names it in errors).
-pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, String> {
+pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableError> {
     use crate::table::finite;
     crate::table::parse_table(path, text, &episode_columns(), &|row: &EpisodeResult| {
         finite("time_s", row.time_s)?;

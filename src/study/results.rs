@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::study::protocol::StudyProtocol;
+use crate::table::TableError;
 
 /// The runs file's name in a participant's folder.
 pub const RUNS_FILE: &str = "runs.csv";
@@ -119,13 +120,12 @@ pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
 }
 
 /// Reads `runs.csv`; errors name the file, line and column.
-pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, String> {
-    let text = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    parse_runs(path, &text)
+pub fn read_runs(path: &Path) -> Result<Vec<RunResult>, TableError> {
+    parse_runs(path, &crate::table::read_bytes(path)?)
 }
 
 /// Parses the text of a `runs.csv` as [`read_runs`] does (`path` names it in errors).
-pub fn parse_runs(path: &Path, text: &[u8]) -> Result<Vec<RunResult>, String> {
+pub fn parse_runs(path: &Path, text: &[u8]) -> Result<Vec<RunResult>, TableError> {
     use crate::table::finite;
     crate::table::parse_table(path, text, &RUN_COLUMNS, &|run: &RunResult| {
         finite("time_s", run.time_s)?;

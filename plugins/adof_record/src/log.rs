@@ -235,6 +235,14 @@ pub fn parse_log(path: &Path, text: &str) -> Result<RecordedSession, LogError> {
         }
         let parsed: LogLine =
             serde_json::from_str(line).map_err(|e| error(number, e.to_string()))?;
+        if let Some(field) = parsed.non_finite_field() {
+            // A number beyond f32's range reads as infinity, which no log can hold (JSON
+            // writes it as null) and no replay can use.
+            return Err(error(
+                number,
+                format!("field `{field}`: a number that is not finite or out of range"),
+            ));
+        }
         let in_run = |runs: &mut Vec<RecordedRun>, run: u32| -> Result<usize, LogError> {
             match runs.last() {
                 Some(last) if last.header.run == run => Ok(runs.len() - 1),
@@ -329,6 +337,44 @@ impl RecordedSession {
 }
 
 impl LogLine {
+    /// The first field holding a non-finite number, if any.
+    pub fn non_finite_field(&self) -> Option<&'static str> {
+        let finite32 = |values: &[f32]| values.iter().all(|v| v.is_finite());
+        let finite64 = |values: &[f64]| values.iter().all(|v| v.is_finite());
+        let layout_finite = |layout: &LayoutRecord| {
+            finite32(&layout.gripper)
+                && layout.boxes.iter().all(|b| finite32(b))
+                && finite32(&layout.goal)
+        };
+        match self {
+            Self::Session(line) if !finite64(&[line.started_unix_s, line.step_hz]) => {
+                Some("started_unix_s")
+            }
+            Self::Run(line) if !layout_finite(&line.layout) => Some("layout"),
+            Self::Step(line) => {
+                let input = &line.input;
+                if !finite64(&[line.t, line.wall_s]) {
+                    Some("t")
+                } else if !(finite32(&input.cardinal_buttons)
+                    && finite32(&input.dof_buttons)
+                    && finite32(&input.axes))
+                {
+                    Some("input")
+                } else if !finite32(&line.command) {
+                    Some("command")
+                } else if !line.poses.iter().all(|p| finite32(p)) {
+                    Some("poses")
+                } else if !(line.dofs.iter().all(|d| finite64(d)) && finite64(&line.eigenvalues)) {
+                    Some("dofs")
+                } else {
+                    None
+                }
+            }
+            Self::Event(line) if !line.t.is_finite() => Some("t"),
+            _ => None,
+        }
+    }
+
     /// The line as JSON (no newline).
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("log lines are plain data")
