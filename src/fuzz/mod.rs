@@ -171,15 +171,18 @@ fn save_input(dir: &Path, target: &str, index: u64, input: &[u8]) -> String {
     }
 }
 
+/// The input being run and when it began, shared with the watchdog.
+type CurrentInput = Arc<Mutex<Option<(Instant, Vec<u8>)>>>;
+
 /// A thread that stops the process when one input runs past the limit.
 struct Watchdog {
-    current: Arc<Mutex<Option<(Instant, Vec<u8>)>>>,
+    current: CurrentInput,
     done: Arc<AtomicBool>,
 }
 
 impl Watchdog {
     fn start(target: FuzzTarget, limit: Duration, crashes: PathBuf) -> Self {
-        let current: Arc<Mutex<Option<(Instant, Vec<u8>)>>> = Arc::default();
+        let current: CurrentInput = Arc::default();
         let done = Arc::new(AtomicBool::new(false));
         let (watched, finished) = (current.clone(), done.clone());
         std::thread::spawn(move || {
