@@ -337,40 +337,32 @@ impl RecordedSession {
 }
 
 impl LogLine {
-    /// The first field holding a non-finite number, if any.
+    /// The first field holding a non-finite number, if any. Only the f32 fields can: JSON
+    /// has no infinity, serde_json refuses an f64 out of range, but a number beyond f32's
+    /// range reads into an f32 as infinity.
     pub fn non_finite_field(&self) -> Option<&'static str> {
-        let finite32 = |values: &[f32]| values.iter().all(|v| v.is_finite());
-        let finite64 = |values: &[f64]| values.iter().all(|v| v.is_finite());
-        let layout_finite = |layout: &LayoutRecord| {
-            finite32(&layout.gripper)
-                && layout.boxes.iter().all(|b| finite32(b))
-                && finite32(&layout.goal)
-        };
+        let finite = |values: &[f32]| values.iter().all(|v| v.is_finite());
         match self {
-            Self::Session(line) if !finite64(&[line.started_unix_s, line.step_hz]) => {
-                Some("started_unix_s")
+            Self::Run(line) => {
+                let layout = &line.layout;
+                let poses = [layout.gripper, layout.boxes[0], layout.boxes[1]];
+                (!(poses.iter().all(|p| finite(p)) && finite(&layout.goal))).then_some("layout")
             }
-            Self::Run(line) if !layout_finite(&line.layout) => Some("layout"),
             Self::Step(line) => {
                 let input = &line.input;
-                if !finite64(&[line.t, line.wall_s]) {
-                    Some("t")
-                } else if !(finite32(&input.cardinal_buttons)
-                    && finite32(&input.dof_buttons)
-                    && finite32(&input.axes))
+                if !(finite(&input.cardinal_buttons)
+                    && finite(&input.dof_buttons)
+                    && finite(&input.axes))
                 {
                     Some("input")
-                } else if !finite32(&line.command) {
+                } else if !finite(&line.command) {
                     Some("command")
-                } else if !line.poses.iter().all(|p| finite32(p)) {
+                } else if !line.poses.iter().all(|p| finite(p)) {
                     Some("poses")
-                } else if !(line.dofs.iter().all(|d| finite64(d)) && finite64(&line.eigenvalues)) {
-                    Some("dofs")
                 } else {
                     None
                 }
             }
-            Self::Event(line) if !line.t.is_finite() => Some("t"),
             _ => None,
         }
     }
