@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 use crate::bench::{self, EvalBenchOptions, InferBenchOptions, SimBenchOptions};
 use crate::dofs::{PcaOptions, run_pca};
+use crate::error::AppError;
 use crate::score::{ScoreOptions, run_score};
 use crate::train::{TrainOptions, run_train};
 
@@ -89,7 +90,7 @@ pub enum DofsCommand {
 }
 
 #[cfg(feature = "window")]
-fn run_demo(options: crate::demo::DemoOptions) -> Result<(), String> {
+fn run_demo(options: crate::demo::DemoOptions) -> crate::error::AppResult<()> {
     use bevy::prelude::*;
     crate::display::require_display("the demo")?;
     let exit = App::new()
@@ -101,7 +102,9 @@ fn run_demo(options: crate::demo::DemoOptions) -> Result<(), String> {
         .run();
     match exit {
         AppExit::Success => Ok(()),
-        AppExit::Error(code) => Err(format!("the demo ended with error {code}")),
+        AppExit::Error(code) => Err(AppError::Unavailable(format!(
+            "the demo ended with error {code}"
+        ))),
     }
 }
 
@@ -112,7 +115,9 @@ pub fn run() -> ExitCode {
         #[cfg(feature = "window")]
         None => run_demo(crate::demo::DemoOptions::default()),
         #[cfg(not(feature = "window"))]
-        None => Err("built without the `window` feature: no demo; see `adof --help`".into()),
+        None => Err(AppError::Unavailable(
+            "built without the `window` feature: no demo; see `adof --help`".into(),
+        )),
         #[cfg(feature = "window")]
         Some(Command::Demo(options)) => run_demo(options),
         Some(Command::Bench {
@@ -134,7 +139,9 @@ pub fn run() -> ExitCode {
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),
         Some(Command::Study(options)) => crate::study::run_study(&options),
         Some(Command::StudyReport(options)) => crate::study::run_report(&options),
-        Some(Command::Settings { out }) => adof_control::ControlSettings::default().save(&out),
+        Some(Command::Settings { out }) => adof_control::ControlSettings::default()
+            .save(&out)
+            .map_err(AppError::from),
         Some(Command::Dofs {
             which: DofsCommand::Pca(options),
         }) => run_pca(&options),

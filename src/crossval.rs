@@ -10,6 +10,7 @@ use adof_eval::stats::{mean, sample_sd};
 use adof_learn::Scores;
 use serde::Serialize;
 
+use crate::error::{AppError, AppResult};
 use crate::score::{ScoreOptions, score_report};
 use crate::train::{TrainOptions, train_on};
 
@@ -103,21 +104,23 @@ pub struct CrossvalReport {
 }
 
 /// Runs `adof crossval`.
-pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
+pub fn run_crossval(options: &CrossvalOptions) -> AppResult<()> {
     if options.train.fold.is_some() {
-        return Err("--fold is set by crossval for each fold; leave it out".into());
+        return Err(AppError::Arguments(
+            "--fold is set by crossval for each fold; leave it out".into(),
+        ));
     }
-    let files = read_paths(&options.train.data).map_err(|e| e.to_string())?;
+    let files = read_paths(&options.train.data)?;
     if options.folds < 2 || options.folds > files.len() {
-        return Err(format!(
+        return Err(AppError::Arguments(format!(
             "--folds {} needs 2 up to the {} files found",
             options.folds,
             files.len()
-        ));
+        )));
     }
     let score_dead_zone = options.score_dead_zone.unwrap_or(options.train.dead_zone);
     let root = &options.train.out;
-    std::fs::create_dir_all(root).map_err(|e| format!("{}: {e}", root.display()))?;
+    adof_core::files::create_folder(root)?;
     let mut results = Vec::new();
     for index in 0..options.folds {
         println!("== fold {} of {}", index + 1, options.folds);
@@ -130,7 +133,11 @@ pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
             out: out.clone(),
             ..options.train.clone()
         };
-        let in_fold = |error: String| format!("fold {} of {}: {error}", index + 1, options.folds);
+        let in_fold = |error: AppError| AppError::Fold {
+            fold: index + 1,
+            folds: options.folds,
+            error: Box::new(error),
+        };
         let card = train_on(&train, files.clone()).map_err(in_fold)?;
         let report = score_report(&ScoreOptions {
             model: out.display().to_string(),
@@ -143,7 +150,7 @@ pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
         let cardinal = report
             .baselines
             .map(|b| b.cardinal)
-            .ok_or("a fold's model has no card")?;
+            .ok_or_else(|| AppError::Input(format!("{}: the model has no card", out.display())))?;
         results.push(FoldResult {
             fold: index + 1,
             test_files: card.data.test_files,
@@ -163,8 +170,7 @@ pub fn run_crossval(options: &CrossvalOptions) -> Result<(), String> {
     };
     print_report(&report);
     let path: PathBuf = root.join("crossval.json");
-    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    adof_core::files::write_atomically(&path, (json + "\n").as_bytes())?;
+    adof_core::files::write_json(&path, &report)?;
     println!("wrote {}", path.display());
     Ok(())
 }

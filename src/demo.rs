@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use adof_control::{
-    CardinalSource, ControlOption, ControlPlugin, ControlSettings, Controller, DofSource,
-    DofSourceSlot, StaticSource, StoredDofSet,
+    CardinalSource, ControlOption, ControlPlugin, ControlSettings, ControlledScenePlugins,
+    Controller, DofSource, DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
 use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
@@ -227,14 +227,16 @@ impl Plugin for DemoPlugin {
         }
         app.add_plugins((
             FrameTimeDiagnosticsPlugin::default(),
-            SimPlugin {
-                seed: self.options.seed,
-                spikes: settings.spikes,
-                ..default()
-            },
-            ControlPlugin {
-                settings,
-                devices: true,
+            ControlledScenePlugins {
+                sim: SimPlugin {
+                    seed: self.options.seed,
+                    spikes: settings.spikes,
+                    ..SimPlugin::original_rate()
+                },
+                control: ControlPlugin {
+                    settings,
+                    devices: true,
+                },
             },
             VizPlugin,
         ))

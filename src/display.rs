@@ -4,6 +4,8 @@
 
 use std::ffi::OsString;
 
+use crate::error::{AppError, AppResult};
+
 /// The environment variables through which a window system is reached on Linux and the
 /// other Unix desktops winit supports (X11, then Wayland's two).
 pub const DISPLAY_VARIABLES: [&str; 3] = ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"];
@@ -11,7 +13,7 @@ pub const DISPLAY_VARIABLES: [&str; 3] = ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND
 /// Ok when `what` (e.g. `the demo`) can open a window: on Unix desktops other than macOS,
 /// when one of [`DISPLAY_VARIABLES`] is set (non-empty) as `lookup` reads the environment;
 /// elsewhere always. The error names the variables and the ways out.
-pub fn check_display(what: &str, lookup: impl Fn(&str) -> Option<OsString>) -> Result<(), String> {
+pub fn check_display(what: &str, lookup: impl Fn(&str) -> Option<OsString>) -> AppResult<()> {
     if !cfg!(all(unix, not(target_os = "macos"))) {
         return Ok(());
     }
@@ -21,16 +23,16 @@ pub fn check_display(what: &str, lookup: impl Fn(&str) -> Option<OsString>) -> R
     if reachable {
         return Ok(());
     }
-    Err(format!(
+    Err(AppError::Unavailable(format!(
         "{what} needs a display: none of {} is set in this environment (an SSH session or \
          a container?). Run it on a desktop, forward one (`ssh -X`), or start a virtual one \
          (`xvfb-run -a adof ...`); `adof eval`, `adof study --headless` and `adof replay \
          --headless` need no display",
         DISPLAY_VARIABLES.join(", ")
-    ))
+    )))
 }
 
 /// [`check_display`] on this process's environment.
-pub fn require_display(what: &str) -> Result<(), String> {
+pub fn require_display(what: &str) -> AppResult<()> {
     check_display(what, |name| std::env::var_os(name))
 }

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use adof_control::{StoredDofSet, label_covariance};
 use adof_core::reference_data::read_paths;
 
+use crate::error::{AppError, AppResult};
+
 /// Options of `adof dofs pca`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct PcaOptions {
@@ -18,35 +20,38 @@ pub struct PcaOptions {
 }
 
 /// Reads all rows, builds the label covariance and writes its DoF set.
-pub fn run_pca(options: &PcaOptions) -> Result<(), String> {
-    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
+pub fn run_pca(options: &PcaOptions) -> AppResult<()> {
+    let files = read_paths(&options.data)?;
     let rows: Vec<_> = files
         .into_iter()
         .flat_map(|file| file.sequences)
         .flat_map(|sequence| sequence.rows)
         .collect();
     let labelled = rows.iter().filter(|r| r.is_labelled()).count();
-    let covariance =
-        label_covariance(&rows).ok_or_else(|| "no labelled rows in the given data".to_string())?;
-    let names: Vec<String> = options
-        .data
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect();
+    let covariance = label_covariance(&rows)
+        .ok_or_else(|| AppError::Input(format!("{}: no labelled rows", names_of(&options.data))))?;
     let stored = StoredDofSet::from_covariance(
-        format!("PCA of the unit command vectors of {}", names.join(", ")),
+        format!(
+            "PCA of the unit command vectors of {}",
+            names_of(&options.data)
+        ),
         labelled,
         &covariance,
     );
-    let json = serde_json::to_string_pretty(&stored).map_err(|e| e.to_string())?;
     if let Some(parent) = options.out.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        adof_core::files::create_folder(parent)?;
     }
-    adof_core::files::write_atomically(&options.out, (json + "\n").as_bytes())?;
+    adof_core::files::write_json(&options.out, &stored)?;
     println!(
         "{}: {labelled} labelled rows, eigenvalues {:?}",
         options.out.display(),
         stored.eigenvalues
     );
     Ok(())
+}
+
+/// The data paths as one list for messages.
+fn names_of(paths: &[PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    names.join(", ")
 }

@@ -1,5 +1,6 @@
 //! The adof application: command line, the windowed demo, benchmarks and data tools,
 //! training and scoring models, built on the reusable crates under `plugins/`.
+
 #![warn(missing_docs)]
 
 pub mod bench;
@@ -10,6 +11,7 @@ pub mod demo;
 #[cfg(feature = "window")]
 pub mod display;
 pub mod dofs;
+pub mod error;
 pub mod eval;
 pub mod fuzz;
 pub mod motion;
@@ -25,6 +27,8 @@ pub mod table;
 pub mod train;
 
 use std::path::{Path, PathBuf};
+
+use crate::error::{AppError, AppResult};
 
 /// The folder of the shipped assets: `$CARGO_MANIFEST_DIR/assets` under cargo, else
 /// `assets` beside the executable, else `./assets`.
@@ -61,8 +65,9 @@ pub struct CaptureOptions {
 }
 
 /// Prints `value` as one line of JSON (what every `--json` flag prints).
-pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
-    let json = serde_json::to_string(value).map_err(|e| e.to_string())?;
+pub fn print_json(value: &impl serde::Serialize) -> AppResult<()> {
+    let json = serde_json::to_string(value)
+        .map_err(|e| AppError::File(adof_core::FileError::unwritable(Path::new("stdout"), e)))?;
     println!("{json}");
     Ok(())
 }
@@ -71,7 +76,7 @@ pub fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
 pub const MAX_EXIT_AFTER_S: f64 = 1e7;
 
 /// A number of seconds for `--exit-after`: finite, from 0 to [`MAX_EXIT_AFTER_S`].
-pub fn parse_seconds(text: &str) -> Result<f64, String> {
+pub fn parse_seconds(text: &str) -> AppResult<f64> {
     seconds_within(text, 0.0, MAX_EXIT_AFTER_S, "a time to wait")
 }
 
@@ -80,24 +85,28 @@ pub fn parse_seconds(text: &str) -> Result<f64, String> {
 pub const MAX_TIME_LIMIT_S: f64 = 1e6;
 
 /// An episode's `--time-limit`: finite, above 0 and at most [`MAX_TIME_LIMIT_S`].
-pub fn parse_time_limit(text: &str) -> Result<f64, String> {
+pub fn parse_time_limit(text: &str) -> AppResult<f64> {
     let seconds = seconds_within(text, 0.0, MAX_TIME_LIMIT_S, "an episode's time limit")?;
     if seconds > 0.0 {
         Ok(seconds)
     } else {
-        Err(format!("{text} s is not an episode's time limit (above 0)"))
+        Err(AppError::Arguments(format!(
+            "{text} s is not an episode's time limit (above 0)"
+        )))
     }
 }
 
 /// `text` as seconds from `low` to `high` (finite); the error names `what` it is for.
-fn seconds_within(text: &str, low: f64, high: f64, what: &str) -> Result<f64, String> {
+fn seconds_within(text: &str, low: f64, high: f64, what: &str) -> AppResult<f64> {
     let seconds: f64 = text
         .parse()
-        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+        .map_err(|_| AppError::Arguments(format!("`{text}` is not a number of seconds")))?;
     if seconds.is_finite() && (low..=high).contains(&seconds) {
         Ok(seconds)
     } else {
-        Err(format!("{text} s is not {what} ({low} to {high} s)"))
+        Err(AppError::Arguments(format!(
+            "{text} s is not {what} ({low} to {high} s)"
+        )))
     }
 }
 

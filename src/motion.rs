@@ -9,6 +9,8 @@ use adof_core::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
 use adof_core::reference_data::read_paths;
 use serde::Serialize;
 
+use crate::error::{AppError, AppResult};
+
 /// Options of `adof motion`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct MotionOptions {
@@ -30,13 +32,13 @@ pub struct MotionReport {
 }
 
 /// The figures of each path; an error names the file, line and column that do not read.
-pub fn motion_reports(paths: &[PathBuf]) -> Result<Vec<MotionReport>, String> {
+pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
     paths
         .iter()
         .map(|path| {
-            let files = read_paths(std::slice::from_ref(path)).map_err(|e| e.to_string())?;
+            let files = read_paths(std::slice::from_ref(path))?;
             if files.is_empty() {
-                return Err(format!("{}: no CSV files", path.display()));
+                return Err(AppError::Input(format!("{}: no CSV files", path.display())));
             }
             Ok(MotionReport {
                 path: path.clone(),
@@ -47,7 +49,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> Result<Vec<MotionReport>, String> {
 }
 
 /// Runs `adof motion`.
-pub fn run_motion(options: &MotionOptions) -> Result<(), String> {
+pub fn run_motion(options: &MotionOptions) -> AppResult<()> {
     let reports = motion_reports(&options.paths)?;
     if options.json {
         return crate::print_json(&reports);

@@ -109,7 +109,13 @@ impl Plugin for SettingsPanelPlugin {
         })
         .add_message::<SettingsEdit>()
         .add_message::<SaveSettings>()
-        .add_systems(Update, (apply_edits, save_settings).chain());
+        // Edits apply before the frame draws the scene (spikes, arrows, HUD).
+        .add_systems(
+            Update,
+            (apply_edits, save_settings)
+                .chain()
+                .before(adof_viz::VizSystems::Sprites),
+        );
         if self.ui {
             app.add_systems(Startup, spawn_panel).add_systems(
                 Update,

@@ -7,6 +7,8 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
+use crate::error::{AppError, AppResult};
+
 /// The font every plot uses (DejaVu Sans, license in `assets/fonts`).
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
@@ -65,19 +67,20 @@ const SIZE: (u32, u32) = (900, 560);
 
 impl LinePlot {
     /// Draws the plot and writes it to `path` as PNG.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
+    pub fn save(&self, path: &Path) -> AppResult<()> {
         static REGISTER: Once = Once::new();
         REGISTER.call_once(|| {
             // The font is compiled in and known to parse; a failure only loses the text.
             let _ = register_font("sans-serif", FontStyle::Normal, FONT);
         });
         let mut buffer = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-        self.draw(&mut buffer).map_err(|e| format!("plot: {e}"))?;
+        self.draw(&mut buffer)
+            .map_err(|e| AppError::Plot(e.to_string()))?;
         let image = image::RgbImage::from_raw(SIZE.0, SIZE.1, buffer)
-            .ok_or("plot: buffer of the wrong size")?;
+            .ok_or_else(|| AppError::Plot("buffer of the wrong size".into()))?;
         image
             .save_with_format(path, image::ImageFormat::Png)
-            .map_err(|e| format!("{}: {e}", path.display()))
+            .map_err(|e| adof_core::FileError::unwritable(path, e).into())
     }
 
     fn draw(&self, buffer: &mut [u8]) -> Result<(), Box<dyn std::error::Error + '_>> {

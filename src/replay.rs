@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use adof_record::{ReplayTolerance, read_log, replay_headless};
 
+use crate::error::{AppError, AppResult};
+
 /// Options of `adof replay`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ReplayOptions {
@@ -25,14 +27,14 @@ pub struct ReplayOptions {
 }
 
 /// Runs `adof replay`: exits with an error when a pose was not reproduced.
-pub fn run_replay(options: &ReplayOptions) -> Result<(), String> {
+pub fn run_replay(options: &ReplayOptions) -> AppResult<()> {
     if options.file.extension().is_some_and(|e| e == "csv") {
-        return Err(format!(
+        return Err(AppError::Arguments(format!(
             "{}: a reference CSV holds only relative poses; replay its session log (.jsonl)",
             options.file.display()
-        ));
+        )));
     }
-    let session = read_log(&options.file).map_err(|e| e.to_string())?;
+    let session = read_log(&options.file)?;
     let tolerance = ReplayTolerance {
         position_px: options.tolerance_px,
         angle_rad: options.tolerance_rad,
@@ -56,7 +58,11 @@ pub fn run_replay(options: &ReplayOptions) -> Result<(), String> {
     if report.reproduced() {
         Ok(())
     } else {
-        Err(format!("{}: {}", options.file.display(), report.summary()))
+        Err(AppError::Replay(format!(
+            "{}: {}",
+            options.file.display(),
+            report.summary()
+        )))
     }
 }
 
@@ -64,17 +70,17 @@ pub fn run_replay(options: &ReplayOptions) -> Result<(), String> {
 fn replay_in_window(
     session: adof_record::RecordedSession,
     tolerance: ReplayTolerance,
-) -> Result<adof_record::ReplayReport, String> {
+) -> AppResult<adof_record::ReplayReport> {
     use adof_record::{ReplayPlugin, ReplayReport};
     crate::display::require_display("the windowed replay")?;
     use bevy::prelude::*;
 
     let step_hz = adof_sim::constants::DEFAULT_STEP_HZ;
     if (session.session.step_hz - step_hz).abs() > 1e-9 {
-        return Err(format!(
+        return Err(AppError::Arguments(format!(
             "recorded at {} steps per second, the window runs {step_hz}: use --headless",
             session.session.step_hz
-        ));
+        )));
     }
     let first = session.runs.first().map(|r| &r.header);
     let options = crate::demo::DemoOptions {
@@ -110,13 +116,17 @@ fn replay_in_window(
         .lock()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
         .take();
-    report.ok_or_else(|| "the window was closed before the replay ended".into())
+    report.ok_or_else(|| {
+        AppError::Unavailable("the window was closed before the replay ended".into())
+    })
 }
 
 #[cfg(not(feature = "window"))]
 fn replay_in_window(
     _: adof_record::RecordedSession,
     _: ReplayTolerance,
-) -> Result<adof_record::ReplayReport, String> {
-    Err("built without the `window` feature: use --headless".into())
+) -> AppResult<adof_record::ReplayReport> {
+    Err(AppError::Unavailable(
+        "built without the `window` feature: use --headless".into(),
+    ))
 }

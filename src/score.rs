@@ -4,14 +4,14 @@
 
 use std::path::PathBuf;
 
-use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::{ReferenceRow, read_paths};
 use adof_learn::card::BaselineScores;
 use adof_learn::data::is_held_out;
 use adof_learn::inference::CARD_FILE;
-use adof_learn::metrics::score_fixed;
-use adof_learn::{Example, ModelCard, ScoreSum, Scores, TrainedModel, resolve_model};
+use adof_learn::{ModelCard, Scores, TrainedModel, resolve_model, score_rows};
 use serde::Serialize;
+
+use crate::error::{AppError, AppResult};
 
 /// Options of `adof score`.
 #[derive(clap::Args, Debug, Clone)]
@@ -48,48 +48,8 @@ pub struct ScoreReport {
     pub baselines: Option<BaselineScores>,
 }
 
-/// Scores `model` on `rows` under the original weighting (the model's output is
-/// converted into that label space first).
-pub fn score_rows(model: &TrainedModel, rows: &[ReferenceRow]) -> Result<Scores, String> {
-    let labelled: Vec<ReferenceRow> = rows.iter().filter(|r| r.is_labelled()).copied().collect();
-    let covariances = model.covariances(&labelled).map_err(|e| e.to_string())?;
-    let weighting = model.spec().weighting;
-    let mut sum = ScoreSum::default();
-    for (row, covariance) in labelled.iter().zip(&covariances) {
-        let covariance = weighting
-            .convert(covariance, &LabelWeighting::ORIGINAL)
-            .map_err(|e| e.to_string())?;
-        if let Some(label) = LabelWeighting::ORIGINAL.label(row.command) {
-            sum.add(&covariance, &label);
-        }
-    }
-    Ok(sum.scores())
-}
-
-/// [`score_rows`] on examples' rows.
-pub fn score_examples(model: &TrainedModel, examples: &[Example]) -> Result<Scores, String> {
-    let rows: Vec<ReferenceRow> = examples.iter().map(|e| e.row).collect();
-    score_rows(model, &rows)
-}
-
-/// The card's baselines scored on `rows` under the original weighting.
-fn baseline_scores(card: &ModelCard, rows: &[ReferenceRow]) -> Result<BaselineScores, String> {
-    let convert = |c: adof_core::Covariance| {
-        card.label_weighting
-            .convert(&c, &LabelWeighting::ORIGINAL)
-            .map_err(|e| e.to_string())
-    };
-    let baselines = &card.baseline_covariances;
-    let score = |c| score_fixed(&c, rows, &LabelWeighting::ORIGINAL);
-    Ok(BaselineScores {
-        cardinal: score(convert(baselines.cardinal_covariance()?)?),
-        static_labels: score(convert(baselines.static_covariance()?)?),
-        static_root: Some(score(convert(baselines.static_root_covariance()?)?)),
-    })
-}
-
 /// Runs `adof score`.
-pub fn run_score(options: &ScoreOptions) -> Result<(), String> {
+pub fn run_score(options: &ScoreOptions) -> AppResult<()> {
     let report = score_report(options)?;
     if options.json {
         return crate::print_json(&report);
@@ -114,23 +74,28 @@ pub fn run_score(options: &ScoreOptions) -> Result<(), String> {
 }
 
 /// Computes what `adof score` prints.
-pub fn score_report(options: &ScoreOptions) -> Result<ScoreReport, String> {
+pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
     let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
-    let model = TrainedModel::load(&dir).map_err(|e| e.to_string())?;
+    let model = TrainedModel::load(&dir)?;
     let card_path = dir.join(CARD_FILE);
     let card = card_path
         .exists()
         .then(|| ModelCard::load(&card_path))
         .transpose()?;
-    let mut files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    let mut files = read_paths(&options.data)?;
     if options.held_out {
-        let card = card
-            .as_ref()
-            .ok_or_else(|| format!("{}: missing (needed by --held-out)", card_path.display()))?;
+        let card = card.as_ref().ok_or_else(|| {
+            AppError::Arguments(format!(
+                "{}: missing (needed by --held-out)",
+                card_path.display()
+            ))
+        })?;
         let held: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
         files.retain(|f| is_held_out(&f.path, &held));
         if files.is_empty() {
-            return Err("none of the given files is held out by the model's card".into());
+            return Err(AppError::Arguments(
+                "none of the given files is held out by the model's card".into(),
+            ));
         }
     }
     let rows: Vec<ReferenceRow> = files
@@ -145,7 +110,7 @@ pub fn score_report(options: &ScoreOptions) -> Result<ScoreReport, String> {
     let scores = score_rows(&model, &rows)?;
     let baselines = card
         .as_ref()
-        .map(|c| baseline_scores(c, &rows))
+        .map(|c| c.baseline_covariances.scores_on(&rows, &c.label_weighting))
         .transpose()?;
     Ok(ScoreReport {
         model: dir.display().to_string(),

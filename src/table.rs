@@ -9,18 +9,15 @@ use adof_core::reference_data::csv_record_line;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use crate::error::AppResult;
+
 /// What is wrong with a table, and where: each names the file, and the line and column
 /// where there is one.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum TableError {
     /// The file cannot be read.
-    #[error("{}: cannot read: {message}", file.display())]
-    Read {
-        /// The table's file.
-        file: PathBuf,
-        /// The system's message.
-        message: String,
-    },
+    #[error(transparent)]
+    Read(#[from] adof_core::FileError),
     /// The first line is not the expected header.
     #[error("{}:1: expected the header `{expected}`", file.display())]
     Header {
@@ -53,6 +50,9 @@ pub enum TableError {
         /// What is wrong with the value.
         message: String,
     },
+    /// A row cannot be written as CSV.
+    #[error("cannot write a row as CSV: {0}")]
+    Encode(String),
     /// The text is not CSV at this line (or cannot be written as CSV, line 0).
     #[error("{}:{line}: {message}", file.display())]
     Csv {
@@ -65,35 +65,25 @@ pub enum TableError {
     },
 }
 
-/// The message, for the callers that still report errors as text.
-impl From<TableError> for String {
-    fn from(error: TableError) -> String {
-        error.to_string()
-    }
-}
-
 /// Reads the file at `path` for [`parse_table`].
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>, TableError> {
-    std::fs::read(path).map_err(|e| TableError::Read {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    })
+    Ok(std::fs::read(path).map_err(adof_core::FileError::read(path))?)
 }
 
 /// A check of one record read: `Err((column, message))` refuses it.
 pub type RecordCheck<'a, T> = &'a dyn Fn(&T) -> Result<(), (&'static str, String)>;
 
 /// `rows` as CSV text: the header `columns`, then one line per row.
-pub fn table_text<T: Serialize>(columns: &[&str], rows: &[T]) -> Result<String, String> {
+pub fn table_text<T: Serialize>(columns: &[&str], rows: &[T]) -> Result<String, TableError> {
     let mut writer = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
-    writer.write_record(columns).map_err(|e| e.to_string())?;
+    writer.write_record(columns).map_err(encode_error)?;
     serialized(writer, rows)
 }
 
 /// One record as a CSV line without its line end (for files appended row by row).
-pub fn record_line<T: Serialize>(row: &T) -> Result<String, String> {
+pub fn record_line<T: Serialize>(row: &T) -> Result<String, TableError> {
     let writer = csv::WriterBuilder::new()
         .has_headers(false)
         .from_writer(Vec::new());
@@ -105,18 +95,24 @@ pub fn record_line<T: Serialize>(row: &T) -> Result<String, String> {
 fn serialized<T: Serialize>(
     mut writer: csv::Writer<Vec<u8>>,
     rows: &[T],
-) -> Result<String, String> {
+) -> Result<String, TableError> {
     for row in rows {
-        writer.serialize(row).map_err(|e| e.to_string())?;
+        writer.serialize(row).map_err(encode_error)?;
     }
-    let bytes = writer.into_inner().map_err(|e| e.to_string())?;
-    String::from_utf8(bytes).map_err(|e| e.to_string())
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| TableError::Encode(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| TableError::Encode(e.to_string()))
+}
+
+fn encode_error(error: csv::Error) -> TableError {
+    TableError::Encode(error.to_string())
 }
 
 /// Writes `rows` under the header `columns` to `path`.
-pub fn write_table<T: Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> Result<(), String> {
-    let text = table_text(columns, rows).map_err(|e| format!("{}: {e}", path.display()))?;
-    adof_core::files::write_atomically(path, text.as_bytes())
+pub fn write_table<T: Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> AppResult<()> {
+    let text = table_text(columns, rows).map_err(|e| adof_core::FileError::unwritable(path, e))?;
+    Ok(adof_core::files::write_atomically(path, text.as_bytes())?)
 }
 
 /// Parses table `text` whose header is `columns`: one `T` per row, each passing `check`

@@ -6,18 +6,16 @@ use std::path::PathBuf;
 
 use adof_core::dataset::{Fold, LabelWeighting};
 use adof_core::reference_data::{DataFile, read_paths};
-use adof_learn::card::{BaselineScores, DataSummary};
 use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
-use adof_learn::metrics::score_fixed;
 use adof_learn::{
     BaselineCovariances, DataSplit, EpochRecord, InputKind, MemberRun, ModelCard, ModelConfig,
-    ModelSpec, SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, train,
+    ModelSpec, SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, TrainingRun, train,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 
+use crate::error::{AppError, AppResult};
 use crate::plot::{LinePlot, Series};
-use crate::score::score_examples;
 
 /// Options of `adof train`.
 #[derive(clap::Args, Debug, Clone)]
@@ -111,8 +109,8 @@ pub struct TrainOptions {
 }
 
 /// Parses `K/N` (fold K of N, from 1).
-fn parse_fold(text: &str) -> Result<Fold, String> {
-    let invalid = || format!("`{text}` is not a fold K/N with 1 <= K <= N");
+fn parse_fold(text: &str) -> AppResult<Fold> {
+    let invalid = || AppError::Arguments(format!("`{text}` is not a fold K/N with 1 <= K <= N"));
     let (index, count) = text.split_once('/').ok_or_else(invalid)?;
     let index: usize = index.trim().parse().map_err(|_| invalid())?;
     let count: usize = count.trim().parse().map_err(|_| invalid())?;
@@ -125,20 +123,24 @@ fn parse_fold(text: &str) -> Result<Fold, String> {
     })
 }
 
-fn parse_input(text: &str) -> Result<InputKind, String> {
+fn parse_input(text: &str) -> AppResult<InputKind> {
     match text {
         "cnn" => Ok(InputKind::Cnn),
         "mlp" => Ok(InputKind::Mlp),
-        other => Err(format!("unknown input `{other}` (cnn or mlp)")),
+        other => Err(AppError::Arguments(format!(
+            "unknown input `{other}` (cnn or mlp)"
+        ))),
     }
 }
 
 /// Parses `original` or `unit`.
-pub fn parse_weighting(text: &str) -> Result<LabelWeighting, String> {
+pub fn parse_weighting(text: &str) -> AppResult<LabelWeighting> {
     match text {
         "original" => Ok(LabelWeighting::ORIGINAL),
         "unit" => Ok(LabelWeighting::UNIT),
-        other => Err(format!("unknown weighting `{other}` (original or unit)")),
+        other => Err(AppError::Arguments(format!(
+            "unknown weighting `{other}` (original or unit)"
+        ))),
     }
 }
 
@@ -219,15 +221,15 @@ impl TrainingObserver for EpochBars {
 }
 
 /// Runs `adof train`.
-pub fn run_train(options: &TrainOptions) -> Result<(), String> {
+pub fn run_train(options: &TrainOptions) -> AppResult<()> {
     options.training_config().model.validate()?;
-    let files = read_paths(&options.data).map_err(|e| e.to_string())?;
+    let files = read_paths(&options.data)?;
     train_on(options, files).map(|_| ())
 }
 
 /// Trains on `files` (read from `options.data`) as `options` say, writes the model folder
 /// and returns its card.
-pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCard, String> {
+pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<ModelCard> {
     let config = options.training_config();
     config.model.validate()?;
     let file_count = files.len();
@@ -241,11 +243,11 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
     };
     let split = DataSplit::new(files, &split_options, &config.weighting);
     if let Some(fold) = options.fold.filter(|_| split.test_files.is_empty()) {
-        return Err(format!(
+        return Err(AppError::Arguments(format!(
             "fold {} of {} holds out no file: there are only {file_count} files",
             fold.index + 1,
             fold.count
-        ));
+        )));
     }
     println!(
         "{file_count} files: {} train / {} validation / {} test examples ({} test files), every {} row",
@@ -257,7 +259,7 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
     );
     let train_rows: Vec<_> = split.train.iter().map(|e| e.row).collect();
     let baselines = BaselineCovariances::from_rows(&train_rows, &config.weighting)
-        .ok_or("no labelled training rows")?;
+        .ok_or_else(|| AppError::Input("no labelled training rows".into()))?;
     let outcome = train(
         &config,
         &split.train,
@@ -281,49 +283,24 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
     };
     let model = TrainedModel::new(spec, outcome.model);
     model.save(&options.out)?;
-    let test = score_examples(&model, &split.test)?;
-    let test_rows: Vec<_> = split.test.iter().map(|e| e.row).collect();
-    let score = |c| score_fixed(&c, &test_rows, &config.weighting);
-    let test_baselines = BaselineScores {
-        cardinal: score(baselines.cardinal_covariance()?),
-        static_labels: score(baselines.static_covariance()?),
-        static_root: Some(score(baselines.static_root_covariance()?)),
-    };
     let name = options
         .out
         .file_name()
         .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let card = ModelCard {
-        name: name.clone(),
-        data: DataSummary {
-            sources: options
-                .data
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect(),
+    let card = ModelCard::of_training(
+        &model,
+        TrainingRun {
+            name: &name,
+            sources: &options.data,
             files: file_count,
-            train_files: split.train_files,
-            test_files: split
-                .test_files
-                .iter()
-                .map(|file| relative_to_sources(file, &options.data))
-                .collect(),
-            train_examples: split.train.len(),
-            validation_examples: split.validation.len(),
-            test_examples: split.test.len(),
+            split: &split,
+            split_options: &split_options,
+            config: &config,
+            members: &outcome.members,
+            training_seconds: outcome.seconds,
+            baselines: &baselines,
         },
-        split: split_options,
-        label_weighting: config.weighting,
-        parameters: model.parameters(),
-        backend: "burn 0.22 flex (CPU)".into(),
-        threads: rayon::current_num_threads(),
-        members: outcome.members.clone(),
-        training_seconds: outcome.seconds,
-        test,
-        test_baselines,
-        baseline_covariances: baselines,
-        training: config,
-    };
+    )?;
     card.save(&options.out.join(CARD_FILE))?;
     loss_plot(&name, &outcome.members).save(&options.out.join(PLOT_FILE))?;
     let histories: Vec<String> = card
@@ -347,27 +324,15 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> Result<ModelCar
     );
     println!(
         "held out ({} rows): L {:.3}  C1 {:.3}  C2 {:.3}   cardinal C1 {:.3} C2 {:.3}   static root L {:.3}",
-        test.rows,
-        test.loss,
-        test.c1,
-        test.c2,
-        test_baselines.cardinal.c1,
-        test_baselines.cardinal.c2,
-        test_baselines.static_root.map_or(f64::NAN, |s| s.loss)
+        card.test.rows,
+        card.test.loss,
+        card.test.c1,
+        card.test.c2,
+        card.test_baselines.cardinal.c1,
+        card.test_baselines.cardinal.c2,
+        card.test_baselines.static_root.map_or(f64::NAN, |s| s.loss)
     );
     Ok(card)
-}
-
-/// `file` relative to the source folder it was found under (cards name held-out files
-/// independently of where the data lie).
-fn relative_to_sources(file: &std::path::Path, sources: &[PathBuf]) -> String {
-    sources
-        .iter()
-        .find_map(|source| file.strip_prefix(source).ok())
-        .filter(|relative| !relative.as_os_str().is_empty())
-        .unwrap_or(file)
-        .display()
-        .to_string()
 }
 
 fn loss_plot(name: &str, members: &[MemberRun]) -> LinePlot {

@@ -157,12 +157,14 @@ fn arrow_user_episodes_do_not_depend_on_the_thread_count() {
     // The users pressed and moved in most episodes (8 s: some wait for a mode switch).
     let moved = one.iter().filter(|r| r.path_length_px > 0.0).count();
     assert!(moved * 2 > one.len(), "{one:?}");
+    let error = adof::eval::episode_specs(&adof::eval::EvalOptions {
+        users: vec!["arrow-person".into()],
+        ..options
+    })
+    .unwrap_err();
     assert!(
-        adof::eval::episode_specs(&adof::eval::EvalOptions {
-            users: vec!["arrow-person".into()],
-            ..options
-        })
-        .unwrap_err()
-        .contains("arrow-expert")
+        matches!(&error, adof::error::AppError::User(user) if user.0 == "arrow-person"),
+        "{error:?}"
     );
+    assert!(error.to_string().contains("arrow-expert"), "{error}");
 }

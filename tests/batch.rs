@@ -206,7 +206,7 @@ fn counting_app(
         ..default()
     };
     let mut app = app((
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         InferPlugin {
             models: SceneModelPaths::from_setting("none", std::path::Path::new("/nonexistent")),
@@ -285,4 +285,48 @@ fn the_live_demos_background_source_works_ahead_while_the_user_presses() {
         press(&mut app, gripper, [1.0, 0.0]);
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
+}
+
+/// The systems of a batch-evaluation app (scene, control, models, simulated users) are
+/// ordered wherever two touch the same data.
+#[test]
+fn the_headless_apps_schedules_have_no_ambiguities_among_adofs_systems() {
+    let mut app = app((
+        SimPlugin::original_rate(),
+        adof_control::ControlPlugin::headless(adof_control::ControlSettings::default()),
+        adof_eval::SimulatedUserPlugin,
+        adof_infer::InferPlugin {
+            mode: adof_infer::InferenceMode::Batched,
+            ..default()
+        },
+    ));
+    app.update();
+    let data = adof_data(&app);
+    for (name, found) in [
+        ("FixedUpdate", ambiguities_on(&app, FixedUpdate, &data)),
+        ("PreUpdate", ambiguities_on(&app, PreUpdate, &data)),
+        ("Update", ambiguities_on(&app, Update, &data)),
+        ("Last", ambiguities_on(&app, Last, &data)),
+    ] {
+        assert!(found.is_empty(), "{name}: {found:?}");
+    }
+}
+
+/// The check above sees an ambiguity: two unordered systems writing the same component.
+#[test]
+fn the_ambiguity_check_finds_two_unordered_writers() {
+    fn adof_probe_forward(mut commands: Query<&mut adof_sim::GripperCommand>) {
+        commands.iter_mut().for_each(|mut c| c.0[0] = 1.0);
+    }
+    fn adof_probe_backward(mut commands: Query<&mut adof_sim::GripperCommand>) {
+        commands.iter_mut().for_each(|mut c| c.0[0] = -1.0);
+    }
+    let mut app = app(SimPlugin::original_rate());
+    app.add_systems(
+        FixedUpdate,
+        (adof_probe_forward, adof_probe_backward).in_set(adof_sim::SimSystems::Input),
+    );
+    app.update();
+    let found = ambiguities_on(&app, FixedUpdate, &adof_data(&app));
+    assert_eq!(found, ["adof_sim::scene::GripperCommand"]);
 }

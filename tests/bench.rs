@@ -11,7 +11,13 @@ use crate::common::*;
 #[test]
 fn raw_baseline_moves_like_the_plugins() {
     let seed = 5;
-    let mut app = app((SimPlugin { seed, ..default() }, RandomCommandPlugin));
+    let mut app = app((
+        SimPlugin {
+            seed,
+            ..SimPlugin::original_rate()
+        },
+        RandomCommandPlugin,
+    ));
     let (scene, parts) = first_scene(&mut app);
     app.world_mut()
         .entity_mut(parts.gripper)

@@ -34,7 +34,10 @@ pub fn app<M>(plugins: impl Plugins<M>) -> App {
 
 /// An app with one scene from `seed`.
 pub fn one_scene_app(seed: u64) -> App {
-    app(SimPlugin { seed, ..default() })
+    app(SimPlugin {
+        seed,
+        ..SimPlugin::original_rate()
+    })
 }
 
 /// All scenes of the app with their parts, in spawn order.
@@ -138,4 +141,65 @@ pub fn scratch_dir(name: &str) -> ScratchDir {
         path: folder.path().to_path_buf(),
         _folder: folder,
     }
+}
+
+/// The unordered pairs of systems in `label` of `app` (after its first update) that touch
+/// one of the `watched` components or resources, as the names of what they share, sorted
+/// (a build without Bevy's `debug` feature does not name systems).
+pub fn ambiguities_on(
+    app: &App,
+    label: impl bevy::ecs::schedule::ScheduleLabel,
+    watched: &[Watched],
+) -> Vec<&'static str> {
+    let schedule = app
+        .world()
+        .resource::<Schedules>()
+        .get(label)
+        .expect("the schedule exists");
+    let mut shared: Vec<&'static str> = schedule
+        .graph()
+        .conflicting_systems()
+        .iter()
+        .flat_map(|(_, _, data)| {
+            watched
+                .iter()
+                .filter(|w| w.id.is_some_and(|id| data.contains(&id)))
+                .map(|w| w.name)
+        })
+        .collect();
+    shared.sort_unstable();
+    shared
+}
+
+/// A component or resource whose accesses [`ambiguities_on`] checks.
+pub struct Watched {
+    name: &'static str,
+    id: Option<bevy::ecs::component::ComponentId>,
+}
+
+/// Component (or resource: one kind in Bevy 0.19) `T` of `app`, watched.
+pub fn component<T: Component>(app: &App) -> Watched {
+    Watched {
+        name: std::any::type_name::<T>(),
+        id: app.world().components().component_id::<T>(),
+    }
+}
+
+/// adof's components and resources of the scene, control and models.
+pub fn adof_data(app: &App) -> Vec<Watched> {
+    vec![
+        component::<adof_sim::GripperCommand>(app),
+        component::<adof_sim::GripperState>(app),
+        component::<adof_sim::TaskProgress>(app),
+        component::<adof_sim::SceneClock>(app),
+        component::<adof_sim::Spikes>(app),
+        component::<adof_sim::GripperObservation>(app),
+        component::<adof_control::DeviceInput>(app),
+        component::<adof_control::Controller>(app),
+        component::<adof_control::DofSourceSlot>(app),
+        component::<adof_infer::SceneModelSource>(app),
+        component::<adof_control::ControlSettings>(app),
+        component::<adof_infer::InferenceQueue>(app),
+        component::<adof_sim::ObservationSettings>(app),
+    ]
 }

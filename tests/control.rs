@@ -15,7 +15,10 @@ use bevy::prelude::*;
 use crate::common::*;
 
 fn control_app(settings: ControlSettings) -> (App, SceneEntities) {
-    let mut app = app((SimPlugin::default(), ControlPlugin::headless(settings)));
+    let mut app = app((
+        SimPlugin::original_rate(),
+        ControlPlugin::headless(settings),
+    ));
     let (_, parts) = first_scene(&mut app);
     (app, parts)
 }

@@ -234,3 +234,17 @@ fn cardinal_sets_are_the_papers() {
     assert_eq!(driven(1), ["roll", "pitch", "yaw"]);
     assert_eq!(driven(2), ["fingers"]);
 }
+
+/// `Covariance::along` (the oracle's S in any n): its DoF set is orthonormal, with the
+/// direction first; a zero direction has none.
+#[test]
+fn the_covariance_along_a_direction_has_it_as_the_first_dof() {
+    let direction = DVector::from_vec(vec![0.3, -0.2, 0.9, 0.1, 0.0, 0.4, 0.2]);
+    let set = Covariance::along(direction.as_slice(), 0.01)
+        .unwrap()
+        .dof_set(SignRule::default(), None);
+    let m = set.matrix();
+    assert!((m.transpose() * m - DMatrix::identity(7, 7)).amax() < 1e-12);
+    assert!((m.column(0) - direction.normalize()).amax() < 1e-12);
+    assert!(Covariance::along(&[0.0; 7], 0.01).is_none());
+}

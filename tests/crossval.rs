@@ -4,7 +4,9 @@
 //! a fold that cannot train says which it is.
 
 use adof::cli::{Cli, Command};
+use adof::error::AppError;
 use adof_core::reference_data::read_paths;
+use adof_learn::TrainingError;
 use clap::Parser;
 
 use crate::common::{fixture, scratch_dir};
@@ -125,6 +127,8 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
         panic!("not train");
     };
     let error = adof::train::run_train(&options).unwrap_err();
+    assert!(matches!(error, AppError::Arguments(_)), "{error:?}");
+    let error = error.to_string();
     assert!(
         error.contains("fold 3 of 3 holds out no file: there are only 2 files"),
         "{error}"
@@ -142,15 +146,29 @@ fn fold_arguments_outside_their_range_are_refused_with_a_reason() {
         };
         adof::crossval::run_crossval(&options).unwrap_err()
     };
+    let is_arguments = |error: &AppError| matches!(error, AppError::Arguments(_));
     let error = crossval_error(&["--folds", "3"]);
+    assert!(is_arguments(&error), "{error:?}");
+    let error = error.to_string();
     assert!(
         error.contains("--folds 3 needs 2 up to the 2 files"),
         "{error}"
     );
     let error = crossval_error(&["--fold", "1/2"]);
+    assert!(is_arguments(&error), "{error:?}");
+    let error = error.to_string();
     assert!(error.contains("--fold is set by crossval"), "{error}");
     // Two one-sequence files: a fold trains on one sequence and has none to validate on.
     let error = crossval_error(&["--folds", "2"]);
+    assert!(
+        matches!(
+            &error,
+            AppError::Fold { fold: 1, folds: 2, error }
+                if matches!(**error, AppError::Training(TrainingError::TooFewExamples { validation: 0, .. }))
+        ),
+        "{error:?}"
+    );
+    let error = error.to_string();
     assert!(
         error.starts_with("fold 1 of 2: too few examples") && error.contains("0 to validate"),
         "{error}"

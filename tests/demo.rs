@@ -7,6 +7,7 @@ use adof_control::{Controller, DofSourceSlot};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, SimBox};
 use adof_viz::{ARROW_STEPS, Hud, Notices, dof_arrow_paths, grasp_arrows};
+use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 
 fn demo_app(options: DemoOptions) -> App {
@@ -303,6 +304,11 @@ fn a_missing_display_is_a_clear_error_before_the_window_opens() {
     use adof::display::check_display;
     use std::ffi::OsString;
     let none = check_display("the demo", |_| None).unwrap_err();
+    assert!(
+        matches!(none, adof::error::AppError::Unavailable(_)),
+        "{none:?}"
+    );
+    let none = none.to_string();
     for needed in [
         "the demo",
         "DISPLAY",
@@ -317,5 +323,23 @@ fn a_missing_display_is_a_clear_error_before_the_window_opens() {
     for name in adof::display::DISPLAY_VARIABLES {
         let only = |asked: &str| (asked == name).then(|| OsString::from(":99"));
         assert!(check_display("the demo", only).is_ok(), "{name}");
+    }
+}
+
+/// The demo app's systems (scene, control, models, arrows, HUD, panel, recording) are
+/// ordered wherever two touch the same data.
+#[test]
+fn the_demo_schedules_have_no_ambiguities_among_adofs_systems() {
+    let app = demo_app(DemoOptions::default());
+    let data = crate::common::adof_data(&app);
+    let found = |label| crate::common::ambiguities_on(&app, label, &data);
+    for (name, found) in [
+        ("FixedUpdate", found(FixedUpdate.intern())),
+        ("PreUpdate", found(PreUpdate.intern())),
+        ("Update", found(Update.intern())),
+        ("PostUpdate", found(PostUpdate.intern())),
+        ("Last", found(Last.intern())),
+    ] {
+        assert!(found.is_empty(), "{name}: {found:?}");
     }
 }

@@ -17,7 +17,7 @@ fn device_app(option: ControlOption) -> (App, SceneEntities) {
     };
     let mut app = app((
         InputPlugin,
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin {
             settings,
             devices: true,

@@ -3,6 +3,8 @@
 //! a control option's device, the oracle bound, and the runner's determinism, shards and
 //! merged reports, all headless.
 
+use adof::error::AppError;
+use adof::table::TableError;
 use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
 use adof_eval::device::{best_buttons, stick};
@@ -23,7 +25,7 @@ fn user_app(option: ControlOption, seed: u64) -> (App, adof_sim::SceneEntities) 
         ..default()
     };
     let mut app = app((
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         SimulatedUserPlugin,
     ));
@@ -426,9 +428,10 @@ fn shards_merge_into_the_report_of_the_whole_run() {
     assert!(root.join("s0/times.png").exists());
     // A missing or doubled shard is an error that names it.
     let error = adof::eval::merge_dirs(&dirs[..3]).unwrap_err();
-    assert!(error.contains("3/4"), "{error}");
+    assert!(matches!(error, AppError::Input(_)), "{error:?}");
+    assert!(error.to_string().contains("3/4"), "{error}");
     let error = adof::eval::merge_dirs(&[dirs[0].clone(), dirs[0].clone()]).unwrap_err();
-    assert!(error.contains("twice"), "{error}");
+    assert!(error.to_string().contains("twice"), "{error}");
     assert!(adof::eval::parse_shard("4/4").is_err());
     assert!(adof::eval::parse_shard("1-4").is_err());
     // A damaged row names file, line and column.
@@ -437,7 +440,14 @@ fn shards_merge_into_the_report_of_the_whole_run() {
     let damaged = text.replacen(",expert,", ",expert,x", 1);
     std::fs::write(&csv, damaged).unwrap();
     let error = adof::eval::merge_dirs(&dirs).unwrap_err();
-    assert!(error.contains("episodes.csv:2: column seed"), "{error}");
+    assert!(
+        matches!(&error, AppError::Table(TableError::Field { line: 2, column, .. }) if column == "seed"),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains("episodes.csv:2: column seed"),
+        "{error}"
+    );
     let _ = std::fs::remove_dir_all(&root);
 }
 

@@ -43,7 +43,7 @@ fn infer_app_in(
         ..default()
     };
     let mut app = app((
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         InferPlugin {
             models,

@@ -377,6 +377,11 @@ fn fine_tuning_starts_from_the_given_model_and_checks_its_architecture() {
     other.model = other.model.with_hidden(vec![8]);
     let error = train(&other, &split.train, &split.test, &mut ()).unwrap_err();
     assert!(
+        matches!(error, adof_learn::TrainingError::InitArchitecture { .. }),
+        "{error:?}"
+    );
+    let error = error.to_string();
+    assert!(
         error.contains("fine-tune-init") && error.contains("another architecture"),
         "{error}"
     );

@@ -26,7 +26,10 @@ fn recording_app(folder: &Path, seed: u64) -> App {
         ..default()
     };
     let mut app = app((
-        SimPlugin { seed, ..default() },
+        SimPlugin {
+            seed,
+            ..SimPlugin::original_rate()
+        },
         ControlPlugin::headless(settings),
         SimulatedUserPlugin,
         RecordPlugin {

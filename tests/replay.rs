@@ -60,8 +60,8 @@ const TOLERANCE_PX: f32 = 0.1;
 fn replay(rows: &[ReferenceRow]) -> (f32, usize, usize) {
     let dt = (1.0 / FIXTURE_STEP_HZ) as f32;
     let mut app = app(SimPlugin {
-        step_hz: FIXTURE_STEP_HZ,
-        ..default()
+        step_hz: Some(FIXTURE_STEP_HZ),
+        ..SimPlugin::original_rate()
     });
     let (scene, parts) = first_scene(&mut app);
     reset(

@@ -20,7 +20,7 @@ use crate::common::*;
 fn scene_spawns_all_entities_in_its_own_physics_context() {
     let mut app = app(SimPlugin {
         startup_scenes: 3,
-        ..default()
+        ..SimPlugin::original_rate()
     });
     step(&mut app, 1);
     let world = app.world_mut();
@@ -44,7 +44,13 @@ fn scene_spawns_all_entities_in_its_own_physics_context() {
 }
 
 fn hash_after(seed: u64, steps: usize) -> u64 {
-    let mut app = app((SimPlugin { seed, ..default() }, RandomCommandPlugin));
+    let mut app = app((
+        SimPlugin {
+            seed,
+            ..SimPlugin::original_rate()
+        },
+        RandomCommandPlugin,
+    ));
     let (scene, parts) = first_scene(&mut app);
     app.world_mut()
         .entity_mut(parts.gripper)
@@ -137,7 +143,7 @@ fn bodies_stay_inside_the_arena_under_random_commands() {
         SimPlugin {
             startup_scenes: 4,
             seed: 11,
-            ..default()
+            ..SimPlugin::original_rate()
         },
         RandomCommandPlugin,
     ));
@@ -221,7 +227,7 @@ fn boxes_at_the_goal_complete_the_episode() {
 fn deliver_one_after_the_other(completion: Completion) -> TaskProgress {
     let mut app = app(SimPlugin {
         completion,
-        ..default()
+        ..SimPlugin::original_rate()
     });
     let (scene, parts) = first_scene(&mut app);
     let goal = Vec2::new(100.0, 50.0);

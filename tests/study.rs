@@ -12,6 +12,7 @@ use adof::study::report::{analyse, read_study};
 use adof_core::reference_data::read_file;
 use adof_record::sink::recover_partials;
 use adof_record::{ReplayTolerance, read_log, replay_headless};
+use bevy::prelude::*;
 use clap::Parser;
 
 use crate::common::*;
@@ -27,49 +28,46 @@ fn parse(args: &[&str]) -> AdofCommand {
     Cli::try_parse_from(args).unwrap().command.unwrap()
 }
 
+/// `adof study --participant ID --simulated expert --headless --out OUT [--settings F]`.
+fn simulated_study(participant: &str, out: &Path, settings: Option<&Path>) -> StudyOptions {
+    let out = out.to_str().unwrap();
+    let mut args = vec![
+        "adof",
+        "study",
+        "--participant",
+        participant,
+        "--simulated",
+        "expert",
+        "--headless",
+        "--out",
+        out,
+    ];
+    if let Some(settings) = settings {
+        args.extend(["--settings", settings.to_str().unwrap()]);
+    }
+    let AdofCommand::Study(options) = parse(&args) else {
+        unreachable!()
+    };
+    options
+}
+
 #[test]
 fn two_simulated_participants_give_the_report_and_their_recordings_train_a_model() {
     let dir = scratch_dir("study");
     let settings = settings_file(&dir);
     let out = dir.join("results");
     for participant in ["sim1", "sim2"] {
-        let AdofCommand::Study(options) = parse(&[
-            "adof",
-            "study",
-            "--participant",
-            participant,
-            "--simulated",
-            "expert",
-            "--headless",
-            "--out",
-            out.to_str().unwrap(),
-            "--settings",
-            settings.to_str().unwrap(),
-        ]) else {
-            unreachable!()
-        };
-        let options: StudyOptions = options;
+        let options = simulated_study(participant, &out, Some(&settings));
         adof::study::run_study(&options).unwrap();
     }
     // The same ID again is refused: results are never written over.
-    let AdofCommand::Study(again) = parse(&[
-        "adof",
-        "study",
-        "--participant",
-        "sim1",
-        "--simulated",
-        "expert",
-        "--headless",
-        "--out",
-        out.to_str().unwrap(),
-    ]) else {
-        unreachable!()
-    };
+    let again = simulated_study("sim1", &out, None);
+    let error = adof::study::run_study(&again).unwrap_err();
     assert!(
-        adof::study::run_study(&again)
-            .unwrap_err()
-            .contains("already has results")
+        matches!(error, adof::error::AppError::Arguments(_)),
+        "{error:?}"
     );
+    assert!(error.to_string().contains("already has results"), "{error}");
 
     let participants = read_study(&out).unwrap();
     assert_eq!(participants.len(), 2);
@@ -267,4 +265,51 @@ fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
     let (_, plan) = protocol.plan(1);
     assert_eq!(plan.len(), 4);
     assert_ne!(plan[1].option, plan[2].option);
+}
+
+/// The headless study's systems (scene, control, simulated participant, models, recorder,
+/// study) are ordered wherever two share adof's data, but for the pairs named here and
+/// left as they are (ordering them may move the study's recorded results). In
+/// `FixedUpdate`: the study's `hold_requests` and the simulated users' `drive_users` both
+/// write `DeviceInput` in `ControlSystems::DeviceInput` (different fields), and the
+/// study's `watch_run` and the recorder's `record_events`, both after the scene is
+/// observed, share the `Recorder` and read the `Controller`. In `PreUpdate`: the study's
+/// `advance` (which starts runs: `ControlSettings`, `Recorder`, `Controller`) is not
+/// ordered against the recorder's requests and the frame's DoF poll.
+#[test]
+fn the_headless_studys_schedule_ambiguities_are_the_named_ones() {
+    let dir = scratch_dir("study-schedules");
+    let settings = settings_file(&dir);
+    let out = dir.join("results");
+    let options = simulated_study("schedules", &out, Some(&settings));
+    let mut app = adof::study::headless_study_app(&options).unwrap();
+    app.update();
+    app.update();
+    let mut data = adof_data(&app);
+    data.push(component::<adof::study::plugin::Study>(&app));
+    data.push(component::<adof_record::Recorder>(&app));
+    assert_eq!(
+        ambiguities_on(&app, FixedUpdate, &data),
+        [
+            "adof_control::controller::Controller",
+            "adof_control::device::DeviceInput",
+            "adof_record::recorder::Recorder",
+        ]
+    );
+    assert_eq!(
+        ambiguities_on(&app, PreUpdate, &data),
+        [
+            "adof_control::controller::Controller",
+            "adof_control::controller::Controller",
+            "adof_control::device::DeviceInput",
+            "adof_control::settings::ControlSettings",
+            "adof_record::recorder::Recorder",
+        ]
+    );
+    for (name, found) in [
+        ("Update", ambiguities_on(&app, Update, &data)),
+        ("Last", ambiguities_on(&app, Last, &data)),
+    ] {
+        assert!(found.is_empty(), "{name}: {found:?}");
+    }
 }

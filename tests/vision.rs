@@ -34,7 +34,7 @@ fn camera_app() -> App {
     let mut app = App::new();
     app.add_plugins((
         adof_vision::headless_render_plugins(),
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         VisionPlugin::default(),
     ))
     .insert_resource(ObservationSettings {

@@ -8,6 +8,7 @@ use serde::Serialize;
 use adof_eval::RunSettings;
 
 use crate::bench::{SimBenchOptions, measure_sim};
+use crate::error::AppResult;
 use crate::eval::{EvalOptions, SceneChoice, Throughput, episode_specs, run_specs};
 
 /// Options of `adof bench eval`.
@@ -58,7 +59,7 @@ pub struct EvalBenchReport {
 }
 
 /// Runs the baseline and the runner.
-pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, String> {
+pub fn measure_eval(options: &EvalBenchOptions) -> AppResult<EvalBenchReport> {
     let eval = EvalOptions {
         scene: options.scene,
         options: options.options.clone(),
@@ -103,7 +104,7 @@ pub fn measure_eval(options: &EvalBenchOptions) -> Result<EvalBenchReport, Strin
 }
 
 /// `adof bench eval`: measures and prints a table, or one JSON object with `--json`.
-pub fn run_eval_bench(options: &EvalBenchOptions) -> Result<(), String> {
+pub fn run_eval_bench(options: &EvalBenchOptions) -> AppResult<()> {
     let report = measure_eval(options)?;
     if options.json {
         return crate::print_json(&report);

@@ -3,6 +3,7 @@
 //! single-threaded, median and p99; batched forward passes on the compiled network and on
 //! burn's, in one run; then the live path in a running scene ([`crate::bench::measure_live`]).
 
+use adof_learn::ModelError;
 use std::time::Instant;
 
 use adof_core::SignRule;
@@ -14,6 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::bench::{LiveReport, measure_live, percentile};
+use crate::error::AppResult;
 
 /// Options of `adof bench infer`.
 #[derive(clap::Args, Debug, Clone)]
@@ -95,26 +97,25 @@ fn random_row(rng: &mut ChaCha8Rng) -> ReferenceRow {
 }
 
 /// Times `options.calls` calls on one thread.
-pub fn measure_infer(options: &InferBenchOptions) -> Result<InferBenchReport, String> {
+pub fn measure_infer(options: &InferBenchOptions) -> AppResult<InferBenchReport> {
     let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
-    let model = TrainedModel::load(&dir).map_err(|e| e.to_string())?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| e.to_string())?;
+    let model = TrainedModel::load(&dir)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let rows: Vec<ReferenceRow> = (0..options.calls + 20)
         .map(|_| random_row(&mut rng))
         .collect();
-    let stages = pool.install(|| -> Result<Vec<[f64; 3]>, String> {
+    let stages = pool.install(|| -> AppResult<Vec<[f64; 3]>> {
         let mut stages = Vec::with_capacity(rows.len());
         for row in &rows {
             let start = Instant::now();
             let inputs = model.encoder().encode_batch(&[row], model.device());
             let encoded = Instant::now();
-            let mut covariances = model.forward(inputs).map_err(|e| e.to_string())?;
+            let mut covariances = model.forward(inputs)?;
             let forwarded = Instant::now();
-            let covariance = covariances.pop().ok_or("no output")?;
+            let covariance = covariances
+                .pop()
+                .ok_or_else(|| ModelError::BadOutput("no output".into()))?;
             let set = covariance.dof_set(SignRule::default(), None);
             std::hint::black_box(set);
             let done = Instant::now();
@@ -176,7 +177,7 @@ fn time_batches(
     rows: &[ReferenceRow],
     batch: usize,
     forward: Forward<'_>,
-) -> Result<f64, String> {
+) -> AppResult<f64> {
     use burn::prelude::*;
     let passes = rows.len().div_ceil(batch).max(20);
     let width = model.spec().model.input_len();
@@ -199,7 +200,7 @@ fn time_batches(
                     .forward(Tensor::from_data(data, model.device()))
                     .into_data()
                     .try_to_vec()
-                    .map_err(|e| format!("{e:?}"))?
+                    .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?
             }
         };
         per_input.push(start.elapsed().as_secs_f64() * 1e3 / batch as f64);
@@ -210,7 +211,7 @@ fn time_batches(
 }
 
 /// Runs `adof bench infer` and prints the figures.
-pub fn run_infer_bench(options: &InferBenchOptions) -> Result<(), String> {
+pub fn run_infer_bench(options: &InferBenchOptions) -> AppResult<()> {
     let report = measure_infer(options)?;
     if options.json {
         crate::print_json(&report)?;

@@ -18,6 +18,8 @@ use serde::Serialize;
 
 use super::percentile;
 
+use crate::error::{AppError, AppResult};
+
 /// One frame at 60 FPS.
 pub const FRAME: Duration = Duration::from_nanos(16_666_667);
 
@@ -56,13 +58,13 @@ fn spread(mut values: Vec<f64>) -> [f64; 3] {
     ]
 }
 
-fn live_app(model: &std::path::Path, source: ObservationSource) -> Result<App, String> {
+fn live_app(model: &std::path::Path, source: ObservationSource) -> AppResult<App> {
     let settings = ControlSettings {
         option: ControlOption::CardinalButtons,
         ..default()
     };
     let plugins = (
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         InferPlugin {
             models: SceneModelPaths {
@@ -87,9 +89,9 @@ fn live_app(model: &std::path::Path, source: ObservationSource) -> Result<App, S
 }
 
 #[cfg(feature = "window")]
-fn camera_app<M>(plugins: impl bevy::app::Plugins<M>) -> Result<App, String> {
+fn camera_app<M>(plugins: impl bevy::app::Plugins<M>) -> AppResult<App> {
     if adof_vision::find_adapter().is_none() {
-        return Err("no wgpu adapter for camera observations (install a Vulkan driver, e.g. Debian's mesa-vulkan-drivers)".into());
+        return Err(AppError::Unavailable("no wgpu adapter for camera observations (install a Vulkan driver, e.g. Debian's mesa-vulkan-drivers)".into()));
     }
     let mut app = App::new();
     app.add_plugins((
@@ -104,8 +106,10 @@ fn camera_app<M>(plugins: impl bevy::app::Plugins<M>) -> Result<App, String> {
 }
 
 #[cfg(not(feature = "window"))]
-fn camera_app<M>(_plugins: impl bevy::app::Plugins<M>) -> Result<App, String> {
-    Err("camera observations need the `window` feature (Bevy's renderer)".into())
+fn camera_app<M>(_plugins: impl bevy::app::Plugins<M>) -> AppResult<App> {
+    Err(AppError::Unavailable(
+        "camera observations need the `window` feature (Bevy's renderer)".into(),
+    ))
 }
 
 /// Runs `frames` paced frames with the gripper driving forward and turning (so the
@@ -133,7 +137,7 @@ pub fn measure_live(
     model: &std::path::Path,
     source: ObservationSource,
     frames: usize,
-) -> Result<LiveReport, String> {
+) -> AppResult<LiveReport> {
     let mut app = live_app(model, source)?;
     // Warm-up: the model loads its weights into caches, pipelines settle.
     run_frames(&mut app, 30);
@@ -168,11 +172,15 @@ pub fn measure_live(
 }
 
 /// The figures of the (first) gripper's model source.
-fn model_stats(app: &mut App) -> Result<SourceStatistics, String> {
+fn model_stats(app: &mut App) -> AppResult<SourceStatistics> {
     let mut markers = app.world_mut().query::<&SceneModelSource>();
     let stats = markers
         .iter(app.world())
         .find_map(|m| m.stats.clone())
-        .ok_or("the model did not load")?;
-    Ok(stats.lock().map_err(|e| e.to_string())?.clone())
+        .ok_or_else(|| AppError::Input("the model did not load".into()))?;
+    let stats = stats
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .clone();
+    Ok(stats)
 }

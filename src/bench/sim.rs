@@ -11,6 +11,8 @@ use serde::Serialize;
 
 use super::RawScene;
 
+use crate::error::{AppError, AppResult};
+
 /// Options of `adof bench sim`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SimBenchOptions {
@@ -92,7 +94,7 @@ fn measure_plugins(options: &SimBenchOptions, budget: Duration) -> PluginMeasure
     let plugin = SimPlugin {
         startup_scenes: options.scenes,
         seed: options.seed,
-        ..default()
+        ..SimPlugin::original_rate()
     };
     let mut app = headless_app((plugin, RandomCommandPlugin), options.steps_per_update);
     app.update();
@@ -155,9 +157,11 @@ fn measure_raw(options: &SimBenchOptions, budget: Duration) -> f64 {
 }
 
 /// `adof bench sim`: measures and prints a table, or one JSON object with `--json`.
-pub fn run_sim_bench(options: &SimBenchOptions) -> Result<(), String> {
+pub fn run_sim_bench(options: &SimBenchOptions) -> AppResult<()> {
     if options.scenes == 0 || options.steps_per_update == 0 {
-        return Err("--scenes and --steps-per-update must be at least 1".into());
+        return Err(AppError::Arguments(
+            "--scenes and --steps-per-update must be at least 1".into(),
+        ));
     }
     let report = measure_sim(options);
     if options.json {

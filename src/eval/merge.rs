@@ -9,6 +9,8 @@ use adof_eval::EpisodeResult;
 
 use super::{RunInfo, print_summary, read_csv, summarize, write_outputs};
 
+use crate::error::{AppError, AppResult};
+
 /// Options of `adof eval-merge`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct MergeOptions {
@@ -23,21 +25,21 @@ pub struct MergeOptions {
     pub json: bool,
 }
 
-fn read_info(dir: &std::path::Path) -> Result<RunInfo, String> {
+fn read_info(dir: &std::path::Path) -> AppResult<RunInfo> {
     let path = dir.join("run.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    let text = adof_core::files::read_text(&path)?;
+    Ok(serde_json::from_str(&text).map_err(adof_core::JsonError::of(&path))?)
 }
 
 /// Reads and checks the shard folders; returns the run (without shard) and its episodes
 /// in the unsharded order.
-pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(RunInfo, Vec<EpisodeResult>), String> {
+pub fn merge_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> {
     let mut parts = Vec::new();
     for dir in dirs {
         parts.push((dir, read_info(dir)?, read_csv(&dir.join("episodes.csv"))?));
     }
     let Some((first_dir, first, _)) = parts.first() else {
-        return Err("no folders to merge".into());
+        return Err(AppError::Input("no folders to merge".into()));
     };
     let whole = RunInfo {
         shard: None,
@@ -51,18 +53,18 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(RunInfo, Vec<EpisodeResult>), Str
             ..info.clone()
         } == whole;
         if !same_run || info.shard.map_or(1, |s| s.count) != count {
-            return Err(format!(
+            return Err(AppError::Input(format!(
                 "{}: another run than {} (run.json differs)",
                 dir.display(),
                 first_dir.display()
-            ));
+            )));
         }
         let index = info.shard.map_or(0, |s| s.index);
         if slices[index].replace(rows.clone()).is_some() {
-            return Err(format!(
+            return Err(AppError::Input(format!(
                 "{}: shard {index}/{count} given twice",
                 dir.display()
-            ));
+            )));
         }
     }
     let missing: Vec<String> = (0..count)
@@ -70,7 +72,10 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(RunInfo, Vec<EpisodeResult>), Str
         .map(|i| format!("{i}/{count}"))
         .collect();
     if !missing.is_empty() {
-        return Err(format!("missing shards: {}", missing.join(", ")));
+        return Err(AppError::Input(format!(
+            "missing shards: {}",
+            missing.join(", ")
+        )));
     }
     // Shard i holds episodes i, i + N, ...: deal them back in turn.
     let mut queues: Vec<std::vec::IntoIter<EpisodeResult>> = slices
@@ -87,13 +92,15 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> Result<(RunInfo, Vec<EpisodeResult>), Str
         }
     }
     if queues.iter_mut().any(|q| q.next().is_some()) {
-        return Err("the shards' episode counts do not fit one run".into());
+        return Err(AppError::Input(
+            "the shards' episode counts do not fit one run".into(),
+        ));
     }
     Ok((whole, merged))
 }
 
 /// Runs `adof eval-merge`.
-pub fn run_merge(options: &MergeOptions) -> Result<(), String> {
+pub fn run_merge(options: &MergeOptions) -> AppResult<()> {
     let (info, results) = merge_dirs(&options.dirs)?;
     let summary = summarize(&results);
     if let Some(dir) = &options.out {

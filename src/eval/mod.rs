@@ -7,6 +7,8 @@
 //! N-th episode from the I-th, and
 //! `adof eval-merge` ([`merge`]) joins the shards' folders into one report.
 
+use crate::error::{AppError, AppResult};
+
 mod merge;
 mod report;
 
@@ -129,21 +131,23 @@ pub struct Shard {
 }
 
 /// Parses `I/N` with `I < N`.
-pub fn parse_shard(text: &str) -> Result<Shard, String> {
+pub fn parse_shard(text: &str) -> AppResult<Shard> {
     let (index, count) = text
         .split_once('/')
-        .ok_or(format!("`{text}`: a shard is I/N, e.g. 0/4"))?;
+        .ok_or_else(|| AppError::Arguments(format!("`{text}`: a shard is I/N, e.g. 0/4")))?;
     let number = |s: &str| {
         s.trim()
             .parse::<usize>()
-            .map_err(|_| format!("`{text}`: `{s}` is not a whole number"))
+            .map_err(|_| AppError::Arguments(format!("`{text}`: `{s}` is not a whole number")))
     };
     let shard = Shard {
         index: number(index)?,
         count: number(count)?,
     };
     if shard.count == 0 || shard.index >= shard.count {
-        return Err(format!("`{text}`: I must be below N (0/4 ... 3/4)"));
+        return Err(AppError::Arguments(format!(
+            "`{text}`: I must be below N (0/4 ... 3/4)"
+        )));
     }
     Ok(shard)
 }
@@ -189,17 +193,19 @@ impl RunInfo {
 }
 
 /// The episodes `options` asks for, in a fixed order (only its shard's, with `--shard`).
-pub fn episode_specs(options: &EvalOptions) -> Result<Vec<EpisodeSpec>, String> {
+pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
     let spikes = options.scene.spikes();
-    let completion = Completion::from_name(&options.completion).ok_or(format!(
-        "unknown completion `{}` (each-delivered or both-at-once)",
-        options.completion
-    ))?;
+    let completion = Completion::from_name(&options.completion).ok_or_else(|| {
+        AppError::Arguments(format!(
+            "unknown completion `{}` (each-delivered or both-at-once)",
+            options.completion
+        ))
+    })?;
     let source = AdaptiveSource::from_setting(&options.model, &crate::assets_dir().join("models"));
     let mut specs = Vec::new();
     for &number in &options.options {
         let option = ControlOption::from_number(number)
-            .ok_or(format!("no control option {number} (1-5)"))?;
+            .ok_or_else(|| AppError::Arguments(format!("no control option {number} (1-5)")))?;
         for name in &options.users {
             let user = UserProfile::named(name)?;
             for i in 0..options.episodes {
@@ -269,12 +275,12 @@ pub fn run_specs(
     specs: &[EpisodeSpec],
     settings: RunSettings,
     progress: bool,
-) -> Result<EpisodeRun, String> {
+) -> AppResult<EpisodeRun> {
     let bar = if progress {
         let bar = ProgressBar::new(specs.len() as u64);
         bar.set_style(
             ProgressStyle::with_template("episodes [{bar:30}] {pos}/{len} {elapsed}")
-                .map_err(|e| e.to_string())?
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
                 .progress_chars("=> "),
         );
         bar
@@ -300,11 +306,11 @@ pub fn write_outputs(
     info: &RunInfo,
     results: &[EpisodeResult],
     summary: &EvalSummary,
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> AppResult<()> {
+    adof_core::files::create_folder(dir)?;
     write_csv(&dir.join("episodes.csv"), results)?;
-    write_json(&dir.join("summary.json"), summary)?;
-    write_json(&dir.join("run.json"), info)?;
+    adof_core::files::write_json(&dir.join("summary.json"), summary)?;
+    adof_core::files::write_json(&dir.join("run.json"), info)?;
     let title = format!(
         "{} scene, {}: completion times per option",
         info.scene,
@@ -315,12 +321,8 @@ pub fn write_outputs(
 
 /// Writes each result's frames to `dir` as a reference CSV file,
 /// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
-pub fn write_frames(
-    dir: &Path,
-    scene: SceneChoice,
-    results: &[EpisodeResult],
-) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn write_frames(dir: &Path, scene: SceneChoice, results: &[EpisodeResult]) -> AppResult<()> {
+    adof_core::files::create_folder(dir)?;
     for result in results {
         let name = format!(
             "{scene}-option{}-{}-seed{}.csv",
@@ -337,14 +339,8 @@ pub fn write_frames(
     Ok(())
 }
 
-/// Writes `value` as pretty JSON to `path`.
-fn write_json(path: &Path, value: &impl Serialize) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
-    adof_core::files::write_atomically(path, (text + "\n").as_bytes())
-}
-
 /// Runs `adof eval`.
-pub fn run_eval(options: &EvalOptions) -> Result<(), String> {
+pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
     let specs = episode_specs(options)?;
     let settings = RunSettings {
         threads: options.threads,

@@ -1,235 +1,27 @@
-//! The report of an evaluation: the summary per option (success, times with 95 %
-//! intervals, mode switches, idle share; pooled and per user preset), paired t-tests of
-//! the adaptive options against options 2 and 3 on the same seeds, the episode CSV
-//! (written and read back, for merging shards) and a PNG of the completion-time
-//! distributions.
+//! The report of an evaluation: the printed summary ([`adof_eval::summary`] computes it),
+//! the episode CSV (written and read back, for merging shards) and a PNG of the
+//! completion-time distributions.
 
+use crate::error::AppResult;
 use crate::table::TableError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use adof_eval::EpisodeResult;
-use adof_eval::stats::{PairedTest, mean, mean_interval_95, median, paired_t_test};
+pub use adof_eval::summary::{
+    EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary, summarize,
+};
+use adof_eval::summary::{by_option, by_user};
 use plotters::style::RGBColor;
-use serde::Serialize;
 
 use crate::plot::{LinePlot, Series};
-
-/// The figures of one option.
-#[derive(Debug, Clone, Serialize)]
-pub struct OptionSummary {
-    /// Episodes run.
-    pub episodes: usize,
-    /// Share completed within the time limit.
-    pub success_rate: f64,
-    /// Mean completion time (the limit for failures), s.
-    pub mean_time_s: f64,
-    /// Its 95 % interval.
-    pub mean_time_95_s: [f64; 2],
-    /// Median completion time, s.
-    pub median_time_s: f64,
-    /// Mean mode switches per episode.
-    pub mode_switches: f64,
-    /// Mean share of the time without input.
-    pub idle_share: f64,
-    /// Mean button presses per episode.
-    pub button_presses: f64,
-    /// Mean path length of the gripper, px.
-    pub path_length_px: f64,
-}
-
-/// One paired comparison (`a` against `b` on the same seeds and users).
-#[derive(Debug, Clone, Serialize)]
-pub struct PairedComparison {
-    /// The option tested.
-    pub a: String,
-    /// The option it is compared with.
-    pub b: String,
-    /// Pairs (episodes run with both options).
-    pub pairs: usize,
-    /// Mean of time(a) - time(b), s.
-    pub mean_diff_s: f64,
-    /// SD of the differences, s.
-    pub sd_diff_s: f64,
-    /// t statistic.
-    pub t: f64,
-    /// Degrees of freedom.
-    pub df: f64,
-    /// Two-sided p.
-    pub p: f64,
-    /// One-sided p for "a is faster".
-    pub p_faster: f64,
-    /// Mean time of a over mean time of b.
-    pub time_ratio: f64,
-}
-
-/// How fast a run went (wall clock, this machine).
-#[derive(Debug, Clone, Serialize)]
-pub struct Throughput {
-    /// Episodes run.
-    pub episodes: usize,
-    /// Wall-clock seconds.
-    pub wall_s: f64,
-    /// Episodes per wall-clock minute.
-    pub episodes_per_minute: f64,
-    /// Worker threads.
-    pub threads: usize,
-    /// Episodes stepped together per app at most (`--batch`; on several threads, apps
-    /// take at most a quarter of a thread's share at once).
-    pub batch: usize,
-    /// Scene (physics) steps run, all episodes: each episode's time over the step.
-    pub scene_steps: u64,
-    /// Scene (physics) steps per wall-clock second, summed over threads.
-    pub scene_steps_per_s: f64,
-    /// Model folders read from disk.
-    pub model_loads: usize,
-    /// Batched forward passes.
-    pub forward_passes: u64,
-    /// Inputs per forward pass, on average.
-    pub mean_forward_batch: f64,
-}
-
-/// The figures of one user preset (a run with several users pools them above).
-#[derive(Debug, Clone, Serialize)]
-pub struct UserSummary {
-    /// Keyed by option number.
-    pub options: BTreeMap<String, OptionSummary>,
-    /// Each adaptive option against option 2 (and against option 3 where it ran).
-    pub paired: Vec<PairedComparison>,
-}
-
-/// The report: per option and the paired tests.
-#[derive(Debug, Clone, Serialize)]
-pub struct EvalSummary {
-    /// Keyed by option number.
-    pub options: BTreeMap<String, OptionSummary>,
-    /// Each adaptive option against option 2 (and against option 3 where it ran).
-    pub paired: Vec<PairedComparison>,
-    /// The same per user preset, when the run had more than one.
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
-    pub users: BTreeMap<String, UserSummary>,
-    /// How fast the run went (absent for merged shards).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub throughput: Option<Throughput>,
-}
-
-fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
-    let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
-    let share =
-        |f: &dyn Fn(&EpisodeResult) -> f64| mean(&rows.iter().map(|r| f(r)).collect::<Vec<_>>());
-    OptionSummary {
-        episodes: rows.len(),
-        success_rate: share(&|r| f64::from(u8::from(r.success))),
-        mean_time_s: mean(&times),
-        mean_time_95_s: mean_interval_95(&times),
-        median_time_s: median(&times),
-        mode_switches: share(&|r| r.mode_switches as f64),
-        idle_share: share(&|r| r.idle_share),
-        button_presses: share(&|r| r.button_presses as f64),
-        path_length_px: share(&|r| r.path_length_px),
-    }
-}
-
-/// The paired test of option `a` against `b` over the (user, seed) pairs both ran.
-fn compare(results: &[EpisodeResult], a: u8, b: u8) -> Option<PairedComparison> {
-    let time_of = |option: u8| -> BTreeMap<(String, u64), f64> {
-        results
-            .iter()
-            .filter(|r| r.option == option)
-            .map(|r| ((r.user.clone(), r.seed), r.time_s))
-            .collect()
-    };
-    let baseline = time_of(b);
-    let (ta, tb): (Vec<f64>, Vec<f64>) = time_of(a)
-        .iter()
-        .filter_map(|(key, t)| baseline.get(key).map(|u| (*t, *u)))
-        .unzip();
-    let PairedTest {
-        mean_diff,
-        sd_diff,
-        t,
-        df,
-        p,
-        p_less,
-        ..
-    } = paired_t_test(&ta, &tb)?;
-    Some(PairedComparison {
-        a: a.to_string(),
-        b: b.to_string(),
-        pairs: ta.len(),
-        mean_diff_s: mean_diff,
-        sd_diff_s: sd_diff,
-        t,
-        df,
-        p,
-        p_faster: p_less,
-        time_ratio: mean(&ta) / mean(&tb),
-    })
-}
-
-/// `results` grouped by option, in option order.
-fn by_option(results: &[EpisodeResult]) -> BTreeMap<u8, Vec<&EpisodeResult>> {
-    let mut groups: BTreeMap<u8, Vec<&EpisodeResult>> = BTreeMap::new();
-    for row in results {
-        groups.entry(row.option).or_default().push(row);
-    }
-    groups
-}
-
-/// The per-option figures and paired tests of `results`.
-fn summarize_rows(results: &[EpisodeResult]) -> UserSummary {
-    let by_option = by_option(results);
-    let options = by_option
-        .iter()
-        .map(|(option, rows)| (option.to_string(), option_summary(rows)))
-        .collect();
-    let paired = [2, 3]
-        .into_iter()
-        .flat_map(|b| [(4, b), (5, b)])
-        .filter(|(a, b)| by_option.contains_key(a) && by_option.contains_key(b))
-        .filter_map(|(a, b)| compare(results, a, b))
-        .collect();
-    UserSummary { options, paired }
-}
-
-/// `results` grouped by user preset, in name order.
-fn by_user(results: &[EpisodeResult]) -> BTreeMap<&str, Vec<EpisodeResult>> {
-    let mut groups: BTreeMap<&str, Vec<EpisodeResult>> = BTreeMap::new();
-    for row in results {
-        groups
-            .entry(row.user.as_str())
-            .or_default()
-            .push(row.clone());
-    }
-    groups
-}
-
-/// The summary of `results`: pooled over users, and per user when there are several.
-pub fn summarize(results: &[EpisodeResult]) -> EvalSummary {
-    let UserSummary { options, paired } = summarize_rows(results);
-    let by_user = by_user(results);
-    let users = if by_user.len() > 1 {
-        by_user
-            .into_iter()
-            .map(|(user, rows)| (user.to_string(), summarize_rows(&rows)))
-            .collect()
-    } else {
-        BTreeMap::new()
-    };
-    EvalSummary {
-        options,
-        paired,
-        users,
-        throughput: None,
-    }
-}
 
 /// The header of `episodes.csv`.
 pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase";
 
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
-pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> Result<(), String> {
+pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
     crate::table::write_table(path, &episode_columns(), results)
 }
 
@@ -272,7 +64,7 @@ fn lighter(colour: RGBColor, shade: usize) -> RGBColor {
 /// A PNG of the completion-time distributions: per option (and per user, in lighter
 /// shades of the option's colour, when the run had several), the share of episodes
 /// completed by each time (the curve ends at the success rate).
-pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> Result<(), String> {
+pub fn plot_times(path: &Path, results: &[EpisodeResult], title: &str) -> AppResult<()> {
     let by_user = by_user(results);
     let several = by_user.len() > 1;
     let series = by_user

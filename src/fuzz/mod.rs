@@ -4,6 +4,8 @@
 //! on an input slower than the limit) and, where the target says, a value that reads back
 //! as written. A failing input is saved under `--crashes` to become a regression test.
 
+use crate::error::{AppError, AppResult};
+
 mod mutate;
 mod targets;
 
@@ -61,7 +63,7 @@ pub struct FuzzReport {
 }
 
 /// Runs `adof fuzz`: each target in turn; an error if any input failed.
-pub fn run_fuzz(options: &FuzzOptions) -> Result<(), String> {
+pub fn run_fuzz(options: &FuzzOptions) -> AppResult<()> {
     let targets = if options.targets.is_empty() {
         FuzzTarget::ALL.to_vec()
     } else {
@@ -73,20 +75,17 @@ pub fn run_fuzz(options: &FuzzOptions) -> Result<(), String> {
         let report = fuzz_target(target, options.runs, options.seed, limit, &options.crashes);
         failed += report.failures.len();
         if options.json {
-            println!(
-                "{}",
-                serde_json::to_string(&report).map_err(|e| e.to_string())?
-            );
+            crate::print_json(&report)?;
         } else {
             print_report(&report);
         }
     }
     match failed {
         0 => Ok(()),
-        n => Err(format!(
-            "{n} failing input(s), saved under {}",
-            options.crashes.display()
-        )),
+        count => Err(AppError::FuzzFailures {
+            count,
+            folder: options.crashes.clone(),
+        }),
     }
 }
 
@@ -150,7 +149,7 @@ pub fn fuzz_target(
                 report.accepted += u64::from(accepted);
                 continue;
             }
-            Ok(Err(broken)) => broken,
+            Ok(Err(broken)) => broken.0,
             Err(_) => format!("panic: {}", quiet.last_message()),
         };
         let saved = save_input(crashes, &report.target, index, &input);

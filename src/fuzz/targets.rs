@@ -112,7 +112,7 @@ impl FuzzTarget {
 
     /// Runs the reader on `input`: `Ok(true)` for a value, `Ok(false)` for a clean error,
     /// `Err` for a broken contract (a value that does not read back as written).
-    pub fn check(self, input: &[u8]) -> Result<bool, String> {
+    pub fn check(self, input: &[u8]) -> Result<bool, BrokenContract> {
         let path = Path::new("fuzz-input");
         let text = String::from_utf8_lossy(input);
         match self {
@@ -122,7 +122,9 @@ impl FuzzTarget {
                 };
                 let again =
                     parse_reference(path, &String::from_utf8_lossy(&reference_text(&sequences)))
-                        .map_err(|e| format!("written back, it does not read: {e}"))?;
+                        .map_err(|e| {
+                            BrokenContract(format!("written back, it does not read: {e}"))
+                        })?;
                 let rows =
                     |s: &[Sequence]| -> Vec<_> { s.iter().map(|s| s.rows.clone()).collect() };
                 same("sequences", &rows(&sequences), &rows(&again))
@@ -131,18 +133,19 @@ impl FuzzTarget {
                 let Ok(rows) = crate::eval::parse_csv(path, input) else {
                     return Ok(false);
                 };
-                let text = crate::table::table_text(&crate::eval::episode_columns(), &rows)?;
-                let again = crate::eval::parse_csv(path, text.as_bytes())?;
+                let text = crate::table::table_text(&crate::eval::episode_columns(), &rows)
+                    .map_err(BrokenContract::unwritten)?;
+                let again = crate::eval::parse_csv(path, text.as_bytes())
+                    .map_err(BrokenContract::unread)?;
                 same("episodes", &rows, &again)
             }
             Self::RunsCsv => {
                 let Ok(rows) = parse_runs(path, input) else {
                     return Ok(false);
                 };
-                let again = parse_runs(
-                    path,
-                    crate::table::table_text(&RUN_COLUMNS, &rows)?.as_bytes(),
-                )?;
+                let text = crate::table::table_text(&RUN_COLUMNS, &rows)
+                    .map_err(BrokenContract::unwritten)?;
+                let again = parse_runs(path, text.as_bytes()).map_err(BrokenContract::unread)?;
                 same("runs", &rows, &again)
             }
             Self::Log => {
@@ -150,7 +153,7 @@ impl FuzzTarget {
                     return Ok(false);
                 };
                 let again = adof_record::parse_log(path, &session.to_log_text())
-                    .map_err(|e| format!("written back, it does not read: {e}"))?;
+                    .map_err(|e| BrokenContract(format!("written back, it does not read: {e}")))?;
                 same("session", &session, &again)
             }
             Self::Settings => {
@@ -158,7 +161,9 @@ impl FuzzTarget {
                 let (settings, first_errors) = ControlSettings::parse(path, &text);
                 let (again, errors) = ControlSettings::parse(path, &settings.to_toml());
                 if !errors.is_empty() {
-                    return Err(format!("written back, it has errors: {errors:?}"));
+                    return Err(BrokenContract(format!(
+                        "written back, it has errors: {errors:?}"
+                    )));
                 }
                 same("settings", &settings, &again).map(|_| first_errors.is_empty())
             }
@@ -171,12 +176,30 @@ impl FuzzTarget {
     }
 }
 
+/// A reader that broke its contract: a value it gave does not write, or does not read back
+/// as written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct BrokenContract(pub String);
+
+impl BrokenContract {
+    fn unwritten(error: impl std::fmt::Display) -> Self {
+        Self(format!("the value read does not write: {error}"))
+    }
+
+    fn unread(error: impl std::fmt::Display) -> Self {
+        Self(format!("written back, it does not read: {error}"))
+    }
+}
+
 /// `Err` describing the difference unless `a == b`.
-fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &T, b: &T) -> Result<bool, String> {
+fn same<T: PartialEq + std::fmt::Debug>(what: &str, a: &T, b: &T) -> Result<bool, BrokenContract> {
     if a == b {
         Ok(true)
     } else {
-        Err(format!("the {what} read back differ:\n{a:?}\n{b:?}"))
+        Err(BrokenContract(format!(
+            "the {what} read back differ:\n{a:?}\n{b:?}"
+        )))
     }
 }
 

@@ -2,6 +2,8 @@
 //! simulated participant headless, and `adof study-report`, the analysis over all
 //! participants.
 
+use crate::error::{AppError, AppResult};
+
 pub mod plugin;
 pub mod protocol;
 pub mod report;
@@ -64,7 +66,7 @@ impl StudyOptions {
 }
 
 /// Checks the ID: letters, digits, `-` and `_` only (it becomes a folder name).
-fn check_participant(id: &str) -> Result<(), String> {
+fn check_participant(id: &str) -> AppResult<()> {
     let valid = !id.is_empty()
         && id
             .chars()
@@ -72,30 +74,33 @@ fn check_participant(id: &str) -> Result<(), String> {
     if valid {
         Ok(())
     } else {
-        Err(format!(
+        Err(AppError::Arguments(format!(
             "participant ID {id:?}: use letters, digits, - and _ only (an ID, not a name)"
-        ))
+        )))
     }
 }
 
 /// The participant's new folder; an existing one is never written over.
-fn participant_folder(out: &Path, id: &str) -> Result<PathBuf, String> {
+fn participant_folder(out: &Path, id: &str) -> AppResult<PathBuf> {
     let folder = out.join(id);
     if folder.exists() {
-        return Err(format!(
+        return Err(AppError::Arguments(format!(
             "{} exists: participant {id} already has results (choose another ID)",
             folder.display()
-        ));
+        )));
     }
-    std::fs::create_dir_all(&folder).map_err(|e| format!("{}: {e}", folder.display()))?;
+    adof_core::files::create_folder(&folder)?;
     Ok(folder)
 }
 
 /// The study resource for `options`, with its protocol and settings.
-fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String>), String> {
+fn prepare(options: &StudyOptions) -> AppResult<(Study, ControlSettings, Vec<String>)> {
     check_participant(&options.participant)?;
     let simulated = match &options.simulated {
-        Some(name) => Some(UserProfile::named(name).map_err(|e| format!("--simulated: {e}"))?),
+        Some(name) => Some(
+            UserProfile::named(name)
+                .map_err(|e| AppError::Arguments(format!("--simulated: {e}")))?,
+        ),
         None => None,
     };
     let (settings, protocol, notices) = match options.settings_path() {
@@ -142,7 +147,7 @@ fn prepare(options: &StudyOptions) -> Result<(Study, ControlSettings, Vec<String
 }
 
 /// Runs `adof study`.
-pub fn run_study(options: &StudyOptions) -> Result<(), String> {
+pub fn run_study(options: &StudyOptions) -> AppResult<()> {
     // Before the participant's folder is made: a windowed study without a display ends here.
     #[cfg(feature = "window")]
     if !options.headless {
@@ -173,18 +178,39 @@ pub fn run_study(options: &StudyOptions) -> Result<(), String> {
                 result.mode_switches
             );
         }
-        return study.error.map_or(Ok(()), Err);
+        return study
+            .error
+            .map_or(Ok(()), |error| Err(AppError::Study(error)));
     }
     run_windowed(study, settings, options)
 }
 
+/// The headless app of the simulated participant `options` name (its folder is made), as
+/// `adof study --headless` runs it, before its first update.
+pub fn headless_study_app(options: &StudyOptions) -> AppResult<App> {
+    let (study, settings, _) = prepare(options)?;
+    Ok(study_app(study, settings))
+}
+
 /// Runs the study in a headless app with the simulated participant until it is done.
 pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
+    let mut app = study_app(study, settings);
+    while app.world().resource::<Study>().stage != StudyStage::Done {
+        app.update();
+    }
+    app.world_mut()
+        .remove_resource::<Study>()
+        .expect("the study resource")
+}
+
+/// The headless app of `study`: scene, control, simulated participant, models inline,
+/// recorder and the study's own systems.
+fn study_app(study: Study, settings: ControlSettings) -> App {
     let models =
         SceneModelPaths::from_setting(&settings.model, &crate::assets_dir().join("models"));
     let folder = study.folder.join(RECORDINGS_FOLDER);
     let plugins = (
-        SimPlugin::default(),
+        SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         SimulatedUserPlugin,
         InferPlugin {
@@ -203,20 +229,11 @@ pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
     );
     let mut app = headless_app(plugins, 1);
     app.insert_resource(study);
-    while app.world().resource::<Study>().stage != StudyStage::Done {
-        app.update();
-    }
-    app.world_mut()
-        .remove_resource::<Study>()
-        .expect("the study resource")
+    app
 }
 
 #[cfg(feature = "window")]
-fn run_windowed(
-    study: Study,
-    settings: ControlSettings,
-    options: &StudyOptions,
-) -> Result<(), String> {
+fn run_windowed(study: Study, settings: ControlSettings, options: &StudyOptions) -> AppResult<()> {
     let folder = study.folder.join(RECORDINGS_FOLDER);
     let demo = crate::demo::DemoOptions {
         option: Some(settings.option.number()),
@@ -242,11 +259,15 @@ fn run_windowed(
     .insert_resource(study);
     match app.run() {
         AppExit::Success => Ok(()),
-        AppExit::Error(code) => Err(format!("the study ended with error {code}")),
+        AppExit::Error(code) => Err(AppError::Unavailable(format!(
+            "the study ended with error {code}"
+        ))),
     }
 }
 
 #[cfg(not(feature = "window"))]
-fn run_windowed(_: Study, _: ControlSettings, _: &StudyOptions) -> Result<(), String> {
-    Err("built without the `window` feature: run a simulated participant with --headless".into())
+fn run_windowed(_: Study, _: ControlSettings, _: &StudyOptions) -> AppResult<()> {
+    Err(AppError::Unavailable(
+        "built without the `window` feature: run a simulated participant with --headless".into(),
+    ))
 }

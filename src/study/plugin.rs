@@ -132,7 +132,7 @@ impl Study {
     fn save_record(&mut self) {
         if let Err(error) = write_participant(&self.folder, &self.record) {
             warn!("study: {error}");
-            self.error = Some(error);
+            self.error = Some(error.to_string());
         }
     }
 
@@ -152,7 +152,7 @@ impl Study {
         self.save_record();
         if let Err(error) = self.runs_file.finish() {
             warn!("study: {error}");
-            self.error = Some(error);
+            self.error = Some(error.to_string());
         }
         self.stage = StudyStage::Done;
         info!(
@@ -344,7 +344,7 @@ fn watch_run(
             study.runs_file.push(&line);
             study.error = study.runs_file.error().map(str::to_string);
         }
-        Err(error) => study.error = Some(error),
+        Err(error) => study.error = Some(error.to_string()),
     }
     study.results.push(result);
     *input = DeviceInput::default();

@@ -8,6 +8,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{AppError, AppResult};
+
 /// How a study runs; the defaults are the paper's protocol.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudyProtocol {
@@ -61,29 +63,38 @@ impl StudyProtocol {
     /// The `[study]` section of the settings file at `path` (defaults where it is absent).
     /// A bad entry is an error naming file, line and field: a study does not start on a
     /// protocol other than the one written down.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    pub fn load(path: &Path) -> AppResult<Self> {
+        let text = adof_core::files::read_text(path)?;
         Self::parse(path, &text)
     }
 
     /// Parses the `[study]` section of settings `text` (`path` names it in errors).
-    pub fn parse(path: &Path, text: &str) -> Result<Self, String> {
+    pub fn parse(path: &Path, text: &str) -> AppResult<Self> {
+        let setting = |line: usize, field: &str, message: String| AppError::Setting {
+            file: path.to_path_buf(),
+            line,
+            field: field.to_string(),
+            message,
+        };
         let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-            let line = toml_error_line(text, &e);
-            format!("{}:{line}: {}", path.display(), e.message().trim())
+            setting(
+                toml_error_line(text, &e),
+                "",
+                e.message().trim().to_string(),
+            )
         })?;
         let mut protocol = Self::default();
         let Some(section) = table.get("study") else {
             return Ok(protocol);
         };
-        let section = section
-            .as_table()
-            .ok_or_else(|| format!("{}: `study` must be a table ([study])", path.display()))?;
+        let section = section.as_table().ok_or_else(|| {
+            let line = settings_line(text, None, "study");
+            setting(line, "study", "must be a table ([study])".into())
+        })?;
         for (key, value) in section {
             let at = |message: String| {
                 let line = settings_line(text, Some("study"), key);
-                format!("{}:{line}: study.{key}: {message}", path.display())
+                setting(line, &format!("study.{key}"), message)
             };
             let value = value.clone();
             let result = match key.as_str() {
@@ -97,30 +108,30 @@ impl StudyProtocol {
                 _ => return Err(at("unknown study setting".into())),
             };
             result.map_err(|e| at(e.message().to_string()))?;
-            protocol.check(key).map_err(at)?;
+            protocol.check(key).map_err(|message| at(message.into()))?;
         }
         Ok(protocol)
     }
 
     /// Whether the value of `key` makes sense.
-    fn check(&self, key: &str) -> Result<(), String> {
+    fn check(&self, key: &str) -> Result<(), &'static str> {
         match key {
             "methods" => {
                 let [a, b] = self.methods;
                 if ControlOption::from_number(a).is_none()
                     || ControlOption::from_number(b).is_none()
                 {
-                    return Err("control options are 1 to 5".into());
+                    return Err("control options are 1 to 5");
                 }
                 if a == b {
-                    return Err("the two methods must differ".into());
+                    return Err("the two methods must differ");
                 }
             }
             "runs" | "runs_per_block" if self.runs == 0 || self.runs_per_block == 0 => {
-                return Err("must be at least 1".into());
+                return Err("must be at least 1");
             }
             "time_limit_s" if !(self.time_limit_s.is_finite() && self.time_limit_s > 0.0) => {
-                return Err("must be a positive number of seconds".into());
+                return Err("must be a positive number of seconds");
             }
             _ => {}
         }
@@ -180,13 +191,21 @@ mod tests {
         let path = Path::new("study.toml");
         let error = StudyProtocol::parse(path, "option = 2\n[study]\nruns = 6\nmethods = [2, 9]\n")
             .unwrap_err();
+        assert!(
+            matches!(&error, AppError::Setting { line: 4, field, .. } if field == "study.methods"),
+            "{error:?}"
+        );
         assert_eq!(
-            error,
+            error.to_string(),
             "study.toml:4: study.methods: control options are 1 to 5"
         );
-        let error = StudyProtocol::parse(path, "[study]\nrunz = 6\n").unwrap_err();
+        let error = StudyProtocol::parse(path, "[study]\nrunz = 6\n")
+            .unwrap_err()
+            .to_string();
         assert!(error.starts_with("study.toml:2: study.runz"), "{error}");
-        let error = StudyProtocol::parse(path, "[study]\ntime_limit_s = \"long\"\n").unwrap_err();
+        let error = StudyProtocol::parse(path, "[study]\ntime_limit_s = \"long\"\n")
+            .unwrap_err()
+            .to_string();
         assert!(
             error.starts_with("study.toml:2: study.time_limit_s"),
             "{error}"

@@ -8,6 +8,7 @@ use adof_eval::stats::{PairedTest, mean, paired_t_test, sample_sd};
 use plotters::style::RGBColor;
 use serde::Serialize;
 
+use crate::error::{AppError, AppResult};
 use crate::plot::{LinePlot, Series};
 use crate::study::results::{PARTICIPANT_FILE, ParticipantResults, read_participant};
 
@@ -73,18 +74,18 @@ pub struct StudyReport {
 }
 
 /// Every participant folder under `dir` (those holding `participant.json`), sorted.
-pub fn read_study(dir: &Path) -> Result<Vec<ParticipantResults>, String> {
-    let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+pub fn read_study(dir: &Path) -> AppResult<Vec<ParticipantResults>> {
+    let entries = std::fs::read_dir(dir).map_err(adof_core::FileError::read(dir))?;
     let mut folders: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.join(PARTICIPANT_FILE).is_file())
         .collect();
     folders.sort();
     if folders.is_empty() {
-        return Err(format!(
+        return Err(AppError::Input(format!(
             "{}: no participant folders (with {PARTICIPANT_FILE})",
             dir.display()
-        ));
+        )));
     }
     folders.iter().map(|f| read_participant(f)).collect()
 }
@@ -140,17 +141,17 @@ fn test(
 }
 
 /// The analysis of `participants`, who must share the compared methods.
-pub fn analyse(participants: &[ParticipantResults]) -> Result<StudyReport, String> {
+pub fn analyse(participants: &[ParticipantResults]) -> AppResult<StudyReport> {
     let methods = participants[0].record.protocol.methods;
     if let Some(other) = participants
         .iter()
         .find(|p| p.record.protocol.methods != methods)
     {
-        return Err(format!(
+        return Err(AppError::Input(format!(
             "{}: compares options {:?}, the others {methods:?}",
             other.folder.join(PARTICIPANT_FILE).display(),
             other.record.protocol.methods
-        ));
+        )));
     }
     let [standard, adaptive] = methods;
     let summary = |role: &str, option: u8| {
@@ -225,7 +226,7 @@ pub fn plot_times(
     path: &Path,
     participants: &[ParticipantResults],
     report: &StudyReport,
-) -> Result<(), String> {
+) -> AppResult<()> {
     const COLOURS: [RGBColor; 4] = [
         RGBColor(31, 119, 180),
         RGBColor(140, 190, 230),
@@ -314,7 +315,7 @@ pub fn print_report(report: &StudyReport) {
 }
 
 /// Runs `adof study-report`.
-pub fn run_report(options: &ReportOptions) -> Result<(), String> {
+pub fn run_report(options: &ReportOptions) -> AppResult<()> {
     let participants = read_study(&options.dir)?;
     let report = analyse(&participants)?;
     let plot = options

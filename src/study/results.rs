@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::AppResult;
 use crate::study::protocol::StudyProtocol;
 use crate::table::TableError;
 
@@ -52,7 +53,7 @@ pub struct RunResult {
 
 impl RunResult {
     /// The CSV row (full precision).
-    pub fn to_csv(&self) -> Result<String, String> {
+    pub fn to_csv(&self) -> Result<String, crate::table::TableError> {
         crate::table::record_line(self)
     }
 }
@@ -88,9 +89,11 @@ pub struct ParticipantRecord {
 }
 
 /// Writes `participant.json` atomically (a temporary file and a rename).
-pub fn write_participant(folder: &Path, record: &ParticipantRecord) -> Result<(), String> {
-    let json = serde_json::to_string_pretty(record).map_err(|e| e.to_string())?;
-    adof_core::files::write_atomically(&folder.join(PARTICIPANT_FILE), (json + "\n").as_bytes())
+pub fn write_participant(folder: &Path, record: &ParticipantRecord) -> AppResult<()> {
+    Ok(adof_core::files::write_json(
+        &folder.join(PARTICIPANT_FILE),
+        record,
+    )?)
 }
 
 /// A participant read back.
@@ -105,12 +108,11 @@ pub struct ParticipantResults {
 }
 
 /// Reads a participant's folder; errors name file, line and column.
-pub fn read_participant(folder: &Path) -> Result<ParticipantResults, String> {
+pub fn read_participant(folder: &Path) -> AppResult<ParticipantResults> {
     let path = folder.join(PARTICIPANT_FILE);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let text = adof_core::files::read_text(&path)?;
     let record: ParticipantRecord =
-        serde_json::from_str(&text).map_err(|e| format!("{}:{}: {e}", path.display(), e.line()))?;
+        serde_json::from_str(&text).map_err(adof_core::JsonError::of(&path))?;
     let runs = read_runs(&folder.join(RUNS_FILE))?;
     Ok(ParticipantResults {
         folder: folder.to_path_buf(),

@@ -85,7 +85,8 @@ pub enum ControlAction {
 ///
 /// Held values persist until rewritten; the one-shot requests are latched until the
 /// controller takes them, so none is lost or repeated when a frame runs several fixed steps.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+#[reflect(Component)]
 pub struct DeviceInput {
     /// The eight cardinal buttons as -1, 0 or +1 per cardinal DoF (option 1).
     pub cardinal_buttons: [f32; 4],

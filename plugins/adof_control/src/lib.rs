@@ -9,6 +9,7 @@
 
 mod controller;
 mod device;
+mod group;
 mod option;
 mod settings;
 mod source;
@@ -19,13 +20,14 @@ use leafwing_input_manager::plugin::InputManagerPlugin;
 
 pub use controller::Controller;
 pub use device::{ControlAction, DeviceInput, shape_axis};
+pub use group::ControlledScenePlugins;
 pub use option::ControlOption;
 pub use settings::{
     APP_SECTIONS, ControlSettings, GamepadSettings, SettingsError, settings_line, toml_error_line,
 };
 pub use source::{
-    CardinalSource, DofSource, DofSourceNotice, DofSourceSlot, SourceInput, StaticSource,
-    StoredDofSet, label_covariance,
+    CardinalSource, DofSetFileError, DofSetProblem, DofSource, DofSourceNotice, DofSourceSlot,
+    SourceInput, StaticSource, StoredDofSet, label_covariance,
 };
 
 /// Ordering of the control plugin's systems.
@@ -84,6 +86,8 @@ impl ControlPlugin {
 impl Plugin for ControlPlugin {
     fn build(&self, app: &mut App) {
         app.insert_resource(self.settings.clone())
+            .register_type::<DeviceInput>()
+            .register_type::<ControlOption>()
             .add_message::<DofSourceNotice>()
             .add_observer(controller::attach_controller)
             .configure_sets(
@@ -117,7 +121,11 @@ impl Plugin for ControlPlugin {
                     controller::decide.in_set(ControlSystems::Decide),
                 ),
             );
-        app.add_systems(
+        app.configure_sets(
+            PreUpdate,
+            ControlSystems::EarlySources.after(ControlSystems::ReadDevices),
+        )
+        .add_systems(
             PreUpdate,
             controller::poll_sources_between_steps.in_set(ControlSystems::EarlySources),
         )

@@ -1,9 +1,10 @@
 //! The five control options of the paper's study.
 
+use bevy::reflect::Reflect;
 use serde::{Deserialize, Serialize};
 
 /// How the user's device drives the gripper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, Reflect)]
 #[serde(rename_all = "snake_case")]
 pub enum ControlOption {
     /// 1: eight buttons, one pair per cardinal DoF.

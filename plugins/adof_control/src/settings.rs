@@ -177,7 +177,7 @@ impl ControlSettings {
 
     /// Writes the settings to `path` atomically, keeping the application's own sections
     /// ([`APP_SECTIONS`]) of the file there; the error names the file.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
+    pub fn save(&self, path: &Path) -> Result<(), adof_core::FileError> {
         let mut text = self.to_toml();
         let existing = std::fs::read_to_string(path).unwrap_or_default();
         if let Ok(table) = existing.parse::<toml::Table>() {

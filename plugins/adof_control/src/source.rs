@@ -146,25 +146,27 @@ impl StoredDofSet {
 
     /// Reads and checks a stored set: `n` DoFs of `n` finite numbers, orthonormal within
     /// 1e-6, with n positive eigenvalues. Errors name the file and what is wrong.
-    pub fn load(path: &Path, n: usize) -> Result<CompleteDofSet, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    pub fn load(path: &Path, n: usize) -> Result<CompleteDofSet, DofSetFileError> {
+        let text = adof_core::files::read_text(path)?;
         Self::parse(path, &text, n)
     }
 
     /// Parses and checks a stored set's `text` as [`Self::load`] does (`path` names it).
-    pub fn parse(path: &Path, text: &str, n: usize) -> Result<CompleteDofSet, String> {
-        let stored: StoredDofSet = serde_json::from_str(text)
-            .map_err(|e| format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))?;
+    pub fn parse(path: &Path, text: &str, n: usize) -> Result<CompleteDofSet, DofSetFileError> {
+        let stored: StoredDofSet =
+            serde_json::from_str(text).map_err(adof_core::JsonError::of(path))?;
         stored
             .to_set(n)
-            .map_err(|message| format!("{}: {message}", path.display()))
+            .map_err(|problem| DofSetFileError::Invalid {
+                file: path.to_path_buf(),
+                problem,
+            })
     }
 
     /// The checked complete set.
-    pub fn to_set(&self, n: usize) -> Result<CompleteDofSet, String> {
+    pub fn to_set(&self, n: usize) -> Result<CompleteDofSet, DofSetProblem> {
         if self.dofs.len() != n || self.dofs.iter().any(|d| d.len() != n) {
-            return Err(format!("field dofs: expected {n} DoFs of {n} numbers"));
+            return Err(DofSetProblem::Shape { n });
         }
         if self.eigenvalues.len() != n
             || self
@@ -172,18 +174,65 @@ impl StoredDofSet {
                 .iter()
                 .any(|w| !(w.is_finite() && *w > 0.0))
         {
-            return Err(format!("field eigenvalues: expected {n} positive numbers"));
+            return Err(DofSetProblem::Eigenvalues { n });
         }
         let flat: Vec<f64> = self.dofs.iter().flatten().copied().collect();
         if flat.iter().any(|v| !v.is_finite()) {
-            return Err("field dofs: not finite".into());
+            return Err(DofSetProblem::NotFinite);
         }
         let matrix = DMatrix::from_column_slice(n, n, &flat);
         let gram = matrix.transpose() * &matrix;
         if (gram - DMatrix::identity(n, n)).amax() > 1e-6 {
-            return Err("field dofs: not orthonormal".into());
+            return Err(DofSetProblem::NotOrthonormal);
         }
-        CompleteDofSet::from_columns(matrix, DVector::from_vec(self.eigenvalues.clone()))
-            .map_err(|e| e.to_string())
+        Ok(CompleteDofSet::from_columns(
+            matrix,
+            DVector::from_vec(self.eigenvalues.clone()),
+        )?)
     }
+}
+
+/// What is wrong with a stored DoF set's values.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DofSetProblem {
+    /// `dofs` is not n lists of n numbers.
+    #[error("field dofs: expected {n} DoFs of {n} numbers")]
+    Shape {
+        /// The DoF count expected.
+        n: usize,
+    },
+    /// `eigenvalues` is not n positive numbers.
+    #[error("field eigenvalues: expected {n} positive numbers")]
+    Eigenvalues {
+        /// The DoF count expected.
+        n: usize,
+    },
+    /// A DoF has a NaN or infinite component.
+    #[error("field dofs: not finite")]
+    NotFinite,
+    /// The DoFs are not orthonormal within 1e-6.
+    #[error("field dofs: not orthonormal")]
+    NotOrthonormal,
+    /// The set's sizes do not fit together.
+    #[error(transparent)]
+    Dimension(#[from] adof_core::DimensionError),
+}
+
+/// Why a stored DoF set file cannot be used; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum DofSetFileError {
+    /// The file cannot be read.
+    #[error(transparent)]
+    File(#[from] adof_core::FileError),
+    /// The text is not the set's JSON.
+    #[error(transparent)]
+    Syntax(#[from] adof_core::JsonError),
+    /// The JSON reads but its values are not a usable set.
+    #[error("{}: {problem}", file.display())]
+    Invalid {
+        /// The set's file.
+        file: std::path::PathBuf,
+        /// What is wrong.
+        problem: DofSetProblem,
+    },
 }

@@ -19,6 +19,21 @@ pub struct Covariance {
 }
 
 impl Covariance {
+    /// The covariance of motions along `direction` alone, d d^T / |d|^2 + eps I: its first
+    /// DoF is the direction (up to sign), the others share the rest (an oracle's S, for any
+    /// n). `None` for a direction of length below 1e-9 or not finite.
+    pub fn along(direction: &[f64], eps: f64) -> Option<Self> {
+        let norm = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(norm >= 1e-9 && norm.is_finite()) {
+            return None;
+        }
+        let n = direction.len();
+        let s = DMatrix::from_fn(n, n, |i, j| {
+            direction[i] * direction[j] / (norm * norm) + if i == j { eps } else { 0.0 }
+        });
+        Self::new(s).ok()
+    }
+
     /// Checks `matrix` (finite, square, symmetric within [`SYMMETRY_TOLERANCE`], positive
     /// definite) and symmetrises it exactly.
     pub fn new(matrix: DMatrix<f64>) -> Result<Self, CovarianceError> {

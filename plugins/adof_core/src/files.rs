@@ -5,9 +5,27 @@
 use std::io::Write;
 use std::path::Path;
 
+use crate::FileError;
+
+/// Reads `path` as UTF-8 text; the error names the file.
+pub fn read_text(path: &Path) -> Result<String, FileError> {
+    std::fs::read_to_string(path).map_err(FileError::read(path))
+}
+
+/// Creates `folder` and its parents where missing; the error names the folder.
+pub fn create_folder(folder: &Path) -> Result<(), FileError> {
+    std::fs::create_dir_all(folder).map_err(FileError::write(folder))
+}
+
+/// Writes `value` as pretty JSON with a final newline to `path`, atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), FileError> {
+    let json = serde_json::to_string_pretty(value).map_err(|e| FileError::unwritable(path, e))?;
+    write_atomically(path, (json + "\n").as_bytes())
+}
+
 /// Writes `contents` to `path` atomically (the folder must exist). On failure the old file,
 /// if any, stays as it was and the error names `path`.
-pub fn write_atomically(path: &Path, contents: &[u8]) -> Result<(), String> {
+pub fn write_atomically(path: &Path, contents: &[u8]) -> Result<(), FileError> {
     let folder = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
@@ -17,14 +35,14 @@ pub fn write_atomically(path: &Path, contents: &[u8]) -> Result<(), String> {
         .prefix(&format!(".{}.", name.unwrap_or_default()))
         .suffix(".partial")
         .tempfile_in(folder)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        .map_err(FileError::write(path))?;
     temporary
         .write_all(contents)
         .and_then(|()| temporary.as_file().sync_all())
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        .map_err(FileError::write(path))?;
     temporary
         .persist(path)
-        .map_err(|e| format!("{}: cannot write: {}", path.display(), e.error))?;
+        .map_err(|e| FileError::write(path)(e.error))?;
     Ok(())
 }
 
@@ -43,6 +61,11 @@ mod tests {
         assert_eq!(names.len(), 1, "only the file itself");
         // A missing folder is an error naming the file; nothing is created.
         let error = write_atomically(&folder.path().join("none/b.json"), b"x").unwrap_err();
-        assert!(error.contains("none/b.json"), "{error}");
+        assert!(matches!(error, FileError::Write { .. }), "{error}");
+        assert!(error.file().ends_with("none/b.json"), "{error}");
+        assert!(
+            error.to_string().contains("none/b.json: cannot write"),
+            "{error}"
+        );
     }
 }

@@ -34,7 +34,7 @@ mod tracking;
 pub use covariance::{Covariance, SYMMETRY_TOLERANCE};
 pub use dof_map::DofMap;
 pub use dof_set::{CompleteDofSet, ModeSet};
-pub use error::{CovarianceError, DimensionError};
+pub use error::{CovarianceError, DimensionError, FileError, JsonError};
 pub use selector::{DofSelector, SelectorConfig, UpdatePolicy};
 pub use tracking::{SignRule, apply_sign_rule, best_matching_permutation, track_dofs};
 

@@ -133,11 +133,10 @@ pub fn run_episodes(
     settings: RunSettings,
     models: &ModelLibrary,
     on_done: &(dyn Fn(&EpisodeResult) + Sync),
-) -> Result<(Vec<EpisodeResult>, LockstepStatistics), String> {
+) -> Result<(Vec<EpisodeResult>, LockstepStatistics), rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(settings.threads)
-        .build()
-        .map_err(|e| format!("worker threads: {e}"))?;
+        .build()?;
     let threads = pool.current_num_threads().max(1);
     let mut groups: Vec<(AppKey, Vec<usize>)> = Vec::new();
     for (index, spec) in specs.iter().enumerate() {

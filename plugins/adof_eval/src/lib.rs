@@ -22,6 +22,7 @@ pub mod policy;
 pub mod preview;
 pub mod reader;
 pub mod stats;
+pub mod summary;
 mod user;
 mod watch;
 
@@ -34,7 +35,7 @@ pub use episode::{
 pub use lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
-pub use user::{Decision, SimulatedUser, UserProfile};
+pub use user::{Decision, SimulatedUser, UnknownUser, UserProfile};
 
 /// Runs the simulated users each fixed step, where devices are read.
 #[derive(Debug, Clone, Default)]

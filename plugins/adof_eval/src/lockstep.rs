@@ -208,7 +208,7 @@ fn lockstep_app(key: &AppKey, models: &ModelLibrary) -> App {
         SimPlugin {
             startup_scenes: 0,
             completion: key.completion,
-            ..default()
+            ..SimPlugin::original_rate()
         },
         ControlPlugin::headless(settings),
         SimulatedUserPlugin,

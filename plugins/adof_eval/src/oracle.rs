@@ -6,7 +6,7 @@
 use std::sync::{Arc, Mutex, PoisonError};
 
 use adof_control::{DofSource, SourceInput};
-use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
+use adof_core::{CompleteDofSet, Covariance, SignRule};
 
 /// The latest intention a simulated user formed, shared with an [`OracleSource`].
 pub type SharedIntention = Arc<Mutex<Option<[f32; 4]>>>;
@@ -34,16 +34,7 @@ impl OracleSource {
 /// The oracle's DoF set for `intention`, `None` for a zero intention.
 pub fn oracle_set(intention: [f32; 4]) -> Option<CompleteDofSet> {
     let v: Vec<f64> = intention.iter().map(|&x| f64::from(x)).collect();
-    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if norm < 1e-9 {
-        return None;
-    }
-    let s = DMatrix::from_fn(4, 4, |i, j| {
-        v[i] * v[j] / (norm * norm) + if i == j { ORACLE_EPS } else { 0.0 }
-    });
-    Covariance::new(s)
-        .ok()
-        .map(|c| c.dof_set(SignRule::default(), None))
+    Covariance::along(&v, ORACLE_EPS).map(|c| c.dof_set(SignRule::default(), None))
 }
 
 impl DofSource for OracleSource {

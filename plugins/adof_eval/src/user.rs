@@ -108,9 +108,8 @@ impl UserProfile {
     pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
 
     /// A preset by name, or an error that lists the presets.
-    pub fn named(name: &str) -> Result<Self, String> {
-        Self::preset(name)
-            .ok_or_else(|| format!("unknown user `{name}` ({})", Self::PRESETS.join(", ")))
+    pub fn named(name: &str) -> Result<Self, UnknownUser> {
+        Self::preset(name).ok_or_else(|| UnknownUser(name.to_string()))
     }
 
     /// A preset by name (one of [`UserProfile::PRESETS`]).
@@ -124,6 +123,11 @@ impl UserProfile {
         }
     }
 }
+
+/// A user name that is none of [`UserProfile::PRESETS`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown user `{0}` (the presets: {presets})", presets = UserProfile::PRESETS.join(", "))]
+pub struct UnknownUser(pub String);
 
 /// What a user decided: the intended motion and, for a user reading the arrows, the
 /// press it chose for it.

@@ -9,15 +9,17 @@
 //! to cardinal DoFs with a notice.
 #![warn(missing_docs)]
 
+mod error;
 mod models;
 mod observe;
 mod queue;
 mod source;
 
-use adof_control::{ControlSystems, Controller};
+use adof_control::{ControlSystems, ControlledScenePlugins, Controller};
 use adof_sim::{ObservationRequest, ObservationSettings, SimSystems};
 use bevy::prelude::*;
 
+pub use error::PredictionError;
 pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load_slot};
 pub use observe::RasterizerClock;
 pub use queue::{InferenceQueue, QueueStatistics};
@@ -53,6 +55,38 @@ pub struct InferPlugin {
     pub attach_to_grippers: bool,
     /// Where the scene models run (background for the app, inline for reproducible runs).
     pub mode: InferenceMode,
+}
+
+/// The scene, its control options and the learned DoFs: [`ControlledScenePlugins`] and
+/// [`InferPlugin`], the set an app of the scene with models adds.
+#[derive(Debug, Clone, Default)]
+pub struct LearnedScenePlugins {
+    /// The scene and the control options.
+    pub scene: ControlledScenePlugins,
+    /// The models.
+    pub infer: InferPlugin,
+}
+
+impl PluginGroup for LearnedScenePlugins {
+    fn build(self) -> bevy::app::PluginGroupBuilder {
+        bevy::app::PluginGroupBuilder::start::<Self>()
+            .add_group(self.scene)
+            .add(self.infer)
+    }
+}
+
+/// The shipped CNNs of `assets/models`, the rasterizer at its default rate, every gripper
+/// given its scene's model, inference in the background (the live demo's setting).
+impl Default for InferPlugin {
+    fn default() -> Self {
+        Self {
+            models: SceneModelPaths::default(),
+            loaded: None,
+            observation: ObservationSettings::default(),
+            attach_to_grippers: true,
+            mode: InferenceMode::default(),
+        }
+    }
 }
 
 impl Plugin for InferPlugin {

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use adof_control::DofSourceSlot;
-use adof_learn::TrainedModel;
+use adof_learn::{ModelError, TrainedModel};
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
@@ -23,6 +23,13 @@ pub struct SceneModelPaths {
     pub square: PathBuf,
     /// Boxes with a spike.
     pub spikes: PathBuf,
+}
+
+/// The shipped CNNs under Bevy's `assets/models` (relative to the working folder).
+impl Default for SceneModelPaths {
+    fn default() -> Self {
+        Self::from_setting("cnn", std::path::Path::new("assets/models"))
+    }
 }
 
 impl SceneModelPaths {
@@ -47,7 +54,7 @@ impl SceneModelPaths {
 }
 
 /// A model ready to use, or why there is none.
-pub type ModelSlot = Result<Arc<dyn Predictor>, String>;
+pub type ModelSlot = Result<Arc<dyn Predictor>, ModelError>;
 
 /// The loaded models of both scenes.
 #[derive(Resource, Clone)]
@@ -72,7 +79,7 @@ impl std::fmt::Debug for SceneModels {
 }
 
 impl SceneModels {
-    /// Loads both model folders; a failure is kept as its message.
+    /// Loads both model folders; a failure is kept as its error.
     pub fn load(paths: &SceneModelPaths) -> Self {
         Self {
             square: load_slot(&paths.square),
@@ -92,9 +99,7 @@ pub fn load_slot(path: &std::path::Path) -> ModelSlot {
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    TrainedModel::load(path)
-        .map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
-        .map_err(|e| format!("model {}: {e}", path.display()))
+    TrainedModel::load(path).map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
 }
 
 /// Marks a gripper whose DoF source is its scene's model; remembers which it has.
@@ -140,7 +145,7 @@ pub(crate) fn select_scene_models(
             Err(reason) => {
                 commands.entity(gripper).remove::<ObservationRequest>();
                 marker.stats = None;
-                slot.0 = Box::new(FallbackSource::new(reason.clone()));
+                slot.0 = Box::new(FallbackSource::new(reason.to_string()));
             }
         }
     }

@@ -9,7 +9,8 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use adof_learn::ModelInput;
 use bevy::prelude::*;
 
-use crate::source::{PANICKED, Prediction, Predictor};
+use crate::error::PredictionError;
+use crate::source::{Prediction, Predictor};
 
 /// Where a queued request's answer is left for its source.
 #[derive(Clone, Default)]
@@ -104,16 +105,19 @@ impl InferenceQueue {
         let (inputs, tickets): (Vec<ModelInput>, Vec<Ticket>) =
             batch.into_iter().map(|r| (r.input, r.ticket)).unzip();
         let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict_batch(&inputs)));
-        let results: Vec<Result<_, String>> = match run {
+        let results: Vec<Result<_, PredictionError>> = match run {
             Ok(results) if results.len() == inputs.len() => results
                 .into_iter()
-                .map(|r| r.map_err(|e| e.to_string()))
+                .map(|r| r.map_err(PredictionError::from))
                 .collect(),
             Ok(results) => {
-                let message = format!("{} answers to {} inputs", results.len(), inputs.len());
-                vec![Err(message); inputs.len()]
+                let error = PredictionError::AnswerCount {
+                    answers: results.len(),
+                    inputs: inputs.len(),
+                };
+                vec![Err(error); inputs.len()]
             }
-            Err(_) => vec![Err(PANICKED.to_string()); inputs.len()],
+            Err(_) => vec![Err(PredictionError::Panicked); inputs.len()],
         };
         {
             let mut state = lock(&self.0);

@@ -19,6 +19,7 @@ use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
 use bevy::prelude::Resource;
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
+use crate::error::PredictionError;
 use crate::queue::{InferenceQueue, Ticket};
 
 /// Something that predicts the DoFs for an input (a trained model, or a stand-in in
@@ -134,7 +135,7 @@ pub enum InferenceMode {
 
 /// What a finished prediction hands back.
 pub(crate) struct Prediction {
-    pub(crate) result: Result<CompleteDofSet, String>,
+    pub(crate) result: Result<CompleteDofSet, PredictionError>,
 }
 
 /// A prediction in flight or already made.
@@ -156,14 +157,11 @@ fn predict(predictor: &dyn Predictor, input: &ModelInput) -> Prediction {
     let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict(input)));
     Prediction {
         result: match run {
-            Ok(result) => result.map_err(|e| e.to_string()),
-            Err(_) => Err(PANICKED.into()),
+            Ok(result) => result.map_err(PredictionError::from),
+            Err(_) => Err(PredictionError::Panicked),
         },
     }
 }
-
-/// The error of a prediction whose task panicked.
-pub(crate) const PANICKED: &str = "the inference task panicked";
 
 /// A DoF source that runs a [`Predictor`] off the main thread.
 pub struct ModelSource {
@@ -173,7 +171,7 @@ pub struct ModelSource {
     request: Option<Request>,
     last_input: Option<ModelInput>,
     last_revision: u64,
-    failure: Option<String>,
+    failure: Option<PredictionError>,
     notices: VecDeque<String>,
     stats: SourceStats,
 }
@@ -213,8 +211,8 @@ impl ModelSource {
     }
 
     /// Why it fell back to cardinal DoFs, if it did.
-    pub fn failure(&self) -> Option<&str> {
-        self.failure.as_deref()
+    pub fn failure(&self) -> Option<&PredictionError> {
+        self.failure.as_ref()
     }
 
     /// Whether a request is in flight.
@@ -223,21 +221,21 @@ impl ModelSource {
     }
 
     /// The model's input for this step, when it differs from the last one sent.
-    fn next_input(&mut self, input: &SourceInput) -> Result<Option<ModelInput>, String> {
+    fn next_input(&mut self, input: &SourceInput) -> Result<Option<ModelInput>, PredictionError> {
         let next = match self.predictor.image_size() {
             Some(size) => {
                 let Some(observation) = input.observation else {
-                    return Err("the model reads images, but the gripper has no observation".into());
+                    return Err(PredictionError::NoObservation);
                 };
                 if observation.revision == 0 || observation.revision == self.last_revision {
                     return Ok(None);
                 }
                 if observation.image.size != size {
-                    return Err(format!(
-                        "the model takes {size} x {size} images, the {} draws {1} x {1}",
-                        observation.source.name(),
-                        observation.image.size
-                    ));
+                    return Err(PredictionError::ImageSize {
+                        model: size,
+                        source_name: observation.source.name().to_string(),
+                        drawn: observation.image.size,
+                    });
                 }
                 self.last_revision = observation.revision;
                 ModelInput::Image {
@@ -284,7 +282,7 @@ impl ModelSource {
     }
 
     /// Falls back to cardinal DoFs for good and says why.
-    fn fail(&mut self, reason: String) -> Option<CompleteDofSet> {
+    fn fail(&mut self, reason: PredictionError) -> Option<CompleteDofSet> {
         self.notices
             .push_back(format!("{reason}; falling back to cardinal DoFs"));
         self.failure = Some(reason);
@@ -293,7 +291,7 @@ impl ModelSource {
     }
 
     /// The finished request's DoF set, if one finished (never waits).
-    fn collect(&mut self) -> Option<Result<CompleteDofSet, String>> {
+    fn collect(&mut self) -> Option<Result<CompleteDofSet, PredictionError>> {
         let request = self.request.as_mut()?;
         request.polls += 1;
         match &mut request.pending {

@@ -4,9 +4,11 @@
 use std::path::Path;
 
 use adof_core::dataset::LabelWeighting;
+use adof_core::{FileError, JsonError};
 use serde::{Deserialize, Serialize};
 
 use crate::data::SplitOptions;
+use crate::error::CardError;
 use crate::metrics::{BaselineCovariances, Scores};
 use crate::training::{MemberRun, TrainingConfig};
 
@@ -75,24 +77,23 @@ pub struct ModelCard {
 
 impl ModelCard {
     /// Writes the card as pretty JSON.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        let json = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
-        adof_core::files::write_atomically(path, (json + "\n").as_bytes())
+    pub fn save(&self, path: &Path) -> Result<(), FileError> {
+        adof_core::files::write_json(path, self)
     }
 
     /// Reads a card.
-    pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn load(path: &Path) -> Result<Self, CardError> {
+        let text = adof_core::files::read_text(path)?;
         Self::parse(path, &text)
     }
 
     /// Parses a card's `text` (`path` names it in errors).
-    pub fn parse(path: &Path, text: &str) -> Result<Self, String> {
-        let error = |e: serde_json::Error| format!("{}: {e}", path.display());
+    pub fn parse(path: &Path, text: &str) -> Result<Self, CardError> {
+        let error = |e| JsonError::of(path)(e);
         let mut value: serde_json::Value = serde_json::from_str(text).map_err(error)?;
         if let Some(training) = value.get_mut("training") {
             crate::training::fill_training_defaults(training);
         }
-        serde_json::from_value(value).map_err(error)
+        Ok(serde_json::from_value(value).map_err(error)?)
     }
 }

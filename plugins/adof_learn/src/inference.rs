@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::ReferenceRow;
-use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
+use adof_core::{CompleteDofSet, Covariance, DMatrix, FileError, SignRule};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::compiled::CompiledNet;
 use crate::data::InputEncoder;
+use crate::error::ModelError;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
 use crate::observation::Observation;
 
@@ -66,36 +67,6 @@ pub(crate) fn fill_missing_keys(value: &mut serde_json::Value, defaults: &impl s
     for (key, default) in defaults {
         fields.entry(key).or_insert(default);
     }
-}
-
-/// Why a model cannot be used.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ModelError {
-    /// A file of the model folder does not exist.
-    #[error("{}: missing", .0.display())]
-    Missing(PathBuf),
-    /// A file exists but cannot be read or parsed.
-    #[error("{}: {message}", path.display())]
-    Unreadable {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// The weights do not fit the architecture (or the architecture is invalid).
-    #[error("{}: does not match {SPEC_FILE}: {message}", path.display())]
-    Mismatch {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-    /// The network produced no usable covariance (e.g. non-finite output).
-    #[error("the model's output is not a covariance: {0}")]
-    BadOutput(String),
-    /// The input does not fit the model (e.g. an image of another size).
-    #[error("the input does not fit the model: {0}")]
-    BadInput(String),
 }
 
 /// What a model predicts from.
@@ -165,7 +136,7 @@ impl TrainedModel {
             path: path.to_path_buf(),
             message,
         };
-        let text = std::fs::read_to_string(&spec_path)
+        let text = adof_core::files::read_text(&spec_path)
             .map_err(|e| unreadable(&spec_path, e.to_string()))?;
         let spec = parse_spec(&text).map_err(|e| unreadable(&spec_path, e.to_string()))?;
         if spec.format != FORMAT {
@@ -176,9 +147,9 @@ impl TrainedModel {
         }
         spec.model
             .validate()
-            .map_err(|message| ModelError::Mismatch {
+            .map_err(|error| ModelError::InvalidSpec {
                 path: spec_path.clone(),
-                message,
+                error,
             })?;
         let weights = dir.join(WEIGHTS_FILE);
         if !weights.exists() {
@@ -197,16 +168,15 @@ impl TrainedModel {
     }
 
     /// Writes [`SPEC_FILE`] and [`WEIGHTS_FILE`] into `dir` (created if needed).
-    pub fn save(&self, dir: &Path) -> Result<(), String> {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        let spec = serde_json::to_string_pretty(&self.spec).map_err(|e| e.to_string())?;
+    pub fn save(&self, dir: &Path) -> Result<(), FileError> {
+        adof_core::files::create_folder(dir)?;
         let spec_path = dir.join(SPEC_FILE);
-        adof_core::files::write_atomically(&spec_path, (spec + "\n").as_bytes())?;
+        adof_core::files::write_json(&spec_path, &self.spec)?;
         let weights = dir.join(WEIGHTS_FILE);
         self.network
             .clone()
             .save_file(&weights)
-            .map_err(|e| format!("{}: {e}", weights.display()))
+            .map_err(|e| FileError::unwritable(&weights, e.to_string()))
     }
 
     /// The architecture and label space.
@@ -288,7 +258,7 @@ impl TrainedModel {
         let values: Vec<f32> = match &self.compiled {
             Some(compiled) => compiled
                 .forward_rows(rows, batch)
-                .map_err(ModelError::BadInput)?,
+                .map_err(|e| ModelError::BadInput(e.to_string()))?,
             None => {
                 let data = TensorData::new(rows.to_vec(), [batch, width]);
                 self.network

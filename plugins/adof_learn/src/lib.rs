@@ -5,18 +5,22 @@
 pub mod card;
 pub mod compiled;
 pub mod data;
+pub mod error;
 pub mod inference;
 pub mod metrics;
 pub mod model;
 pub mod observation;
+pub mod scoring;
 pub mod training;
 
 pub use card::ModelCard;
 pub use compiled::CompiledNet;
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
-pub use inference::{ModelError, ModelInput, ModelSpec, TrainedModel, parse_spec, resolve_model};
+pub use error::{CardError, CompileError, ModelError, ScoreError, SpecError, TrainingError};
+pub use inference::{ModelInput, ModelSpec, TrainedModel, parse_spec, resolve_model};
 pub use metrics::{BaselineCovariances, ScoreSum, Scores};
 pub use model::{CovarianceNet, InputKind, ModelConfig};
+pub use scoring::{SCORE_WEIGHTING, TrainingRun, score_rows};
 pub use training::{
     EpochRecord, MemberRun, StopReason, TrainingConfig, TrainingObserver, TrainingOutcome, train,
 };

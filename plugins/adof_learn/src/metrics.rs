@@ -4,7 +4,7 @@
 
 use adof_core::dataset::{LabelWeighting, label_covariance};
 use adof_core::reference_data::ReferenceRow;
-use adof_core::{Covariance, DMatrix, DVector, SignRule};
+use adof_core::{Covariance, CovarianceError, DMatrix, DVector, SignRule};
 use serde::{Deserialize, Serialize};
 
 /// L, C1 and C2 over a set of labelled rows.
@@ -112,25 +112,25 @@ impl BaselineCovariances {
     }
 
     /// The static covariance, checked.
-    pub fn static_covariance(&self) -> Result<Covariance, String> {
+    pub fn static_covariance(&self) -> Result<Covariance, CovarianceError> {
         covariance_of(&self.static_labels)
     }
 
     /// The best static covariance for L: the square root of the second moment, scaled to
     /// trace 1 (minimises the mean v^T S^-1 v over all fixed S; same DoFs as the static
     /// covariance, so the same C1 and C2).
-    pub fn static_root_covariance(&self) -> Result<Covariance, String> {
+    pub fn static_root_covariance(&self) -> Result<Covariance, CovarianceError> {
         let moments = self.static_covariance()?;
         let set = moments.dof_set(SignRule::default(), None);
         let roots = set.weights().map(|w| w.max(0.0).sqrt());
         let vectors = set.matrix();
         let root = vectors * DMatrix::from_diagonal(&roots) * vectors.transpose();
         let trace = root.trace();
-        Covariance::new(root / trace).map_err(|e| e.to_string())
+        Covariance::new(root / trace)
     }
 
     /// The cardinal covariance, checked.
-    pub fn cardinal_covariance(&self) -> Result<Covariance, String> {
+    pub fn cardinal_covariance(&self) -> Result<Covariance, CovarianceError> {
         covariance_of(&self.cardinal)
     }
 }
@@ -142,12 +142,15 @@ fn rows_of(matrix: &DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn covariance_of(rows: &[Vec<f64>]) -> Result<Covariance, String> {
+fn covariance_of(rows: &[Vec<f64>]) -> Result<Covariance, CovarianceError> {
     let n = rows.len();
-    if rows.iter().any(|r| r.len() != n) {
-        return Err(format!("a baseline covariance is not {n} x {n}"));
+    if let Some(row) = rows.iter().find(|r| r.len() != n) {
+        return Err(CovarianceError::NotSquare {
+            rows: n,
+            cols: row.len(),
+        });
     }
-    Covariance::new(DMatrix::from_fn(n, n, |i, j| rows[i][j])).map_err(|e| e.to_string())
+    Covariance::new(DMatrix::from_fn(n, n, |i, j| rows[i][j]))
 }
 
 #[cfg(test)]

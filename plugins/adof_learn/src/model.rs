@@ -8,6 +8,7 @@ use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::SpecError;
 use crate::observation::CHANNELS;
 
 /// Number of polar features of the MLP's input.
@@ -103,23 +104,23 @@ impl ModelConfig {
     }
 
     /// Checks the sizes before any tensor is made.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SpecError> {
         if self.vectors == 0 {
-            return Err("vectors must be at least 1".into());
+            return Err(SpecError::NoVectors);
         }
         if self.members == 0 {
-            return Err("members must be at least 1".into());
+            return Err(SpecError::NoMembers);
         }
         if !(self.eps.is_finite() && self.eps > 0.0) {
-            return Err(format!("eps must be positive, got {}", self.eps));
+            return Err(SpecError::Eps(self.eps));
         }
         if self.input == InputKind::Cnn {
             let blocks = self.conv_channels.len();
             if self.image_size == 0 || !self.image_size.is_multiple_of(1 << blocks) {
-                return Err(format!(
-                    "image_size {} must be a positive multiple of 2^{blocks} (one halving per conv block)",
-                    self.image_size
-                ));
+                return Err(SpecError::ImageSize {
+                    image_size: self.image_size,
+                    blocks,
+                });
             }
         }
         Ok(())

@@ -2,6 +2,7 @@
 //! here): seeded shuffles, the covariance loss, validation after each epoch, the learning
 //! rate halved on a plateau, early stopping, and the best epoch's weights kept.
 
+use crate::error::TrainingError;
 use std::time::Instant;
 
 use adof_core::dataset::LabelWeighting;
@@ -188,14 +189,13 @@ pub fn train(
     train: &[Example],
     validation: &[Example],
     observer: &mut dyn TrainingObserver,
-) -> Result<TrainingOutcome, String> {
+) -> Result<TrainingOutcome, TrainingError> {
     config.model.validate()?;
     if train.len() < 2 || validation.is_empty() {
-        return Err(format!(
-            "too few examples: {} to train, {} to validate",
-            train.len(),
-            validation.len()
-        ));
+        return Err(TrainingError::TooFewExamples {
+            train: train.len(),
+            validation: validation.len(),
+        });
     }
     let mut budget = Budget {
         start: Instant::now(),
@@ -219,7 +219,7 @@ pub fn train(
         members.push(run);
     }
     Ok(TrainingOutcome {
-        model: CovarianceNet::ensemble(nets).ok_or("no member trained")?,
+        model: CovarianceNet::ensemble(nets).ok_or(TrainingError::NoMember)?,
         members,
         seconds: budget.start.elapsed().as_secs_f64(),
     })
@@ -230,8 +230,8 @@ pub fn train(
 fn initial_weights(
     config: &TrainingConfig,
     dir: &std::path::Path,
-) -> Result<Vec<CovarianceNet>, String> {
-    let model = crate::TrainedModel::load(dir).map_err(|e| e.to_string())?;
+) -> Result<Vec<CovarianceNet>, TrainingError> {
+    let model = crate::TrainedModel::load(dir)?;
     let theirs = model
         .spec()
         .model
@@ -240,10 +240,11 @@ fn initial_weights(
         .with_spikes(false);
     let ours = config.model.clone().with_members(1).with_spikes(false);
     if theirs != ours {
-        return Err(format!(
-            "{}: another architecture than the one to train ({theirs:?} against {ours:?})",
-            dir.display()
-        ));
+        return Err(TrainingError::InitArchitecture {
+            dir: dir.to_path_buf(),
+            theirs: format!("{theirs:?}"),
+            ours: format!("{ours:?}"),
+        });
     }
     Ok(model.network().clone().for_inference(false).members())
 }
@@ -277,7 +278,7 @@ fn train_member(
     budget: &mut Budget,
     (train, validation): (&[Example], &[Example]),
     observer: &mut dyn TrainingObserver,
-) -> Result<Option<(CovarianceNet, MemberRun)>, String> {
+) -> Result<Option<(CovarianceNet, MemberRun)>, TrainingError> {
     let member_start = Instant::now();
     let architecture = &config.model.clone().with_members(1);
     let seed = config.seed.wrapping_add(member as u64);
@@ -347,9 +348,10 @@ fn train_member(
             &plain,
         );
         if !validation_loss.is_finite() {
-            return Err(format!(
-                "validation loss became {validation_loss} in epoch {epoch}"
-            ));
+            return Err(TrainingError::Diverged {
+                loss: validation_loss,
+                epoch,
+            });
         }
         let record = EpochRecord {
             member,
@@ -381,7 +383,7 @@ fn train_member(
     }
     let Some((_, model, best_epoch)) = best else {
         return match member {
-            0 => Err("no epoch ran (max_epochs 0?)".into()),
+            0 => Err(TrainingError::NoEpoch),
             _ => Ok(None),
         };
     };

@@ -27,6 +27,7 @@ pub use recorder::{Recorder, RecordingRequest, utc_stamp};
 pub use replay::{
     ReplayPlugin, ReplayReport, ReplaySystems, ReplayTolerance, layout_of, replay_headless,
 };
+pub use sink::FinishError;
 
 /// Ordering of the recorder's systems.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -73,6 +74,13 @@ impl Plugin for RecordPlugin {
             self.restart_on_start,
         ))
         .add_message::<RecordingRequest>()
+        // A session starts (and its settings apply) before the frame's devices are read.
+        .configure_sets(
+            PreUpdate,
+            RecordSystems::Requests
+                .before(ControlSystems::ReadDevices)
+                .before(ControlSystems::EarlySources),
+        )
         .configure_sets(
             FixedUpdate,
             (

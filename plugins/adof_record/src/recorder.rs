@@ -54,7 +54,7 @@ impl Session {
         self.csv.pending_lines() + self.log.pending_lines()
     }
 
-    fn finish(&mut self) -> Result<[PathBuf; 2], String> {
+    fn finish(&mut self) -> Result<[PathBuf; 2], crate::sink::FinishError> {
         Ok([self.csv.finish()?, self.log.finish()?])
     }
 }

@@ -232,10 +232,10 @@ pub fn replay_headless(session: &RecordedSession, tolerance: ReplayTolerance) ->
     let mut app = headless_app(
         (
             SimPlugin {
-                step_hz: session.session.step_hz,
+                step_hz: Some(session.session.step_hz),
                 seed: first.map_or(0, |r| r.seed),
                 spikes: first.is_some_and(|r| r.spikes),
-                ..default()
+                ..SimPlugin::original_rate()
             },
             ReplayPlugin {
                 session: session.clone(),

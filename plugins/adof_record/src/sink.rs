@@ -202,25 +202,45 @@ impl LineFile {
 
     /// Writes what is queued, syncs the file to disk and renames it into place. On
     /// failure the file stays open under its partial name and can be finished later.
-    pub fn finish(&mut self) -> Result<PathBuf, String> {
+    pub fn finish(&mut self) -> Result<PathBuf, FinishError> {
         if let Some(error) = self.flush() {
-            return Err(error.to_string());
+            return Err(FinishError::Unwritten(error.to_string()));
         }
-        let sync = self
-            .open()
+        let partial = self.partial.clone();
+        self.open()
             .and_then(|file| file.sync_all())
-            .map_err(|e| format!("{}: {e}", self.partial.display()));
-        sync?;
+            .map_err(adof_core::FileError::write(&partial))?;
         self.file = None;
-        std::fs::rename(&self.partial, &self.path).map_err(|e| {
-            format!(
-                "cannot move {} to {}: {e}",
-                self.partial.display(),
-                self.path.display()
-            )
+        std::fs::rename(&self.partial, &self.path).map_err(|source| FinishError::Rename {
+            from: self.partial.clone(),
+            to: self.path.clone(),
+            source,
         })?;
         Ok(self.path.clone())
     }
+}
+
+/// Why a recorded file could not be finished; its lines stay in memory and in the partial
+/// file, and finishing can be tried again.
+#[derive(Debug, thiserror::Error)]
+pub enum FinishError {
+    /// Queued lines could not be written (the message names the partial file).
+    #[error("{0}")]
+    Unwritten(String),
+    /// The partial file could not be synced to disk.
+    #[error(transparent)]
+    Sync(#[from] adof_core::FileError),
+    /// The partial file could not be moved into place.
+    #[error("cannot move {} to {}: {source}", from.display(), to.display())]
+    Rename {
+        /// The partial file.
+        from: PathBuf,
+        /// The finished file's path.
+        to: PathBuf,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// Moves every partial file under `folder` (left by a crash or kill) into place, cut to its

@@ -6,12 +6,12 @@
 //! towards +y) is the world gripper frame with y negated.
 
 use bevy::math::{Vec2, Vec3};
-use bevy::prelude::{Quat, Transform};
+use bevy::prelude::{Quat, Reflect, Transform};
 
 use crate::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 
 /// A 2D pose: position and angle.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Reflect)]
 pub struct Pose2 {
     /// Position.
     pub position: Vec2,

@@ -10,7 +10,7 @@ use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Who draws the observation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, Reflect)]
 #[serde(rename_all = "lowercase")]
 pub enum ObservationSource {
     /// The CPU rasterizer from the gripper-relative poses (headless runs, training).
@@ -74,7 +74,8 @@ pub struct ObservationRequest {
 }
 
 /// How observations are made.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Resource)]
 pub struct ObservationSettings {
     /// Who draws them.
     pub source: ObservationSource,

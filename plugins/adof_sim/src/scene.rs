@@ -13,7 +13,8 @@ use crate::task::TaskProgress;
 /// The root of one independent scene: it is its own rapier context, so many scenes can
 /// run side by side in one app (headless batch runs) without touching each other.
 /// Adding it spawns the scene's bodies laid out from `seed`.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Reflect)]
+#[reflect(Component)]
 #[require(
     Name::new("Scene"),
     RapierContextSimulation = scene_context(),
@@ -28,18 +29,21 @@ pub struct SimScene {
 }
 
 /// Whether the boxes carry a spike on their +x side; change it to toggle at run time.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
 pub struct Spikes(pub bool);
 
 /// Fixed steps simulated since the scene's last reset.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
 pub struct SceneClock {
     /// Number of physics steps.
     pub steps: u64,
 }
 
 /// The entities of a scene, for direct access without searching.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Reflect)]
+#[reflect(Component)]
 pub struct SceneEntities {
     /// The gripper body.
     pub gripper: Entity,
@@ -62,7 +66,8 @@ pub struct InScene(pub Entity);
 pub struct SceneParts(Vec<Entity>);
 
 /// The gripper: a kinematic body driven by [`GripperCommand`] in its own frame.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component)]
 #[require(
     GripperCommand,
     GripperState,
@@ -73,17 +78,20 @@ pub struct SceneParts(Vec<Entity>);
 pub struct Gripper;
 
 /// A moving body that is clamped back inside the arena after every step.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component)]
 pub struct KeptInArena;
 
 /// The user's command on the four cardinal DoFs, each in [-1, 1]: forward, sideways,
 /// rotation (positive turns towards the gripper's +y side, as in the data), grasp (positive
 /// closes). Write it every step; zero gives no motion.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Reflect)]
+#[reflect(Component)]
 pub struct GripperCommand(pub [f32; 4]);
 
 /// A finger on a prismatic joint; `side` is +1 for the finger at the gripper's world +y end.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Reflect)]
+#[reflect(Component)]
 #[require(RigidBody::Dynamic, Velocity, KeptInArena)]
 pub struct Finger {
     /// +1 or -1: which end of the gripper.
@@ -91,7 +99,8 @@ pub struct Finger {
 }
 
 /// One of the two boxes; `index` 0 is the small one.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Reflect)]
+#[reflect(Component)]
 #[require(RigidBody::Dynamic, Velocity)]
 pub struct SimBox {
     /// 0 for the small box, 1 for the large.
@@ -102,7 +111,8 @@ pub struct SimBox {
 
 /// Floor friction as the original's friction joint: opposes sliding and turning with at
 /// most these decelerations, so a pushed box comes to rest.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Reflect)]
+#[reflect(Component)]
 pub struct FloorFriction {
     /// Largest linear deceleration, px/s^2.
     pub linear: f32,
@@ -124,11 +134,13 @@ impl FloorFriction {
 }
 
 /// The goal marker (no collider).
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component)]
 pub struct Goal;
 
 /// A static wall just outside the arena.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component)]
 pub struct Wall;
 
 fn scene_context() -> RapierContextSimulation {

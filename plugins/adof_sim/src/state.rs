@@ -12,7 +12,8 @@ use crate::scene::{GripperCommand, SceneEntities};
 /// The gripper-relative state of a scene, updated after every physics step. Positions in
 /// pixels and angles in radians in the dataset's gripper frame (+x towards the fingers,
 /// +y sideways as recorded, positive angles towards +y).
-#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default, Reflect)]
+#[reflect(Component)]
 pub struct GripperState {
     /// The command given during the last step.
     pub command: [f32; 4],

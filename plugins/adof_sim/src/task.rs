@@ -19,7 +19,8 @@ pub const TOUCH_PX: f32 = 1.0;
 pub const DEFAULT_DELIVERY_RADIUS: f32 = 25.0;
 
 /// How far a box centre may be from the goal to count as delivered, px.
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Reflect)]
+#[reflect(Resource)]
 pub struct DeliveryRadius(pub f32);
 
 impl Default for DeliveryRadius {
@@ -30,8 +31,18 @@ impl Default for DeliveryRadius {
 
 /// When a run is complete.
 #[derive(
-    Resource, Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize,
+    Resource,
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    Reflect,
 )]
+#[reflect(Resource)]
 #[serde(rename_all = "kebab-case")]
 pub enum Completion {
     /// Each box has been delivered once since the reset (pushing it off the goal later
@@ -55,7 +66,8 @@ impl Completion {
 }
 
 /// Per-scene progress towards the goal.
-#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, Default, PartialEq, Eq, Reflect)]
+#[reflect(Component)]
 pub struct TaskProgress {
     /// Whether each box is held between both fingers.
     pub held: [bool; 2],

@@ -3,6 +3,7 @@
 //! where the CPU has them, chosen at run time), then bias, ReLU and 2x2 max-pool.
 
 use super::values;
+use crate::error::CompileError;
 
 #[cfg(target_arch = "x86_64")]
 mod x86;
@@ -27,7 +28,7 @@ impl ConvLayer {
     pub(super) fn from_block(
         conv: &burn::nn::conv::Conv2d,
         norm: &burn::nn::BatchNorm,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, CompileError> {
         let weight = conv.weight.val();
         let [out_channels, in_channels, kh, kw] = weight.dims();
         if [kh, kw] != [3, 3]
@@ -35,10 +36,12 @@ impl ConvLayer {
             || conv.dilation != [1, 1]
             || conv.groups != 1
         {
-            return Err(format!(
-                "only 3x3 convs of stride 1, dilation 1, one group compile (kernel {kh}x{kw}, stride {:?}, dilation {:?}, groups {})",
-                conv.stride, conv.dilation, conv.groups
-            ));
+            return Err(CompileError::UnsupportedConv {
+                kernel: [kh, kw],
+                stride: conv.stride,
+                dilation: conv.dilation,
+                groups: conv.groups,
+            });
         }
         let conv_bias = match &conv.bias {
             Some(bias) => values(bias.val())?,

@@ -7,6 +7,7 @@
 //! Same values as [`CovarianceNet::forward`] to about 1e-6 (summation order and the
 //! folding round differently).
 
+use crate::error::CompileError;
 use burn::prelude::*;
 
 mod conv;
@@ -47,17 +48,17 @@ struct DenseLayer {
 }
 
 /// A tensor's values as `f32` in row-major order.
-pub(crate) fn values<const D: usize>(tensor: Tensor<D>) -> Result<Vec<f32>, String> {
+pub(crate) fn values<const D: usize>(tensor: Tensor<D>) -> Result<Vec<f32>, CompileError> {
     tensor
         .into_data()
         .convert::<f32>()
         .try_into_vec::<f32>()
-        .map_err(|e| format!("{e:?}"))
+        .map_err(|e| CompileError::Values(format!("{e:?}")))
 }
 
 impl DenseLayer {
     /// Reads a burn `Linear` (weight `[d_input, d_output]`, optional bias).
-    fn from_linear(linear: &burn::nn::Linear) -> Result<Self, String> {
+    fn from_linear(linear: &burn::nn::Linear) -> Result<Self, CompileError> {
         let weight = linear.weight.val();
         let [_, outputs] = weight.dims();
         let bias = match &linear.bias {
@@ -140,7 +141,7 @@ struct Scratch {
 
 impl CompiledNet {
     /// Compiles a network (its weights copied out once); an error names what does not compile.
-    pub fn new(network: &CovarianceNet) -> Result<Self, String> {
+    pub fn new(network: &CovarianceNet) -> Result<Self, CompileError> {
         let members = network
             .members
             .iter()
@@ -150,16 +151,16 @@ impl CompiledNet {
                         .blocks
                         .iter()
                         .map(|block| ConvLayer::from_block(&block.conv, &block.norm))
-                        .collect::<Result<_, String>>()?,
+                        .collect::<Result<_, CompileError>>()?,
                     dense: member
                         .dense
                         .iter()
                         .map(DenseLayer::from_linear)
-                        .collect::<Result<_, String>>()?,
+                        .collect::<Result<_, CompileError>>()?,
                     output: DenseLayer::from_linear(&member.output)?,
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, CompileError>>()?;
         let input_len = match network.input {
             InputKind::Cnn => CHANNELS * network.image_size * network.image_size,
             InputKind::Mlp => POLAR_FEATURES,
@@ -178,13 +179,13 @@ impl CompiledNet {
     /// The covariances of `batch` flat input rows (`rows`: `[batch, input_len]`), as
     /// `[batch, 4, 4]` row-major values, each S of trace 1; an error when `rows` does not
     /// hold `batch` rows of the network's input length.
-    pub fn forward_rows(&self, rows: &[f32], batch: usize) -> Result<Vec<f32>, String> {
+    pub fn forward_rows(&self, rows: &[f32], batch: usize) -> Result<Vec<f32>, CompileError> {
         if rows.len() != batch * self.input_len {
-            return Err(format!(
-                "{} values for {batch} rows of {}",
-                rows.len(),
-                self.input_len
-            ));
+            return Err(CompileError::InputLength {
+                values: rows.len(),
+                batch,
+                row_len: self.input_len,
+            });
         }
         let mut scratch = Scratch::default();
         let mut out = Vec::with_capacity(batch * DOFS * DOFS);
