@@ -4,7 +4,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::bench::{self, EvalBenchOptions, InferBenchOptions, SimBenchOptions};
 use crate::dofs::{PcaOptions, run_pca};
@@ -108,9 +108,16 @@ fn run_demo(options: crate::demo::DemoOptions) -> crate::error::AppResult<()> {
     }
 }
 
-/// Parses the command line, runs it, and maps errors to a message and exit code 1.
+/// Parses the command line, runs it, and maps errors to a message and their exit code
+/// ([`AppError::exit_code`]: 2 for a missing display, else 1).
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
+    let mut command = Cli::command();
+    // The long version reads the shipped models: only when it is asked for.
+    if std::env::args_os().skip(1).any(|arg| arg == "--version") {
+        let models = crate::assets_dir().join("models");
+        command = command.long_version(crate::version::long_version(&models));
+    }
+    let cli = Cli::from_arg_matches(&command.get_matches()).unwrap_or_else(|error| error.exit());
     let result = match cli.command {
         #[cfg(feature = "window")]
         None => run_demo(crate::demo::DemoOptions::default()),
@@ -150,7 +157,7 @@ pub fn run() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("adof: {error}");
-            ExitCode::FAILURE
+            ExitCode::from(error.exit_code())
         }
     }
 }

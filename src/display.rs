@@ -23,7 +23,7 @@ pub fn check_display(what: &str, lookup: impl Fn(&str) -> Option<OsString>) -> A
     if reachable {
         return Ok(());
     }
-    Err(AppError::Unavailable(format!(
+    Err(AppError::NoDisplay(format!(
         "{what} needs a display: none of {} is set in this environment (an SSH session or \
          a container?). Run it on a desktop, forward one (`ssh -X`), or start a virtual one \
          (`xvfb-run -a adof ...`); `adof eval`, `adof study --headless` and `adof replay \

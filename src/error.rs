@@ -89,10 +89,14 @@ pub enum AppError {
     /// rows, shards of different runs); the message names the files.
     #[error("{0}")]
     Input(String),
-    /// What this build or machine cannot do (no window feature, no display, no adapter),
-    /// or a window that ended with an error.
+    /// What this build or machine cannot do (no window feature, no adapter), or a window
+    /// that ended with an error.
     #[error("{0}")]
     Unavailable(String),
+    /// A windowed command on a machine without a display; the message names the
+    /// variables looked at and the headless ways out (exit code 2).
+    #[error("{0}")]
+    NoDisplay(String),
     /// A plot that cannot be drawn.
     #[error("plot: {0}")]
     Plot(String),
@@ -119,6 +123,17 @@ fn setting_text(file: &std::path::Path, line: usize, field: &str, message: &str)
         text += &format!(": {field}");
     }
     format!("{text}: {message}")
+}
+
+impl AppError {
+    /// The process's exit code for this error: 2 for a missing display (the command
+    /// cannot run on this machine as asked), 1 for everything else.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::NoDisplay(_) => 2,
+            _ => 1,
+        }
+    }
 }
 
 /// A command's result.

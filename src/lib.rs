@@ -25,6 +25,7 @@ pub mod score;
 pub mod study;
 pub mod table;
 pub mod train;
+pub mod version;
 
 use std::path::{Path, PathBuf};
 

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use adof_control::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_core::{SignRule, UpdatePolicy};
-use adof_infer::{SceneModelPaths, SceneModelSource, SceneModels};
+use adof_infer::{LoadSceneModels, SceneModelPaths, SceneModels};
 use adof_sim::{InScene, ObservationSettings, ObservationSource, Spikes};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
@@ -336,9 +336,9 @@ pub fn apply_edits(
     mut edits: MessageReader<SettingsEdit>,
     mut settings: ResMut<ControlSettings>,
     observation: Option<ResMut<ObservationSettings>>,
-    models: Option<ResMut<SceneModels>>,
-    mut markers: Query<&mut SceneModelSource>,
+    models: Option<Res<SceneModels>>,
     mut in_use: InUse,
+    mut commands: Commands,
 ) {
     let Some(SettingsEdit(edited)) = edits.read().last().cloned() else {
         return;
@@ -355,14 +355,12 @@ pub fn apply_edits(
             spikes.0 = edited.spikes;
         }
     }
-    if edited.model != settings.model
-        && let Some(mut models) = models
-    {
+    if edited.model != settings.model && models.is_some() {
         let dir = crate::assets_dir().join("models");
-        *models = SceneModels::load(&SceneModelPaths::from_setting(&edited.model, &dir));
-        for mut marker in &mut markers {
-            marker.chosen_for = None;
-        }
+        commands.trigger(LoadSceneModels(SceneModelPaths::from_setting(
+            &edited.model,
+            &dir,
+        )));
     }
     if let Some(mut observation) = observation
         && observation.source != edited.observation

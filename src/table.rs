@@ -9,8 +9,6 @@ use adof_core::reference_data::csv_record_line;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::error::AppResult;
-
 /// What is wrong with a table, and where: each names the file, and the line and column
 /// where there is one.
 #[derive(Debug, thiserror::Error)]
@@ -110,9 +108,13 @@ fn encode_error(error: csv::Error) -> TableError {
 }
 
 /// Writes `rows` under the header `columns` to `path`.
-pub fn write_table<T: Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> AppResult<()> {
+pub fn write_table<T: Serialize>(
+    path: &Path,
+    columns: &[&str],
+    rows: &[T],
+) -> Result<(), adof_core::FileError> {
     let text = table_text(columns, rows).map_err(|e| adof_core::FileError::unwritable(path, e))?;
-    Ok(adof_core::files::write_atomically(path, text.as_bytes())?)
+    adof_core::files::write_atomically(path, text.as_bytes())
 }
 
 /// Parses table `text` whose header is `columns`: one `T` per row, each passing `check`

@@ -328,5 +328,5 @@ fn the_ambiguity_check_finds_two_unordered_writers() {
     );
     app.update();
     let found = ambiguities_on(&app, FixedUpdate, &adof_data(&app));
-    assert_eq!(found, ["adof_sim::scene::GripperCommand"]);
+    assert_eq!(found, ["adof_sim::components::GripperCommand"]);
 }

@@ -5,10 +5,10 @@ use std::path::Path;
 use std::sync::{Arc, Mutex};
 
 use adof_control::{
-    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSource,
+    ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl, DofSource,
     DofSourceSlot, StaticSource,
 };
-use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, UpdatePolicy};
+use adof_core::{CompleteDofSet, Covariance, DMatrix, DofSelector, SignRule, UpdatePolicy};
 use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
 use bevy::prelude::*;
 
@@ -43,9 +43,11 @@ fn gripper_command(app: &App, parts: &SceneEntities) -> [f32; 4] {
     app.world().get::<GripperCommand>(parts.gripper).unwrap().0
 }
 
-fn controller(app: &App, parts: &SceneEntities) -> Controller {
+/// The gripper's DoF state machine (every option of the 2D gripper runs one).
+fn selector(app: &App, parts: &SceneEntities) -> DofSelector {
     app.world()
-        .get::<Controller>(parts.gripper)
+        .get::<DofControl>(parts.gripper)
+        .and_then(DofControl::selector)
         .unwrap()
         .clone()
 }
@@ -155,19 +157,19 @@ fn idle_switch_happens_after_the_idle_time_and_not_before() {
     let (mut app, parts) = control_app(with_option(ControlOption::CardinalPairs));
     // 30 Hz: 4.67 s of idling.
     step(&mut app, 140);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [0, 1]);
+    assert_eq!(selector(&app, &parts).chosen(), [0, 1]);
     // Past 5 s.
     step(&mut app, 15);
-    let after = controller(&app, &parts);
-    assert_eq!(after.selector().chosen(), [2, 3]);
-    assert_eq!(after.selector().mode_switches(), 1);
+    let after = selector(&app, &parts);
+    assert_eq!(after.chosen(), [2, 3]);
+    assert_eq!(after.mode_switches(), 1);
     // Input restarts the timer: 4 s, a press, 4 s: no switch.
     step(&mut app, 120);
     set_input(&mut app, &parts, |i| i.dof_buttons = [1.0, 0.0]);
     step(&mut app, 1);
     set_input(&mut app, &parts, |i| i.dof_buttons = [0.0, 0.0]);
     step(&mut app, 120);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [2, 3]);
+    assert_eq!(selector(&app, &parts).chosen(), [2, 3]);
     // Rotation on the first button now.
     set_input(&mut app, &parts, |i| i.dof_buttons = [1.0, 0.0]);
     step(&mut app, 1);
@@ -181,18 +183,18 @@ fn next_and_first_keys_switch_at_once() {
     let (mut app, parts) = control_app(settings);
     set_input(&mut app, &parts, |i| i.next_dofs = true);
     step(&mut app, 1);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [1]);
+    assert_eq!(selector(&app, &parts).chosen(), [1]);
     set_input(&mut app, &parts, |i| i.next_dofs = true);
     step(&mut app, 1);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [2]);
+    assert_eq!(selector(&app, &parts).chosen(), [2]);
     set_input(&mut app, &parts, |i| i.first_dofs = true);
     step(&mut app, 1);
-    let state = controller(&app, &parts);
-    assert_eq!(state.selector().chosen(), [0]);
-    assert_eq!(state.selector().mode_switches(), 3);
+    let state = selector(&app, &parts);
+    assert_eq!(state.chosen(), [0]);
+    assert_eq!(state.mode_switches(), 3);
     // The requests were taken, not repeated.
     step(&mut app, 1);
-    assert_eq!(controller(&app, &parts).selector().mode_switches(), 3);
+    assert_eq!(selector(&app, &parts).mode_switches(), 3);
 }
 
 #[test]
@@ -204,15 +206,15 @@ fn first_idle_switch_after_adaptive_input_returns_to_the_first_dofs() {
     step(&mut app, 1);
     set_input(&mut app, &parts, |i| i.next_dofs = true);
     step(&mut app, 1);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [2]);
+    assert_eq!(selector(&app, &parts).chosen(), [2]);
     set_input(&mut app, &parts, |i| i.dof_buttons = [1.0, 0.0]);
     step(&mut app, 5);
     set_input(&mut app, &parts, |i| i.dof_buttons = [0.0, 0.0]);
     step(&mut app, 155);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [0]);
+    assert_eq!(selector(&app, &parts).chosen(), [0]);
     // Without input in between the next switch advances.
     step(&mut app, 155);
-    assert_eq!(controller(&app, &parts).selector().chosen(), [1]);
+    assert_eq!(selector(&app, &parts).chosen(), [1]);
 }
 
 /// A source the test feeds by hand.
@@ -242,7 +244,7 @@ fn input_freezes_the_dofs_and_zero_input_releases_them() {
     *inbox.lock().unwrap() = Some(new.clone());
     step(&mut app, 5);
     assert_eq!(gripper_command(&app, &parts), [1.0, 0.0, 0.0, 0.0]);
-    assert!(controller(&app, &parts).selector().has_pending());
+    assert!(selector(&app, &parts).has_pending());
     // Released: the new DoFs apply; pressed again: the button follows the new first DoF.
     set_input(&mut app, &parts, |i| i.dof_buttons = [0.0, 0.0]);
     step(&mut app, 1);

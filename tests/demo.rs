@@ -3,7 +3,7 @@
 //! wait.
 
 use adof::demo::{DemoOptions, DemoPlugin};
-use adof_control::{Controller, DofSourceSlot};
+use adof_control::{Controller, DofControl, DofSourceSlot};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, SimBox};
 use adof_viz::{ARROW_STEPS, Hud, Notices, dof_arrow_paths, grasp_arrows};
@@ -38,12 +38,13 @@ fn run_until(app: &mut App, done: impl Fn(&mut World) -> bool) {
     }
 }
 
-fn the_gripper(world: &mut World) -> (Controller, String) {
-    let (controller, source) = world
-        .query::<(&Controller, &DofSourceSlot)>()
+/// The gripper's controller, the number of DoFs its inputs drive and its source's name.
+fn the_gripper(world: &mut World) -> (Controller, usize, String) {
+    let (controller, control, source) = world
+        .query::<(&Controller, &DofControl, &DofSourceSlot)>()
         .single(world)
         .unwrap();
-    (controller.clone(), source.0.name())
+    (controller.clone(), control.input_dofs(), source.0.name())
 }
 
 #[test]
@@ -73,7 +74,7 @@ fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_model() {
         .single(world)
         .unwrap();
     assert!(hud.0.contains("Option 4"), "{}", hud.0);
-    assert_eq!(the_gripper(world).1, "model square-cnn");
+    assert_eq!(the_gripper(world).2, "model square-cnn");
     // The model's DoFs replace the cardinal ones.
     run_until(&mut app, |world| {
         the_gripper(world).0.adaptive_set() != &adof_core::cardinal::planar_gripper()
@@ -102,7 +103,7 @@ fn a_missing_dof_file_falls_back_to_cardinal_and_says_so() {
         "{notices:?}"
     );
     let world = app.world_mut();
-    let (controller, source) = the_gripper(world);
+    let (controller, _, source) = the_gripper(world);
     assert_eq!(source, "cardinal");
     assert_eq!(
         controller.adaptive_set(),
@@ -130,7 +131,7 @@ fn a_missing_model_falls_back_to_cardinal_and_says_so_on_screen() {
     });
     app.update();
     let world = app.world_mut();
-    let (controller, source) = the_gripper(world);
+    let (controller, _, source) = the_gripper(world);
     assert_eq!(source, "cardinal (no model)");
     assert_eq!(
         controller.adaptive_set(),
@@ -183,9 +184,9 @@ fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
     edited.spikes = true;
     app.world_mut().write_message(SettingsEdit(edited.clone()));
     run_until(&mut app, |world| {
-        let (controller, source) = the_gripper(world);
+        let (controller, input_dofs, source) = the_gripper(world);
         controller.option() == ControlOption::AdaptiveStick
-            && controller.selector().chosen().len() == 1
+            && input_dofs == 1
             && source == "model spikes-mlp"
     });
     let world = app.world_mut();
@@ -305,7 +306,7 @@ fn a_missing_display_is_a_clear_error_before_the_window_opens() {
     use std::ffi::OsString;
     let none = check_display("the demo", |_| None).unwrap_err();
     assert!(
-        matches!(none, adof::error::AppError::Unavailable(_)),
+        matches!(none, adof::error::AppError::NoDisplay(_)),
         "{none:?}"
     );
     let none = none.to_string();
@@ -323,6 +324,26 @@ fn a_missing_display_is_a_clear_error_before_the_window_opens() {
     for name in adof::display::DISPLAY_VARIABLES {
         let only = |asked: &str| (asked == name).then(|| OsString::from(":99"));
         assert!(check_display("the demo", only).is_ok(), "{name}");
+    }
+}
+
+#[test]
+fn the_windowed_commands_exit_with_code_2_and_the_ways_out_without_a_display() {
+    for args in [
+        &["demo", "--exit-after", "1"][..],
+        &["study", "--participant", "nobody"][..],
+    ] {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_adof"));
+        command.args(args);
+        for name in adof::display::DISPLAY_VARIABLES {
+            command.env_remove(name);
+        }
+        let output = command.output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("needs a display"), "{args:?}: {stderr}");
+        assert!(stderr.contains("xvfb-run"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
 

@@ -80,7 +80,7 @@ fn public_components_are_reflected() {
     let registry = app.world().resource::<AppTypeRegistry>().clone();
     let registry = registry.read();
     for path in [
-        "adof_sim::scene::GripperCommand",
+        "adof_sim::components::GripperCommand",
         "adof_sim::state::GripperState",
         "adof_sim::task::TaskProgress",
         "adof_sim::StepRate",

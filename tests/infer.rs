@@ -9,8 +9,8 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use adof_control::{
-    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSourceNotice,
-    DofSourceSlot,
+    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofControl,
+    DofSourceNotice, DofSourceSlot,
 };
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
 use adof_infer::{
@@ -339,10 +339,11 @@ fn a_bad_output_a_failed_task_or_a_misfit_image_fall_back_with_a_notice() {
         let (mut app, parts) = infer_app(cnn_models(), false);
         // Adaptive DoFs first, so that the fallback visibly returns to cardinal ones.
         let skew = skewed().dof_set(SignRule::default(), None);
-        app.world_mut()
-            .get_mut::<Controller>(parts.gripper)
-            .unwrap()
-            .propose(skew);
+        let mut gripper = app.world_mut().entity_mut(parts.gripper);
+        let (mut controller, mut control) = gripper
+            .get_components_mut::<(&mut Controller, &mut DofControl)>()
+            .unwrap();
+        controller.propose(skew, &mut control);
         if let Some(size) = request {
             app.world_mut()
                 .entity_mut(parts.gripper)
@@ -469,4 +470,37 @@ fn a_sources_samples_stay_bounded_and_the_latest_are_kept() {
     // More updates asked for than kept: the kept ones.
     assert_eq!(stats.latest(u64::MAX).1.len(), KEPT_SAMPLES);
     assert_eq!(stats.latest(u64::MAX).1[0], 25);
+}
+
+#[test]
+fn a_gripper_runs_its_own_models_and_loading_others_swaps_every_marked_gripper() {
+    let mlp = SceneModelPaths::from_setting("mlp", &adof::assets_dir().join("models"));
+    let (mut app, parts) = infer_app_in(cnn_models(), true, InferenceMode::Inline);
+    let second = app.world_mut().spawn(adof_sim::SimScene { seed: 2 }).id();
+    app.update();
+    let other = *app
+        .world()
+        .get::<SceneEntities>(second)
+        .expect("the second scene is populated");
+    app.world_mut()
+        .entity_mut(other.gripper)
+        .insert(adof_infer::GripperModels(adof_infer::SceneModels::load(
+            &mlp,
+        )));
+    app.update();
+    assert_eq!(source_name(&app, &parts), "model square-cnn");
+    assert_eq!(source_name(&app, &other), "model square-mlp");
+    // The app's models change: the gripper without its own takes them up; the other
+    // keeps its own.
+    app.world_mut().trigger(adof_infer::LoadSceneModels(mlp));
+    app.update();
+    assert_eq!(source_name(&app, &parts), "model square-mlp");
+    assert_eq!(source_name(&app, &other), "model square-mlp");
+    app.world_mut()
+        .entity_mut(other.gripper)
+        .insert(adof_infer::GripperModels(adof_infer::SceneModels::load(
+            &cnn_models(),
+        )));
+    app.update();
+    assert_eq!(source_name(&app, &other), "model square-cnn");
 }

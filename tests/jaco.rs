@@ -131,3 +131,22 @@ fn the_adaptive_sources_first_dof_points_at_the_target() {
         "still on the line"
     );
 }
+
+#[test]
+fn a_gripper_model_is_refused_for_the_jaco_naming_its_spec_file() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/square-cnn");
+    let error = adof_learn::TrainedModel::load_for_robot(&dir, JACO_DOFS).unwrap_err();
+    let adof_learn::ModelError::OtherRobot {
+        path,
+        model_dofs,
+        robot_dofs,
+    } = &error
+    else {
+        panic!("{error}");
+    };
+    assert_eq!((*model_dofs, *robot_dofs), (4, JACO_DOFS));
+    assert_eq!(path, &dir.join(adof_learn::inference::SPEC_FILE));
+    assert!(error.to_string().contains("model.json"), "{error}");
+    // The gripper's own n loads it.
+    assert!(adof_learn::TrainedModel::load_for_robot(&dir, 4).is_ok());
+}

@@ -321,3 +321,34 @@ impl burn::module::ModuleMapper for ShiftedStatistics {
         }
     }
 }
+
+#[test]
+fn the_long_version_names_each_shipped_model_with_the_hash_of_its_files() {
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_adof"))
+        .arg("--version")
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let text = String::from_utf8(output.stdout).unwrap();
+    assert!(text.contains(env!("CARGO_PKG_VERSION")), "{text}");
+    for name in ["spikes-cnn", "spikes-mlp", "square-cnn", "square-mlp"] {
+        let hash = adof::version::model_hash(&shipped(name));
+        assert_eq!(hash.len(), 16);
+        assert!(
+            text.lines()
+                .any(|line| line.contains(name) && line.contains(&hash)),
+            "{name} {hash}: {text}"
+        );
+    }
+    // Another weight file is another hash.
+    let dir = crate::common::scratch_dir("version-hash");
+    for file in adof::version::HASHED_FILES {
+        std::fs::copy(shipped("square-mlp").join(file), dir.join(file)).unwrap();
+    }
+    let copied = adof::version::model_hash(&dir);
+    assert_eq!(copied, adof::version::model_hash(&shipped("square-mlp")));
+    let mut weights = std::fs::read(dir.join("weights.bpk")).unwrap();
+    weights[100] ^= 1;
+    std::fs::write(dir.join("weights.bpk"), weights).unwrap();
+    assert_ne!(adof::version::model_hash(&dir), copied);
+}

@@ -268,16 +268,12 @@ fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
 }
 
 /// The headless study's systems (scene, control, simulated participant, models, recorder,
-/// study) are ordered wherever two share adof's data, but for the pairs named here and
-/// left as they are (ordering them may move the study's recorded results). In
-/// `FixedUpdate`: the study's `hold_requests` and the simulated users' `drive_users` both
-/// write `DeviceInput` in `ControlSystems::DeviceInput` (different fields), and the
-/// study's `watch_run` and the recorder's `record_events`, both after the scene is
-/// observed, share the `Recorder` and read the `Controller`. In `PreUpdate`: the study's
-/// `advance` (which starts runs: `ControlSettings`, `Recorder`, `Controller`) is not
-/// ordered against the recorder's requests and the frame's DoF poll.
+/// study) are ordered wherever two share adof's data: the participant presses before the
+/// study holds its requests, the run's last events are logged before its end finishes the
+/// recording, and the study's `advance` (which starts runs) comes before the recorder's
+/// requests, the devices and the frame's DoF poll.
 #[test]
-fn the_headless_studys_schedule_ambiguities_are_the_named_ones() {
+fn the_headless_studys_schedules_order_every_pair_that_shares_adofs_data() {
     let dir = scratch_dir("study-schedules");
     let settings = settings_file(&dir);
     let out = dir.join("results");
@@ -288,25 +284,9 @@ fn the_headless_studys_schedule_ambiguities_are_the_named_ones() {
     let mut data = adof_data(&app);
     data.push(component::<adof::study::plugin::Study>(&app));
     data.push(component::<adof_record::Recorder>(&app));
-    assert_eq!(
-        ambiguities_on(&app, FixedUpdate, &data),
-        [
-            "adof_control::controller::Controller",
-            "adof_control::device::DeviceInput",
-            "adof_record::recorder::Recorder",
-        ]
-    );
-    assert_eq!(
-        ambiguities_on(&app, PreUpdate, &data),
-        [
-            "adof_control::controller::Controller",
-            "adof_control::controller::Controller",
-            "adof_control::device::DeviceInput",
-            "adof_control::settings::ControlSettings",
-            "adof_record::recorder::Recorder",
-        ]
-    );
     for (name, found) in [
+        ("FixedUpdate", ambiguities_on(&app, FixedUpdate, &data)),
+        ("PreUpdate", ambiguities_on(&app, PreUpdate, &data)),
         ("Update", ambiguities_on(&app, Update, &data)),
         ("Last", ambiguities_on(&app, Last, &data)),
     ] {

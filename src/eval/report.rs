@@ -22,7 +22,11 @@ pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,m
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
 pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
-    crate::table::write_table(path, &episode_columns(), results)
+    Ok(crate::table::write_table(
+        path,
+        &episode_columns(),
+        results,
+    )?)
 }
 
 /// The columns of [`CSV_HEADER`].

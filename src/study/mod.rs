@@ -26,6 +26,7 @@ use bevy::prelude::*;
 use crate::study::plugin::{Study, StudyPlugin, StudyStage};
 use crate::study::protocol::{StudyProtocol, seed_of};
 use crate::study::results::ParticipantRecord;
+use crate::study::simulated::SimulatedParticipantPlugin;
 
 pub use report::{ReportOptions, run_report};
 
@@ -226,6 +227,7 @@ fn study_app(study: Study, settings: ControlSettings) -> App {
             ..default()
         },
         StudyPlugin,
+        SimulatedParticipantPlugin,
     );
     let mut app = headless_app(plugins, 1);
     app.insert_resource(study);
@@ -254,6 +256,7 @@ fn run_windowed(study: Study, settings: ControlSettings, options: &StudyOptions)
             ..default()
         },
         StudyPlugin,
+        SimulatedParticipantPlugin,
         screen::StudyScreenPlugin,
     ))
     .insert_resource(study);

@@ -4,10 +4,10 @@
 
 use std::path::PathBuf;
 
-use adof_control::{ControlOption, ControlSettings, ControlSystems, Controller, DeviceInput};
-use adof_eval::{SimulatedUser, UserProfile};
-use adof_record::Recorder;
+use adof_control::{ControlOption, ControlSettings, ControlSystems, DeviceInput, DofControl};
+use adof_eval::{SimulatedUser, SimulatedUserSystems, UserProfile};
 use adof_record::sink::LineFile;
+use adof_record::{RecordSystems, Recorder};
 use adof_sim::{Gripper, InScene, SceneClock, SimSystems, StepRate, TaskProgress, respawn_scene};
 use bevy::prelude::*;
 
@@ -15,7 +15,6 @@ use crate::study::protocol::{PlannedRun, StudyProtocol};
 use crate::study::results::{
     ParticipantRecord, RUN_COLUMNS, RUNS_FILE, Rating, RunResult, write_participant,
 };
-use crate::study::simulated;
 
 /// Where the study stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -171,6 +170,8 @@ pub struct StudyPlugin;
 /// Ordering of the study's systems.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum StudySystems {
+    /// `PreUpdate`: a simulated participant confirms and answers.
+    Answer,
     /// `PreUpdate`: confirmations and answers move the study on.
     Advance,
     /// `FixedUpdate`, after the scene is observed: the run's end.
@@ -184,22 +185,27 @@ impl Plugin for StudyPlugin {
             // In `PreUpdate`, as the recorder's: a scene spawned there is stepped in the
             // same frame, as in a fresh app (a replay), before the frame's transform
             // propagation marks its bodies changed.
-            .add_systems(
+            .configure_sets(
                 PreUpdate,
-                (simulated::answer_for_simulated, advance)
+                (StudySystems::Answer, StudySystems::Advance)
                     .chain()
-                    .in_set(StudySystems::Advance),
+                    .before(RecordSystems::Requests),
             )
+            .add_systems(PreUpdate, advance.in_set(StudySystems::Advance))
+            // What the participant asks is held after the (simulated) participant pressed;
+            // the run's last events are logged before its end finishes the recording.
             .add_systems(
                 FixedUpdate,
                 (
-                    hold_requests.in_set(ControlSystems::DeviceInput),
+                    hold_requests
+                        .in_set(ControlSystems::DeviceInput)
+                        .after(SimulatedUserSystems),
                     watch_run
                         .in_set(StudySystems::Watch)
-                        .after(SimSystems::Observe),
+                        .after(SimSystems::Observe)
+                        .after(RecordSystems::Events),
                 ),
             )
-            .add_observer(simulated::attach_simulated_participant)
             .add_systems(Startup, |mut time: ResMut<Time<Virtual>>| time.pause())
             .add_systems(Last, keep_results_on_exit);
     }
@@ -218,7 +224,7 @@ struct RunWorld<'w, 's> {
         's,
         (
             Entity,
-            &'static mut Controller,
+            &'static DofControl,
             &'static mut DeviceInput,
             &'static InScene,
         ),
@@ -311,7 +317,7 @@ fn watch_run(
     let StudyStage::Running { index } = study.stage else {
         return Ok(());
     };
-    let (gripper, controller, mut input, in_scene) = world.grippers.single_mut()?;
+    let (gripper, control, mut input, in_scene) = world.grippers.single_mut()?;
     let (clock, task) = progress.get(in_scene.0)?;
     let step_s = world.fixed.timestep().as_secs_f64();
     let limit_steps = (study.protocol().time_limit_s / step_s).ceil() as u64;
@@ -319,7 +325,7 @@ fn watch_run(
         return Ok(());
     }
     let planned = study.plan[index];
-    let (idle_s, total_s) = controller.selector().idle_and_total_s();
+    let (idle_s, total_s) = control.idle_and_total_s();
     let result = RunResult {
         run: planned.run,
         block: planned.block,
@@ -328,7 +334,7 @@ fn watch_run(
         seed: planned.seed,
         success: task.completed_at.is_some(),
         time_s: task.completed_at.unwrap_or(limit_steps) as f64 * step_s,
-        mode_switches: controller.selector().mode_switches(),
+        mode_switches: control.mode_switches(),
         idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
     };
     info!(

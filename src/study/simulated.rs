@@ -5,11 +5,23 @@ use adof_eval::SimulatedUser;
 use adof_sim::Gripper;
 use bevy::prelude::*;
 
-use crate::study::plugin::{Study, StudyAnswer, StudyConfirm, StudyStage};
+use crate::study::plugin::{Study, StudyAnswer, StudyConfirm, StudyStage, StudySystems};
 use crate::study::results::{Rating, RunResult};
 
+/// The simulated participant of a study whose [`Study`] names one (nothing otherwise):
+/// add it beside the study plugin.
+#[derive(Debug, Clone, Default)]
+pub struct SimulatedParticipantPlugin;
+
+impl Plugin for SimulatedParticipantPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(PreUpdate, answer_for_simulated.in_set(StudySystems::Answer))
+            .add_observer(attach_simulated_participant);
+    }
+}
+
 /// A simulated participant confirms at once and answers from its own runs.
-pub(crate) fn answer_for_simulated(
+fn answer_for_simulated(
     study: Res<Study>,
     mut confirms: MessageWriter<StudyConfirm>,
     mut answers: MessageWriter<StudyAnswer>,
@@ -63,11 +75,7 @@ pub fn simulated_rating(results: &[RunResult], methods: [u8; 2], option: u8) -> 
 
 /// A simulated participant takes the new gripper of each run (its noise seeded by the
 /// run's layout seed).
-pub(crate) fn attach_simulated_participant(
-    add: On<Add, Gripper>,
-    study: Res<Study>,
-    mut commands: Commands,
-) {
+fn attach_simulated_participant(add: On<Add, Gripper>, study: Res<Study>, mut commands: Commands) {
     if let (Some(profile), StudyStage::Running { index }) = (&study.simulated, study.stage) {
         let seed = study.plan[index].seed;
         commands

@@ -1,11 +1,12 @@
-//! [`Controller`]: one gripper's control state. Each fixed step it takes new DoFs from the
-//! source, applies the user's requests (option, next/first, restart, spikes) and turns the
-//! device input into the gripper command v = D u of the selected option.
+//! [`Controller`]: the 2D gripper's binding to the robot-agnostic DoF control
+//! (`adof_dof_control`). It keeps the option and the latest adaptive set, builds the
+//! gripper's [`DofControl`] for the option, turns the device input into the option's
+//! [`DofInput`] and applies the user's requests (option, restart, spikes); the generic
+//! plugin writes v = D u into `GripperCommand`.
 
-use adof_core::{CompleteDofSet, DofMap, DofSelector, cardinal};
-use adof_sim::{
-    GripperCommand, GripperObservation, GripperState, InScene, Layout, ResetScene, SimScene, Spikes,
-};
+use adof_core::{CompleteDofSet, cardinal};
+use adof_dof_control::{DofControl, DofInput};
+use adof_sim::{GripperObservation, GripperState, InScene, Layout, ResetScene, SimScene, Spikes};
 use bevy::prelude::*;
 
 use crate::device::DeviceInput;
@@ -13,35 +14,31 @@ use crate::option::ControlOption;
 use crate::settings::ControlSettings;
 use crate::source::{DofSourceNotice, DofSourceSlot, SourceInput};
 
-/// The control state of one gripper: option, DoF state machine, latest adaptive DoFs.
+/// The 2D gripper's control choice: the option and the latest adaptive DoFs. Its
+/// [`DofControl`] (the DoF state machine, on the same entity) does the rest.
 #[derive(Component, Debug, Clone)]
 #[require(DeviceInput, DofSourceSlot)]
 pub struct Controller {
     option: ControlOption,
-    selector: DofSelector,
     adaptive_set: CompleteDofSet,
 }
 
 impl Controller {
-    /// A controller for `option` under `settings`, with cardinal DoFs until a source
-    /// proposes others.
-    pub fn new(option: ControlOption, settings: &ControlSettings) -> Self {
-        let adaptive_set = cardinal::planar_gripper();
+    /// A controller for `option`, with cardinal DoFs until a source proposes others.
+    pub fn new(option: ControlOption) -> Self {
         Self {
             option,
-            selector: Self::selector_for(option, settings, &adaptive_set),
-            adaptive_set,
+            adaptive_set: cardinal::planar_gripper(),
         }
     }
 
-    fn selector_for(
-        option: ControlOption,
-        settings: &ControlSettings,
-        adaptive_set: &CompleteDofSet,
-    ) -> DofSelector {
-        let n = adaptive_set.dim();
-        match option {
-            ControlOption::CardinalButtons | ControlOption::Gamepad => DofSelector::new(
+    /// The gripper's DoF control for the option under `settings`, at its first DoFs:
+    /// options 1 and 3 drive all four cardinal DoFs, option 2 the cardinal pairs with idle
+    /// switching, options 4 and 5 the first DoFs of the latest adaptive set.
+    pub fn dof_control(&self, settings: &ControlSettings) -> DofControl {
+        let n = self.adaptive_set.dim();
+        match self.option {
+            ControlOption::CardinalButtons | ControlOption::Gamepad => DofControl::fixed(
                 cardinal::planar_gripper(),
                 adof_core::SelectorConfig {
                     input_dofs: n,
@@ -50,10 +47,10 @@ impl Controller {
                 },
             ),
             ControlOption::CardinalPairs => {
-                DofSelector::new(cardinal::planar_gripper(), settings.selector_config(2))
+                DofControl::fixed(cardinal::planar_gripper(), settings.selector_config(2))
             }
-            ControlOption::AdaptiveButtons | ControlOption::AdaptiveStick => DofSelector::new(
-                adaptive_set.clone(),
+            ControlOption::AdaptiveButtons | ControlOption::AdaptiveStick => DofControl::adaptive(
+                self.adaptive_set.clone(),
                 settings.selector_config(settings.adaptive_dofs),
             ),
         }
@@ -64,20 +61,16 @@ impl Controller {
         self.option
     }
 
-    /// Switches to `option` (or re-applies `settings`), starting at the first DoFs.
-    pub fn set_option(&mut self, option: ControlOption, settings: &ControlSettings) {
+    /// Switches to `option` (or re-applies `settings`): `control` starts again at the
+    /// first DoFs.
+    pub fn set_option(
+        &mut self,
+        option: ControlOption,
+        settings: &ControlSettings,
+        control: &mut DofControl,
+    ) {
         self.option = option;
-        self.selector = Self::selector_for(option, settings, &self.adaptive_set);
-    }
-
-    /// The DoF state machine (chosen DoFs, idle timer, mode switches, idle time).
-    pub fn selector(&self) -> &DofSelector {
-        &self.selector
-    }
-
-    /// The DoFs the inputs drive now, n x m, in command units.
-    pub fn offered(&self) -> DofMap {
-        self.selector.map()
+        *control = self.dof_control(settings);
     }
 
     /// The latest DoF set from the source, used by the adaptive options.
@@ -85,35 +78,32 @@ impl Controller {
         &self.adaptive_set
     }
 
-    /// Takes a new complete DoF set from the source.
-    pub fn propose(&mut self, set: CompleteDofSet) {
+    /// Takes a new complete DoF set from the source (sets of another size are ignored);
+    /// `control` takes it in under the adaptive options.
+    pub fn propose(&mut self, set: CompleteDofSet, control: &mut DofControl) {
         if set.dim() != self.adaptive_set.dim() {
             return;
         }
         self.adaptive_set = set.clone();
-        if self.option.is_adaptive() {
-            self.selector.propose(set);
-        }
-    }
-
-    /// The gripper command for `input` over a step of `dt_s` seconds.
-    pub fn command(&mut self, input: &DeviceInput, dt_s: f64) -> [f32; 4] {
-        if input.next_dofs {
-            self.selector.next();
-        }
-        if input.first_dofs {
-            self.selector.first();
-        }
-        let u = self.input_values(input);
-        let motion = self.selector.step(&u, dt_s);
-        std::array::from_fn(|i| motion.get(i).copied().unwrap_or(0.0) as f32)
+        // The sizes match: the control of every option has the set's n.
+        let _ = control.propose(set);
     }
 
     /// Whether a DoF set proposed now is used at a step with `input`: the option is
     /// adaptive and the update policy takes new sets at this input (by default only at
     /// zero input).
-    pub fn takes_new_dofs_at(&self, input: &DeviceInput) -> bool {
-        self.option.is_adaptive() && self.selector.takes_new_set_at(&self.input_values(input))
+    pub fn takes_new_dofs_at(&self, control: &DofControl, input: &DeviceInput) -> bool {
+        control.takes_new_set_at(&self.input_values(input))
+    }
+
+    /// The DoF control's input for this step: the option's values and the next/first
+    /// requests.
+    pub fn dof_input(&self, input: &DeviceInput) -> DofInput {
+        DofInput {
+            axes: self.input_values(input).iter().map(|&v| v as f32).collect(),
+            next: input.next_dofs,
+            first: input.first_dofs,
+        }
     }
 
     /// The values u the option's inputs give the DoF state machine.
@@ -146,9 +136,9 @@ pub(crate) fn attach_controller(
     settings: Res<ControlSettings>,
     mut commands: Commands,
 ) {
-    commands
-        .entity(add.entity)
-        .insert(Controller::new(settings.option, &settings));
+    let controller = Controller::new(settings.option);
+    let control = controller.dof_control(&settings);
+    commands.entity(add.entity).insert((controller, control));
 }
 
 pub(crate) fn attach_input_map(
@@ -161,12 +151,12 @@ pub(crate) fn attach_input_map(
 
 pub(crate) fn apply_settings(
     settings: Res<ControlSettings>,
-    mut controllers: Query<&mut Controller>,
+    mut controllers: Query<(&mut Controller, &mut DofControl)>,
 ) {
     if settings.is_changed() && !settings.is_added() {
-        for mut controller in &mut controllers {
+        for (mut controller, mut control) in &mut controllers {
             let option = controller.option;
-            controller.set_option(option, &settings);
+            controller.set_option(option, &settings, &mut control);
         }
     }
 }
@@ -182,6 +172,7 @@ type SourceQuery<'w, 's> = Query<
         Option<&'static GripperObservation>,
         &'static DeviceInput,
         &'static mut Controller,
+        &'static mut DofControl,
     ),
 >;
 
@@ -211,14 +202,16 @@ fn poll_each(
     mut notices: MessageWriter<DofSourceNotice>,
     in_step: bool,
 ) {
-    for (gripper, mut source, state, observation, device, mut controller) in &mut grippers {
+    for (gripper, mut source, state, observation, device, mut controller, mut control) in
+        &mut grippers
+    {
         let input = SourceInput {
             state,
             observation,
-            applies_now: in_step && controller.takes_new_dofs_at(device),
+            applies_now: in_step && controller.takes_new_dofs_at(&control, device),
         };
         if let Some(set) = source.0.poll(&input) {
-            controller.propose(set);
+            controller.propose(set, &mut control);
         }
         while let Some(notice) = source.0.take_notice() {
             let message = format!("DoF source {}: {notice}", source.0.name());
@@ -230,13 +223,13 @@ fn poll_each(
 
 pub(crate) fn handle_requests(
     settings: Res<ControlSettings>,
-    mut grippers: Query<(&mut DeviceInput, &mut Controller, &InScene)>,
+    mut grippers: Query<(&mut DeviceInput, &mut Controller, &mut DofControl, &InScene)>,
     mut scenes: Query<(&mut SimScene, &mut Spikes)>,
     mut commands: Commands,
 ) {
-    for (mut input, mut controller, in_scene) in &mut grippers {
+    for (mut input, mut controller, mut control, in_scene) in &mut grippers {
         if let Some(option) = input.select_option.take() {
-            controller.set_option(option, &settings);
+            controller.set_option(option, &settings, &mut control);
         }
         let Ok((mut scene, mut spikes)) = scenes.get_mut(in_scene.0) else {
             continue;
@@ -251,19 +244,19 @@ pub(crate) fn handle_requests(
                 layout: Layout::random(scene.seed),
             });
             let option = controller.option;
-            controller.set_option(option, &settings);
+            controller.set_option(option, &settings, &mut control);
         }
     }
 }
 
-pub(crate) fn decide(
-    time: Res<Time>,
-    mut grippers: Query<(&mut DeviceInput, &mut Controller, &mut GripperCommand)>,
+/// The option's values and this step's next/first requests into the gripper's
+/// [`DofInput`] (the requests are taken: each counts once).
+pub(crate) fn write_dof_inputs(
+    mut grippers: Query<(&mut DeviceInput, &Controller, &mut DofInput)>,
 ) {
-    let dt = f64::from(time.delta_secs());
-    for (mut input, mut controller, mut command) in &mut grippers {
-        command.0 = controller.command(&input, dt);
-        input.next_dofs = false;
-        input.first_dofs = false;
+    for (mut device, controller, mut input) in &mut grippers {
+        *input = controller.dof_input(&device);
+        device.next_dofs = false;
+        device.first_dofs = false;
     }
 }

@@ -1,85 +1,13 @@
-//! Device input: the actions a person has (leafwing-input-manager), and [`DeviceInput`],
-//! the plain snapshot of them that the controller reads. Real devices fill it in
+//! Device input: [`DeviceInput`], the plain snapshot of the actions a person has
+//! (leafwing-input-manager) that the controller reads. Real devices fill it in
 //! [`crate::ControlSystems::ReadDevices`]; simulated users and tests write it directly.
 
 use bevy::prelude::*;
 use leafwing_input_manager::prelude::*;
-use serde::{Deserialize, Serialize};
 
+use crate::action::ControlAction;
 use crate::option::ControlOption;
 use crate::settings::ControlSettings;
-
-/// Everything a user can do with keyboard or gamepad.
-#[derive(
-    Actionlike,
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    Reflect,
-    Serialize,
-    Deserialize,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum ControlAction {
-    /// Cardinal: forward (option 1).
-    Forward,
-    /// Cardinal: backward.
-    Backward,
-    /// Cardinal: sideways towards the gripper's right (+y of the data).
-    Right,
-    /// Cardinal: sideways towards the gripper's left.
-    Left,
-    /// Cardinal: turn right (clockwise on screen, positive rotation).
-    TurnRight,
-    /// Cardinal: turn left.
-    TurnLeft,
-    /// Cardinal: close the fingers.
-    Close,
-    /// Cardinal: open the fingers.
-    Open,
-    /// First offered DoF, positive (W).
-    Dof1Plus,
-    /// First offered DoF, negative (S).
-    Dof1Minus,
-    /// Second offered DoF, positive (D).
-    Dof2Plus,
-    /// Second offered DoF, negative (A).
-    Dof2Minus,
-    /// Advance to the next DoFs (E).
-    NextDofs,
-    /// Back to the first DoFs (Q).
-    FirstDofs,
-    /// Start a new run (R).
-    Restart,
-    /// Show or hide the HUD (H).
-    ToggleHud,
-    /// Spikes on or off (P).
-    ToggleSpikes,
-    /// Select control option 1.
-    Option1,
-    /// Select control option 2.
-    Option2,
-    /// Select control option 3.
-    Option3,
-    /// Select control option 4.
-    Option4,
-    /// Select control option 5.
-    Option5,
-    /// Gamepad left stick: forward (y) and sideways (x); the adaptive stick.
-    #[actionlike(DualAxis)]
-    Stick,
-    /// Gamepad right stick x: rotation.
-    #[actionlike(Axis)]
-    Turn,
-    /// Gamepad triggers: right closes, left opens.
-    #[actionlike(Axis)]
-    Grasp,
-}
 
 /// What the user's device says this frame, independent of the device.
 ///

@@ -2,11 +2,13 @@
 //!
 //! Devices (keyboard, gamepad; leafwing-input-manager) fill each gripper's [`DeviceInput`];
 //! headless runs and simulated users write it directly. Each fixed step the gripper's
-//! [`Controller`] takes new DoFs from its [`DofSource`], runs the DoF state machine
-//! (idle switching, next/first, update policy, sign rule) and writes the command
+//! [`Controller`] takes new DoFs from its [`DofSource`] and turns the device input into
+//! the option's input of the robot-agnostic DoF control (`adof_dof_control`), whose DoF
+//! state machine (idle switching, next/first, update policy, sign rule) writes the command
 //! v = D u into the scene's `GripperCommand`. Zero input always gives zero motion.
 #![warn(missing_docs)]
 
+mod action;
 mod controller;
 mod device;
 mod group;
@@ -14,12 +16,15 @@ mod option;
 mod settings;
 mod source;
 
-use adof_sim::SimSystems;
+use adof_dof_control::DofControlPlugin;
+use adof_sim::{GripperCommand, SimSystems};
 use bevy::prelude::*;
 use leafwing_input_manager::plugin::InputManagerPlugin;
 
+pub use action::ControlAction;
+pub use adof_dof_control::{DofControl, DofControlSystems, DofInput};
 pub use controller::Controller;
-pub use device::{ControlAction, DeviceInput, shape_axis};
+pub use device::{DeviceInput, shape_axis};
 pub use group::ControlledScenePlugins;
 pub use option::ControlOption;
 pub use settings::{
@@ -50,7 +55,8 @@ pub enum ControlSystems {
     /// `Last`: and once at the end of the frame, so a result that finished during the
     /// frame reaches the controller (and the arrows) in the same frame.
     LateSources,
-    /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`).
+    /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`): the option's
+    /// input, then `adof_dof_control`'s [`DofControlSystems`].
     Decide,
 }
 
@@ -85,6 +91,9 @@ impl ControlPlugin {
 
 impl Plugin for ControlPlugin {
     fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<DofControlPlugin<GripperCommand>>() {
+            app.add_plugins(DofControlPlugin::<GripperCommand>::default());
+        }
         app.insert_resource(self.settings.clone())
             .register_type::<DeviceInput>()
             .register_type::<ControlOption>()
@@ -102,7 +111,11 @@ impl Plugin for ControlPlugin {
             )
             .configure_sets(
                 FixedUpdate,
-                ControlSystems::SourceWork.in_set(ControlSystems::Sources),
+                (
+                    ControlSystems::SourceWork.in_set(ControlSystems::Sources),
+                    (DofControlSystems::Input, DofControlSystems::Decide)
+                        .in_set(ControlSystems::Decide),
+                ),
             )
             .add_systems(
                 FixedUpdate,
@@ -118,7 +131,7 @@ impl Plugin for ControlPlugin {
                         .chain()
                         .in_set(ControlSystems::Sources)
                         .after(ControlSystems::SourceWork),
-                    controller::decide.in_set(ControlSystems::Decide),
+                    controller::write_dof_inputs.in_set(DofControlSystems::Input),
                 ),
             );
         app.configure_sets(

@@ -13,7 +13,7 @@ use leafwing_input_manager::prelude::*;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::device::ControlAction;
+use crate::action::ControlAction;
 use crate::option::ControlOption;
 
 /// The gamepad's dead zone and snapping of the original (a table that sets only one of

@@ -2,7 +2,7 @@
 //! recorded frame from the grasp commands before it and the file's measured frame time,
 //! so that models can learn from it what a live scene measures.
 
-use crate::reference_data::{ReferenceRow, Sequence};
+use crate::reference_row::{ReferenceRow, Sequence};
 use crate::scene::{
     BOX_SIZES, FINGER_OFFSET_X, FINGER_SIZE, FINGER_SPEED, FINGER_TRAVEL, GRIPPER_SIZE,
     TRANSLATION_SPEED,

@@ -27,6 +27,7 @@ pub mod fingers;
 pub mod motion;
 pub mod observation;
 pub mod reference_data;
+mod reference_row;
 pub mod scene;
 mod selector;
 mod tracking;

@@ -35,9 +35,17 @@ enum Scheme {
         index: usize,
         /// Mode switches so far.
         switches: u64,
+        /// Seconds with zero input, and with input.
+        idle_s: f64,
+        active_s: f64,
     },
-    /// The DoF state machine over a complete set (adaptive control).
-    Adaptive(Box<DofSelector>),
+    /// The DoF state machine over a complete set.
+    StateMachine {
+        selector: Box<DofSelector>,
+        /// Whether proposed sets are taken in (adaptive control) or ignored (a fixed set,
+        /// as the original's standard control ran the machine over the cardinal pairs).
+        adaptive: bool,
+    },
 }
 
 /// One robot's DoF control: cardinal mode switching or adaptive DoFs, n robot DoFs, m
@@ -64,15 +72,31 @@ impl DofControl {
                 modes,
                 index: 0,
                 switches: 0,
+                idle_s: 0.0,
+                active_s: 0.0,
             },
         })
     }
 
     /// Adaptive control: the inputs drive `config.input_dofs` DoFs of `set` (the first at
-    /// start), with idle switching, next/first and the update policy of `config`.
+    /// start), with idle switching, next/first and the update policy of `config`; proposed
+    /// sets replace `set`.
     pub fn adaptive(set: CompleteDofSet, config: SelectorConfig) -> Self {
+        Self::state_machine(set, config, true)
+    }
+
+    /// The same DoF state machine over a set that proposals do not change (the original's
+    /// standard control: its cardinal pairs with idle switching and next/first).
+    pub fn fixed(set: CompleteDofSet, config: SelectorConfig) -> Self {
+        Self::state_machine(set, config, false)
+    }
+
+    fn state_machine(set: CompleteDofSet, config: SelectorConfig, adaptive: bool) -> Self {
         Self {
-            scheme: Scheme::Adaptive(Box::new(DofSelector::new(set, config))),
+            scheme: Scheme::StateMachine {
+                selector: Box::new(DofSelector::new(set, config)),
+                adaptive,
+            },
         }
     }
 
@@ -80,7 +104,7 @@ impl DofControl {
     pub fn robot_dofs(&self) -> usize {
         match &self.scheme {
             Scheme::Modes { modes, .. } => modes.iter().next().map_or(0, DofMap::robot_dofs),
-            Scheme::Adaptive(selector) => selector.dof_set().dim(),
+            Scheme::StateMachine { selector, .. } => selector.dof_set().dim(),
         }
     }
 
@@ -88,7 +112,7 @@ impl DofControl {
     pub fn input_dofs(&self) -> usize {
         match &self.scheme {
             Scheme::Modes { modes, .. } => modes.iter().next().map_or(0, DofMap::input_dofs),
-            Scheme::Adaptive(selector) => selector.config().input_dofs,
+            Scheme::StateMachine { selector, .. } => selector.config().input_dofs,
         }
     }
 
@@ -99,20 +123,30 @@ impl DofControl {
                 .get(*index)
                 .cloned()
                 .unwrap_or_else(|| DofMap::zeros(self.robot_dofs(), self.input_dofs())),
-            Scheme::Adaptive(selector) => selector.map(),
+            Scheme::StateMachine { selector, .. } => selector.map(),
         }
     }
 
-    /// Whether the DoFs come from proposed sets (adaptive control) rather than modes.
+    /// Whether the DoFs come from proposed sets (adaptive control) rather than modes or
+    /// a fixed set.
     pub fn is_adaptive(&self) -> bool {
-        matches!(self.scheme, Scheme::Adaptive(_))
+        matches!(self.scheme, Scheme::StateMachine { adaptive: true, .. })
     }
 
-    /// The cardinal mode in use (0 for adaptive control).
+    /// The DoF state machine (chosen DoFs, idle timer, pending set), unless the control
+    /// switches cardinal modes.
+    pub fn selector(&self) -> Option<&DofSelector> {
+        match &self.scheme {
+            Scheme::Modes { .. } => None,
+            Scheme::StateMachine { selector, .. } => Some(selector),
+        }
+    }
+
+    /// The cardinal mode in use (0 for the DoF state machine).
     pub fn mode(&self) -> usize {
         match &self.scheme {
             Scheme::Modes { index, .. } => *index,
-            Scheme::Adaptive(_) => 0,
+            Scheme::StateMachine { .. } => 0,
         }
     }
 
@@ -120,12 +154,34 @@ impl DofControl {
     pub fn mode_switches(&self) -> u64 {
         match &self.scheme {
             Scheme::Modes { switches, .. } => *switches,
-            Scheme::Adaptive(selector) => selector.mode_switches(),
+            Scheme::StateMachine { selector, .. } => selector.mode_switches(),
         }
     }
 
-    /// Takes a new complete set in (adaptive control; cardinal modes keep theirs). An
-    /// error when it has another number of DoFs than the robot.
+    /// Seconds spent with zero input, and seconds in all.
+    pub fn idle_and_total_s(&self) -> (f64, f64) {
+        match &self.scheme {
+            Scheme::Modes {
+                idle_s, active_s, ..
+            } => (*idle_s, idle_s + active_s),
+            Scheme::StateMachine { selector, .. } => selector.idle_and_total_s(),
+        }
+    }
+
+    /// Whether a set proposed now is used at a step with inputs `u`: only by adaptive
+    /// control, and under its update policy (by default only at zero input).
+    pub fn takes_new_set_at(&self, u: &[f64]) -> bool {
+        match &self.scheme {
+            Scheme::StateMachine {
+                selector,
+                adaptive: true,
+            } => selector.takes_new_set_at(u),
+            _ => false,
+        }
+    }
+
+    /// Takes a new complete set in (adaptive control; modes and fixed sets keep theirs).
+    /// An error when it has another number of DoFs than the robot.
     pub fn propose(&mut self, set: CompleteDofSet) -> Result<(), DimensionError> {
         let robot_dofs = self.robot_dofs();
         if set.dim() != robot_dofs {
@@ -135,7 +191,11 @@ impl DofControl {
                 actual: set.dim(),
             });
         }
-        if let Scheme::Adaptive(selector) = &mut self.scheme {
+        if let Scheme::StateMachine {
+            selector,
+            adaptive: true,
+        } = &mut self.scheme
+        {
             selector.propose(set);
         }
         Ok(())
@@ -153,6 +213,8 @@ impl DofControl {
                 modes,
                 index,
                 switches,
+                idle_s,
+                active_s,
             } => {
                 let requested = if input.first {
                     0
@@ -166,14 +228,16 @@ impl DofControl {
                     *switches += 1;
                 }
                 if u.iter().all(|&v| v == 0.0) {
+                    *idle_s += dt_s;
                     return DVector::zeros(robot_dofs);
                 }
+                *active_s += dt_s;
                 modes
                     .get(*index)
                     .and_then(|map| map.apply(&u).ok())
                     .unwrap_or_else(|| DVector::zeros(robot_dofs))
             }
-            Scheme::Adaptive(selector) => {
+            Scheme::StateMachine { selector, .. } => {
                 if input.next {
                     selector.next();
                 }
@@ -232,5 +296,50 @@ mod tests {
         control.step(&DofInput::default(), 0.1);
         let first = control.offered().column(0).unwrap();
         assert!((first.dot(&towards.normalize()).abs() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_fixed_set_ignores_proposals_and_reports_no_use_for_them() {
+        let config = SelectorConfig {
+            input_dofs: 3,
+            ..Default::default()
+        };
+        let mut control = DofControl::fixed(CompleteDofSet::identity(7), config);
+        let before = control.offered();
+        let towards = [1.0, 2.0, 0.0, 0.0, 0.0, 0.0, -1.0];
+        let set = Covariance::along(&towards, 0.01)
+            .unwrap()
+            .dof_set(SignRule::default(), None);
+        assert!(!control.takes_new_set_at(&[0.0; 3]));
+        control.propose(set.clone()).unwrap();
+        control.step(&DofInput::default(), 0.1);
+        assert_eq!(control.offered(), before);
+        assert!(!control.is_adaptive());
+        let mut adaptive = DofControl::adaptive(CompleteDofSet::identity(7), config);
+        assert!(adaptive.takes_new_set_at(&[0.0; 3]));
+        assert!(!adaptive.takes_new_set_at(&[1.0, 0.0, 0.0]));
+        adaptive.propose(set).unwrap();
+        adaptive.step(&DofInput::default(), 0.1);
+        assert_ne!(adaptive.offered(), before);
+    }
+
+    #[test]
+    fn idle_and_active_time_add_up_in_every_scheme() {
+        let config = SelectorConfig {
+            input_dofs: 3,
+            ..Default::default()
+        };
+        for mut control in [
+            DofControl::modes(kinova_jaco_modes()).unwrap(),
+            DofControl::fixed(CompleteDofSet::identity(7), config),
+        ] {
+            let pressed = DofInput {
+                axes: vec![1.0],
+                ..Default::default()
+            };
+            control.step(&DofInput::default(), 0.25);
+            control.step(&pressed, 0.5);
+            assert_eq!(control.idle_and_total_s(), (0.25, 0.75));
+        }
     }
 }

@@ -8,19 +8,23 @@
 //! (the bound for adaptive sources). Add [`SimulatedUserPlugin`] next to the scene and control plugins
 //! (headless) and insert a `SimulatedUser` on each gripper; or run seeded episodes with
 //! [`run_episode`] (one, alone) and [`run_episodes`] (many, in lockstep batches on worker
-//! threads, models loaded once into a [`ModelLibrary`]).
+//! threads, models loaded once into a [`ModelLibrary`]). Without the default `models`
+//! feature neither the learned models nor burn are built: the adaptive options run on the
+//! oracle.
 #![warn(missing_docs)]
 
 pub mod device;
 mod episode;
 mod frames;
 mod goal;
+mod library;
 mod lockstep;
 pub mod navigate;
 mod oracle;
 pub mod policy;
 pub mod preview;
 pub mod reader;
+mod runner;
 pub mod stats;
 pub mod summary;
 mod user;
@@ -29,23 +33,28 @@ mod watch;
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
-pub use episode::{
-    AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, run_episode, run_episodes,
-};
-pub use lockstep::{AppKey, LockstepStatistics, ModelLibrary, run_lockstep};
+pub use episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings};
+pub use library::{InferenceStatistics, ModelLibrary};
+pub use lockstep::{AppKey, LockstepStatistics, run_lockstep};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
+pub use runner::{run_episode, run_episodes};
 pub use user::{Decision, SimulatedUser, UnknownUser, UserProfile};
 
 /// Runs the simulated users each fixed step, where devices are read.
 #[derive(Debug, Clone, Default)]
 pub struct SimulatedUserPlugin;
 
+/// `FixedUpdate`, inside `ControlSystems::DeviceInput`: the simulated users press.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SimulatedUserSystems;
+
 impl Plugin for SimulatedUserPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(
+        app.configure_sets(
             FixedUpdate,
-            user::drive_users.in_set(ControlSystems::DeviceInput),
-        );
+            SimulatedUserSystems.in_set(ControlSystems::DeviceInput),
+        )
+        .add_systems(FixedUpdate, user::drive_users.in_set(SimulatedUserSystems));
     }
 }

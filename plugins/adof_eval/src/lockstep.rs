@@ -5,63 +5,19 @@
 //! every episode goes through the same steps as alone in its own app: its result does
 //! not depend on the batch it ran in, on the thread count or on the other episodes.
 
-use std::collections::HashMap;
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Mutex, PoisonError};
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput};
-use adof_infer::{
-    InferPlugin, InferenceMode, InferenceQueue, ModelSlot, QueueStatistics, SceneModelPaths,
-    SceneModels, load_slot,
-};
+use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl};
 use adof_sim::headless::headless_app;
-use adof_sim::{Completion, Layout, ObservationSettings, SceneEntities, SimPlugin, SimScene};
+use adof_sim::{Completion, Layout, SceneEntities, SimPlugin, SimScene};
 use adof_sim::{Spikes, TaskProgress};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
 use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings};
 use crate::frames::FrameRecorder;
+use crate::library::{InferenceStatistics, ModelLibrary};
 use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin};
-
-/// The model folders of a process, each read from disk once and shared (the same `Arc`)
-/// by every app and thread that runs it.
-#[derive(Default)]
-pub struct ModelLibrary {
-    slots: Mutex<HashMap<PathBuf, ModelSlot>>,
-    loads: AtomicUsize,
-}
-
-impl ModelLibrary {
-    /// The models of both scenes, loading each folder the first time it is asked for.
-    pub fn scene_models(&self, paths: &SceneModelPaths) -> SceneModels {
-        SceneModels {
-            square: self.slot(&paths.square),
-            spikes: self.slot(&paths.spikes),
-        }
-    }
-
-    fn slot(&self, path: &std::path::Path) -> ModelSlot {
-        let mut slots = self.slots.lock().unwrap_or_else(PoisonError::into_inner);
-        slots
-            .entry(path.to_path_buf())
-            .or_insert_with(|| {
-                self.loads.fetch_add(1, Ordering::Relaxed);
-                let slot = load_slot(path);
-                if let Err(reason) = &slot {
-                    warn!("{reason}");
-                }
-                slot
-            })
-            .clone()
-    }
-
-    /// Model folders read from disk so far.
-    pub fn loads(&self) -> usize {
-        self.loads.load(Ordering::Relaxed)
-    }
-}
 
 /// What the episodes of one app share: everything but the seed and the user.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +49,7 @@ pub struct LockstepStatistics {
     /// Worker threads the episodes ran on (set by [`crate::run_episodes`]).
     pub threads: usize,
     /// The batched model requests.
-    pub inference: QueueStatistics,
+    pub inference: InferenceStatistics,
 }
 
 impl LockstepStatistics {
@@ -102,14 +58,7 @@ impl LockstepStatistics {
         Self {
             scene_steps: self.scene_steps + other.scene_steps,
             threads: self.threads.max(other.threads),
-            inference: QueueStatistics {
-                batches: self.inference.batches + other.inference.batches,
-                inputs: self.inference.inputs + other.inference.inputs,
-                largest_batch: self
-                    .inference
-                    .largest_batch
-                    .max(other.inference.largest_batch),
-            },
+            inference: self.inference.combined(other.inference),
         }
     }
 }
@@ -176,8 +125,8 @@ impl EpisodeTracker {
     /// The episode's result (its recorded frames move into it).
     fn result(&mut self, spec: &EpisodeSpec, world: &World, gripper: Entity) -> EpisodeResult {
         let step_s = world.resource::<Time<Fixed>>().timestep().as_secs_f64();
-        let controller = world.get::<Controller>(gripper);
-        let (idle_s, total_s) = controller.map_or((0.0, 0.0), |c| c.selector().idle_and_total_s());
+        let control = world.get::<DofControl>(gripper);
+        let (idle_s, total_s) = control.map_or((0.0, 0.0), DofControl::idle_and_total_s);
         EpisodeResult {
             option: spec.option.number(),
             user: spec.user.name.clone(),
@@ -185,7 +134,7 @@ impl EpisodeTracker {
             success: self.success,
             time_s: self.steps as f64 * step_s,
             first_delivery_s: self.first_delivery_steps.map(|s| s as f64 * step_s),
-            mode_switches: controller.map_or(0, |c| c.selector().mode_switches()),
+            mode_switches: control.map_or(0, DofControl::mode_switches),
             idle_share: if total_s > 0.0 { idle_s / total_s } else { 0.0 },
             button_presses: self.presses,
             path_length_px: self.path_px,
@@ -199,6 +148,7 @@ impl EpisodeTracker {
 
 /// The headless app of `key`'s episodes: no scenes until the runner spawns them; for the
 /// adaptive options on models, the library's models in batched mode.
+#[cfg_attr(not(feature = "models"), allow(unused_variables))]
 fn lockstep_app(key: &AppKey, models: &ModelLibrary) -> App {
     let settings = ControlSettings {
         option: key.option,
@@ -214,15 +164,9 @@ fn lockstep_app(key: &AppKey, models: &ModelLibrary) -> App {
         SimulatedUserPlugin,
     );
     match (key.option.is_adaptive(), &key.source) {
+        #[cfg(feature = "models")]
         (true, AdaptiveSource::Models(paths)) => {
-            let infer = InferPlugin {
-                models: paths.clone(),
-                loaded: Some(models.scene_models(paths)),
-                observation: ObservationSettings::default(),
-                attach_to_grippers: true,
-                mode: InferenceMode::Batched,
-            };
-            headless_app((scene_plugins, infer), 1)
+            headless_app((scene_plugins, models.batched_plugin(paths)), 1)
         }
         _ => headless_app(scene_plugins, 1),
     }
@@ -352,9 +296,7 @@ pub(crate) fn run_lockstep_shared(
         }
         running = still_running;
     }
-    if let Some(queue) = app.world().get_resource::<InferenceQueue>() {
-        stats.inference = queue.statistics();
-    }
+    stats.inference = InferenceStatistics::of(app.world());
     (finished, stats)
 }
 

@@ -8,7 +8,7 @@
 use std::collections::VecDeque;
 use std::sync::PoisonError;
 
-use adof_control::{ControlOption, Controller, DeviceInput};
+use adof_control::{ControlOption, Controller, DeviceInput, DofControl};
 use adof_core::DofMap;
 use adof_sim::frames::Pose2;
 use adof_sim::{
@@ -256,12 +256,13 @@ pub(crate) fn drive_users(
         &mut SimulatedUser,
         &GripperState,
         &Controller,
+        &DofControl,
         &mut DeviceInput,
         &InScene,
     )>,
 ) {
     let step_s = time.timestep().as_secs_f64();
-    for (mut user, state, controller, mut input, in_scene) in &mut users {
+    for (mut user, state, controller, control, mut input, in_scene) in &mut users {
         let Ok((clock, progress, spikes, parts)) = scenes.get(in_scene.0) else {
             continue;
         };
@@ -285,7 +286,7 @@ pub(crate) fn drive_users(
             gripper: Pose2::from_transform(gripper),
             completion: *completion,
         };
-        let offered = controller.offered();
+        let offered = control.offered();
         let decision = user.step(
             clock.steps,
             step_s,

@@ -2,7 +2,7 @@
 //!
 //! [`InferPlugin`] loads the models of both scenes, gives each gripper marked
 //! [`SceneModelSource`] a [`ModelSource`] for its scene (and swaps it when spikes are
-//! switched), and, with the rasterizer as observation source, draws each gripper's
+//! switched, or when [`LoadSceneModels`] asks for others), and, with the rasterizer as observation source, draws each gripper's
 //! [`adof_sim::GripperObservation`]. The model runs on the async compute pool (the frame
 //! never waits for it), inline, or batched over all scenes of the app
 //! ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
@@ -12,6 +12,7 @@
 mod error;
 mod models;
 mod observe;
+mod predictor;
 mod queue;
 mod source;
 
@@ -20,12 +21,15 @@ use adof_sim::{ObservationRequest, ObservationSettings, SimSystems};
 use bevy::prelude::*;
 
 pub use error::PredictionError;
-pub use models::{ModelSlot, SceneModelPaths, SceneModelSource, SceneModels, load_slot};
+pub use models::{
+    GripperModels, LoadSceneModels, ModelSlot, SceneModelPaths, SceneModelSource, SceneModels,
+    load_slot,
+};
 pub use observe::RasterizerClock;
+pub use predictor::{NamedModel, Predictor};
 pub use queue::{InferenceQueue, QueueStatistics};
 pub use source::{
-    FallbackSource, InferenceMode, KEPT_SAMPLES, ModelSource, NamedModel, Predictor,
-    SourceStatistics, SourceStats,
+    FallbackSource, InferenceMode, KEPT_SAMPLES, ModelSource, SourceStatistics, SourceStats,
 };
 
 /// Ordering of the plugin's systems (`FixedUpdate`, inside `SimSystems::Input`, before
@@ -93,17 +97,10 @@ impl Plugin for InferPlugin {
     fn build(&self, app: &mut App) {
         let models = match &self.loaded {
             Some(models) => models.clone(),
-            None => {
-                let models = SceneModels::load(&self.models);
-                for slot in [&models.square, &models.spikes] {
-                    if let Err(reason) = slot {
-                        warn!("{reason}");
-                    }
-                }
-                models
-            }
+            None => SceneModels::load_reporting(&self.models),
         };
         app.insert_resource(models)
+            .add_observer(models::load_scene_models)
             .insert_resource(self.mode)
             .init_resource::<InferenceQueue>()
             .insert_resource(self.observation)

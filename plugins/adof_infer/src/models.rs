@@ -11,10 +11,9 @@ use adof_learn::{ModelError, TrainedModel};
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
+use crate::predictor::{NamedModel, Predictor};
 use crate::queue::InferenceQueue;
-use crate::source::{
-    FallbackSource, InferenceMode, ModelSource, NamedModel, Predictor, SourceStats,
-};
+use crate::source::{FallbackSource, InferenceMode, ModelSource, SourceStats};
 
 /// Model folders for the scene without and with spikes.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,6 +86,18 @@ impl SceneModels {
         }
     }
 
+    /// [`SceneModels::load`], with a warning for each model that failed (its grippers
+    /// fall back to cardinal DoFs).
+    pub fn load_reporting(paths: &SceneModelPaths) -> Self {
+        let models = Self::load(paths);
+        for slot in [&models.square, &models.spikes] {
+            if let Err(reason) = slot {
+                warn!("{reason}");
+            }
+        }
+        models
+    }
+
     /// The slot of a scene with or without spikes.
     pub fn for_scene(&self, spikes: bool) -> &ModelSlot {
         if spikes { &self.spikes } else { &self.square }
@@ -99,8 +110,31 @@ pub fn load_slot(path: &std::path::Path) -> ModelSlot {
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    TrainedModel::load(path).map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
+    TrainedModel::load_for_robot(path, adof_core::cardinal::planar_gripper().dim())
+        .map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
 }
+
+/// Asks for other scene models (a settings change, say): both folders are loaded, and
+/// every gripper marked [`SceneModelSource`] gets its scene's new model at the next step.
+#[derive(Event, Debug, Clone, PartialEq)]
+pub struct LoadSceneModels(pub SceneModelPaths);
+
+pub(crate) fn load_scene_models(
+    load: On<LoadSceneModels>,
+    mut models: ResMut<SceneModels>,
+    mut markers: Query<&mut SceneModelSource>,
+) {
+    *models = SceneModels::load_reporting(&load.0);
+    for mut marker in &mut markers {
+        marker.chosen_for = None;
+    }
+}
+
+/// A gripper's own models, used instead of the app's [`SceneModels`] (a host whose
+/// grippers run different models); changing it gives the gripper its new model at the
+/// next step.
+#[derive(Component, Debug, Clone)]
+pub struct GripperModels(pub SceneModels);
 
 /// Marks a gripper whose DoF source is its scene's model; remembers which it has.
 #[derive(Component, Debug, Clone, Default)]
@@ -111,22 +145,33 @@ pub struct SceneModelSource {
     pub stats: Option<SourceStats>,
 }
 
+/// A gripper marked for a scene model: its scene, marker, source and own models.
+type MarkedGripper = (
+    Entity,
+    &'static InScene,
+    &'static mut SceneModelSource,
+    &'static mut DofSourceSlot,
+    Option<Ref<'static, GripperModels>>,
+);
+
 pub(crate) fn select_scene_models(
     models: Res<SceneModels>,
     mode: Res<InferenceMode>,
     queue: Res<InferenceQueue>,
     scenes: Query<&Spikes>,
-    mut grippers: Query<(Entity, &InScene, &mut SceneModelSource, &mut DofSourceSlot)>,
+    mut grippers: Query<MarkedGripper>,
     mut commands: Commands,
 ) {
-    for (gripper, in_scene, mut marker, mut slot) in &mut grippers {
+    for (gripper, in_scene, mut marker, mut slot, own) in &mut grippers {
         let Ok(spikes) = scenes.get(in_scene.0) else {
             continue;
         };
-        if marker.chosen_for == Some(spikes.0) {
+        let own_changed = own.as_ref().is_some_and(Ref::is_changed);
+        if marker.chosen_for == Some(spikes.0) && !own_changed {
             continue;
         }
         marker.chosen_for = Some(spikes.0);
+        let models = own.as_ref().map_or(&*models, |own| &own.0);
         match models.for_scene(spikes.0) {
             Ok(predictor) => {
                 match predictor.image_size() {

@@ -9,7 +9,7 @@
 
 use std::time::Duration;
 
-use adof_control::{Controller, DeviceInput};
+use adof_control::{Controller, DeviceInput, DofControl};
 use adof_core::reference_data::ReferenceRow;
 use adof_learn::observation::Rasterizer;
 use adof_sim::{
@@ -36,7 +36,11 @@ type ObservedGripper = (
     &'static ObservationRequest,
     &'static mut GripperObservation,
     &'static mut RasterizerClock,
-    Option<(&'static Controller, &'static DeviceInput)>,
+    Option<(
+        &'static Controller,
+        &'static DofControl,
+        &'static DeviceInput,
+    )>,
 );
 
 pub(crate) fn rasterize_observations(
@@ -55,8 +59,9 @@ pub(crate) fn rasterize_observations(
         if observation.revision > 0 && now < clock.next_due {
             continue;
         }
-        let unused =
-            control.is_some_and(|(controller, input)| !controller.takes_new_dofs_at(input));
+        let unused = control.is_some_and(|(controller, control, input)| {
+            !controller.takes_new_dofs_at(control, input)
+        });
         if observation.revision > 0 && *mode != InferenceMode::Background && unused {
             continue;
         }

@@ -10,7 +10,7 @@ use adof_learn::ModelInput;
 use bevy::prelude::*;
 
 use crate::error::PredictionError;
-use crate::source::{Prediction, Predictor};
+use crate::predictor::{Prediction, Predictor};
 
 /// Where a queued request's answer is left for its source.
 #[derive(Clone, Default)]

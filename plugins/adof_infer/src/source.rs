@@ -15,56 +15,13 @@ use std::time::{Duration, Instant};
 
 use adof_control::{DofSource, SourceInput};
 use adof_core::{CompleteDofSet, cardinal};
-use adof_learn::{InputKind, ModelError, ModelInput, TrainedModel};
+use adof_learn::ModelInput;
 use bevy::prelude::Resource;
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
 use crate::error::PredictionError;
+use crate::predictor::{Prediction, Predictor};
 use crate::queue::{InferenceQueue, Ticket};
-
-/// Something that predicts the DoFs for an input (a trained model, or a stand-in in
-/// tests).
-pub trait Predictor: Send + Sync + 'static {
-    /// A short name (the model's folder).
-    fn name(&self) -> String;
-    /// The side of the images it reads, or `None` when it reads the state.
-    fn image_size(&self) -> Option<usize>;
-    /// The complete DoF set as gripper commands, largest weight first.
-    fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError>;
-    /// The DoF sets of many inputs, one result per input in order, each the same as
-    /// [`Self::predict`] gives for that input alone (a model runs them in one forward pass).
-    fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<CompleteDofSet, ModelError>> {
-        inputs.iter().map(|input| self.predict(input)).collect()
-    }
-}
-
-/// A loaded model with the name it is shown under.
-#[derive(Debug, Clone)]
-pub struct NamedModel {
-    /// The name (e.g. `square-cnn`).
-    pub name: String,
-    /// The model.
-    pub model: TrainedModel,
-}
-
-impl Predictor for NamedModel {
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-
-    fn image_size(&self) -> Option<usize> {
-        let config = &self.model.spec().model;
-        (config.input == InputKind::Cnn).then_some(config.image_size)
-    }
-
-    fn predict(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
-        self.model.predict_dofs(input)
-    }
-
-    fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<CompleteDofSet, ModelError>> {
-        self.model.predict_dofs_batch(inputs)
-    }
-}
 
 /// How many of the latest updates [`SourceStatistics`] keeps samples of (at 30 updates a
 /// second, about five and a half minutes).
@@ -131,11 +88,6 @@ pub enum InferenceMode {
     /// second poll hands the DoFs on, so the same DoFs reach the same steps as inline
     /// (batch evaluation). A source without a queue runs each request inline.
     Batched,
-}
-
-/// What a finished prediction hands back.
-pub(crate) struct Prediction {
-    pub(crate) result: Result<CompleteDofSet, PredictionError>,
 }
 
 /// A prediction in flight or already made.

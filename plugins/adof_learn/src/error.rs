@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use adof_core::FileError;
 
-use crate::inference::SPEC_FILE;
+use crate::folder::SPEC_FILE;
 
 /// Why a model cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,6 +37,17 @@ pub enum ModelError {
         path: PathBuf,
         /// What does not fit.
         error: SpecError,
+    },
+    /// The model predicts the DoFs of a robot with another number of DoFs (every adof
+    /// model's label space is the 2D gripper's four).
+    #[error("{}: the model predicts {model_dofs} robot DoFs, this robot has {robot_dofs}", path.display())]
+    OtherRobot {
+        /// The spec file.
+        path: PathBuf,
+        /// The DoFs of the model's label space.
+        model_dofs: usize,
+        /// The DoFs of the robot it was loaded for.
+        robot_dofs: usize,
     },
     /// The network produced no usable covariance (e.g. non-finite output).
     #[error("the model's output is not a covariance: {0}")]

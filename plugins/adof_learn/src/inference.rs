@@ -15,16 +15,7 @@ use crate::error::ModelError;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
 use crate::observation::Observation;
 
-/// The architecture and label space of a model (`model.json`).
-pub const SPEC_FILE: &str = "model.json";
-/// The weights (burnpack).
-pub const WEIGHTS_FILE: &str = "weights.bpk";
-/// The model card (`card.json`).
-pub const CARD_FILE: &str = "card.json";
-/// The loss curves (PNG).
-pub const PLOT_FILE: &str = "loss.png";
-/// Version of the model folder layout.
-pub const FORMAT: u32 = 1;
+pub use crate::folder::{CARD_FILE, FORMAT, PLOT_FILE, SPEC_FILE, WEIGHTS_FILE};
 
 /// What `model.json` holds: enough to rebuild the network and read its output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -165,6 +156,27 @@ impl TrainedModel {
                 message: e.to_string(),
             })?;
         Ok(Self::new(spec, network))
+    }
+
+    /// Loads the model folder `dir` for a robot with `robot_dofs` DoFs: as
+    /// [`TrainedModel::load`], and an error naming the spec file when the model's label
+    /// space (the 2D gripper's four DoFs) has another size.
+    pub fn load_for_robot(dir: &Path, robot_dofs: usize) -> Result<Self, ModelError> {
+        let model = Self::load(dir)?;
+        let model_dofs = model.robot_dofs();
+        if model_dofs != robot_dofs {
+            return Err(ModelError::OtherRobot {
+                path: dir.join(SPEC_FILE),
+                model_dofs,
+                robot_dofs,
+            });
+        }
+        Ok(model)
+    }
+
+    /// The robot DoFs of the DoF sets it predicts.
+    pub fn robot_dofs(&self) -> usize {
+        DOFS
     }
 
     /// Writes [`SPEC_FILE`] and [`WEIGHTS_FILE`] into `dir` (created if needed).

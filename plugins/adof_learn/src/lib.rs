@@ -6,6 +6,7 @@ pub mod card;
 pub mod compiled;
 pub mod data;
 pub mod error;
+mod folder;
 pub mod inference;
 pub mod metrics;
 pub mod model;

@@ -1,7 +1,7 @@
 //! The recorder's systems: requests start and stop sessions, each physics step gives a CSV
 //! row and a log line, the task's messages give event lines, failed writes are retried.
 
-use adof_control::{ControlSettings, Controller, DeviceInput};
+use adof_control::{ControlSettings, Controller, DeviceInput, DofControl};
 use adof_core::reference_data::csv_line;
 use adof_sim::frames::Pose2;
 use adof_sim::{
@@ -68,14 +68,20 @@ type SceneView<'a> = (&'a SimScene, &'a SceneEntities, &'a SceneClock, &'a Spike
 pub(crate) fn record_step(
     mut recorder: ResMut<Recorder>,
     fixed: Res<Time<Fixed>>,
-    gripper: Single<(&GripperCommand, &Controller, &DeviceInput, &InScene)>,
+    gripper: Single<(
+        &GripperCommand,
+        &Controller,
+        &DofControl,
+        &DeviceInput,
+        &InScene,
+    )>,
     scenes: Query<SceneView>,
     transforms: Query<&Transform>,
 ) -> Result {
     let Some(session) = recorder.session.as_mut() else {
         return Ok(());
     };
-    let (command, controller, input, in_scene) = *gripper;
+    let (command, controller, control, input, in_scene) = *gripper;
     let (scene, parts, clock, spikes) = scenes.get(in_scene.0)?;
     let pose = |entity: Entity| transforms.get(entity).map(Pose2::from_transform);
     let poses = [
@@ -93,7 +99,7 @@ pub(crate) fn record_step(
         }
         session.run += 1;
         session.in_run = true;
-        session.switches = controller.selector().mode_switches();
+        session.switches = control.mode_switches();
         session.option = option;
         let line = LogLine::Run(RunLine {
             run: session.run,
@@ -115,7 +121,7 @@ pub(crate) fn record_step(
     let state = GripperState::from_world(command.0, poses[0], goal, [poses[3], poses[4]]);
     session.csv.push(&csv_line(&state.to_row()));
     let step_s = fixed.timestep().as_secs_f64();
-    let offered = controller.offered();
+    let offered = control.offered();
     let dofs = (0..offered.input_dofs())
         .filter_map(|i| offered.column(i))
         .map(|c| c.iter().copied().collect())
@@ -162,7 +168,7 @@ pub(crate) fn record_events(
     mut recorder: ResMut<Recorder>,
     fixed: Res<Time<Fixed>>,
     mut task: TaskEvents,
-    gripper: Single<(&Controller, &InScene)>,
+    gripper: Single<(&Controller, &DofControl, &InScene)>,
     clocks: Query<&SceneClock>,
 ) -> Result {
     let mut events: Vec<(EventKind, Option<usize>)> = Vec::new();
@@ -185,9 +191,9 @@ pub(crate) fn record_events(
     let Some(session) = recorder.session.as_mut().filter(|s| s.in_run) else {
         return Ok(());
     };
-    let (controller, in_scene) = *gripper;
+    let (controller, control, in_scene) = *gripper;
     let clock = clocks.get(in_scene.0)?;
-    let switches = controller.selector().mode_switches();
+    let switches = control.mode_switches();
     for _ in session.switches..switches {
         events.push((EventKind::ModeSwitch, None));
     }

@@ -4,11 +4,12 @@
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::*;
 
+use crate::components::{
+    Finger, FloorFriction, Gripper, GripperCommand, SceneEntities, SimBox, Spikes,
+};
 use crate::constants::{FINGER_MOTOR_GAIN, FINGER_SPEED, ROTATION_SPEED, TRANSLATION_SPEED};
 use crate::frames::Pose2;
-use crate::scene::{
-    Finger, FloorFriction, Gripper, GripperCommand, SceneEntities, SimBox, Spikes, box_collider,
-};
+use crate::scene::box_collider;
 
 impl GripperCommand {
     /// The command made safe: non-finite values become 0, each value is clamped to [-1, 1],

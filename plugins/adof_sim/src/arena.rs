@@ -3,8 +3,8 @@
 
 use bevy::prelude::*;
 
+use crate::components::KeptInArena;
 use crate::constants::{ARENA_HEIGHT, ARENA_MARGIN, ARENA_WIDTH};
-use crate::scene::KeptInArena;
 
 /// The largest |x| and |y| a body centre may have.
 pub const ARENA_LIMIT: Vec2 = Vec2::new(

@@ -3,8 +3,8 @@
 
 use bevy::prelude::*;
 
+use crate::components::SceneEntities;
 use crate::frames::Pose2;
-use crate::scene::SceneEntities;
 
 /// FNV-1a over the bit patterns of the given numbers: stable across runs and platforms
 /// with the same float results.

@@ -7,9 +7,10 @@ use bevy_rapier2d::prelude::Velocity;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::components::{Finger, GripperCommand, SceneClock, SceneEntities, SimScene, Spikes};
 use crate::constants::{ARENA_HEIGHT, ARENA_WIDTH};
+use crate::constants::{FINGER_OFFSET_X, FINGER_TRAVEL};
 use crate::frames::{Pose2, mirror};
-use crate::scene::{GripperCommand, SceneClock, SceneEntities, SimScene, Spikes, finger_pose};
 use crate::task::TaskProgress;
 
 /// Where the goal, the gripper and the boxes are, in the world frame.
@@ -83,7 +84,7 @@ impl Layout {
 /// the command, the task progress and the clock.
 #[derive(EntityEvent, Debug, Clone, Copy)]
 pub struct ResetScene {
-    /// The [`crate::scene::SimScene`] to reset.
+    /// The [`SimScene`] to reset.
     pub entity: Entity,
     /// Where to put everything.
     pub layout: Layout,
@@ -103,7 +104,7 @@ pub(crate) fn reset_scene(
     mut scenes: Query<(&SceneEntities, &mut TaskProgress, &mut SceneClock)>,
     mut bodies: Query<(&mut Transform, Option<&mut Velocity>)>,
     mut commands_query: Query<&mut GripperCommand>,
-    fingers: Query<&crate::scene::Finger>,
+    fingers: Query<&Finger>,
 ) -> Result {
     let (parts, mut progress, mut clock) = scenes.get_mut(reset.entity)?;
     let layout = reset.layout;
@@ -130,4 +131,10 @@ pub(crate) fn reset_scene(
     *progress = TaskProgress::default();
     *clock = SceneClock::default();
     Ok(())
+}
+
+/// Where an open finger sits for a gripper at `gripper_pose`.
+pub fn finger_pose(gripper_pose: Pose2, side: f32) -> Pose2 {
+    let local = Vec2::new(FINGER_OFFSET_X, side * FINGER_TRAVEL[1]);
+    Pose2::new(gripper_pose.transform_point(local), gripper_pose.angle)
 }

@@ -10,6 +10,7 @@
 
 mod actuation;
 mod arena;
+mod components;
 pub mod constants;
 pub mod frames;
 mod hash;
@@ -17,6 +18,7 @@ pub mod headless;
 mod layout;
 mod link;
 mod observation;
+mod progress;
 pub mod random_commands;
 mod scene;
 mod state;
@@ -27,16 +29,16 @@ use bevy::transform::TransformPlugin;
 use bevy_rapier2d::prelude::*;
 
 pub use arena::ARENA_LIMIT;
+pub use components::{
+    Finger, FloorFriction, Goal, Gripper, GripperCommand, InScene, KeptInArena, SceneClock,
+    SceneEntities, SceneParts, SimBox, SimScene, Spikes, Wall,
+};
 pub use hash::{hash_floats, scene_hash, scene_poses};
-pub use layout::{Layout, ResetScene, respawn_scene};
+pub use layout::{Layout, ResetScene, finger_pose, respawn_scene};
 pub use observation::{
     GripperObservation, ObservationRequest, ObservationSettings, ObservationSource,
 };
-pub use scene::{
-    Finger, FloorFriction, Goal, Gripper, GripperCommand, InScene, KeptInArena, SceneClock,
-    SceneEntities, SceneParts, SimBox, SimScene, Spikes, Wall, box_collider, finger_pose,
-    wall_rects,
-};
+pub use scene::{box_collider, wall_rects};
 pub use state::GripperState;
 pub use task::{
     BoxDelivered, BoxGrasped, BoxReleased, Completion, DEFAULT_DELIVERY_RADIUS, DeliveryRadius,
@@ -237,7 +239,11 @@ impl Plugin for SimPlugin {
                         .chain()
                         .in_set(SimSystems::Actuate),
                     arena::keep_inside_arena.in_set(SimSystems::Constrain),
-                    (task::advance_clock, state::observe_state, task::track_task)
+                    (
+                        progress::advance_clock,
+                        progress::observe_state,
+                        progress::track_task,
+                    )
                         .chain()
                         .in_set(SimSystems::Observe),
                 ),

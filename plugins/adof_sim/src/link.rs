@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy_rapier2d::plugin::systems::{init_colliders, init_rigid_bodies};
 use bevy_rapier2d::prelude::RapierContextEntityLink;
 
-use crate::scene::{SceneEntities, SceneParts};
+use crate::components::{SceneEntities, SceneParts};
 
 /// On a scene whose parts have no physics bodies yet.
 #[derive(Component, Debug, Clone, Copy, Default)]

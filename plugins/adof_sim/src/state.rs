@@ -7,7 +7,6 @@ use adof_core::reference_data::ReferenceRow;
 use bevy::prelude::*;
 
 use crate::frames::{Pose2, mirror};
-use crate::scene::{GripperCommand, SceneEntities};
 
 /// The gripper-relative state of a scene, updated after every physics step. Positions in
 /// pixels and angles in radians in the dataset's gripper frame (+x towards the fingers,
@@ -84,28 +83,4 @@ impl GripperState {
 pub fn finger_closure(gripper: Pose2, fingers: [Pose2; 2]) -> f32 {
     let closure = |finger: Pose2| closure_at(f64::from(gripper.relative(&finger).position.y.abs()));
     ((closure(fingers[0]) + closure(fingers[1])) / 2.0) as f32
-}
-
-pub(crate) fn observe_state(
-    scenes: Query<&SceneEntities>,
-    transforms: Query<&Transform>,
-    mut grippers: Query<(&GripperCommand, &mut GripperState)>,
-) {
-    for parts in &scenes {
-        let pose = |e: Entity| transforms.get(e).map(Pose2::from_transform);
-        let (Ok(gripper), Ok(goal), Ok(small), Ok(large), Ok(first), Ok(second)) = (
-            pose(parts.gripper),
-            pose(parts.goal),
-            pose(parts.boxes[0]),
-            pose(parts.boxes[1]),
-            pose(parts.fingers[0]),
-            pose(parts.fingers[1]),
-        ) else {
-            continue;
-        };
-        if let Ok((command, mut state)) = grippers.get_mut(parts.gripper) {
-            *state = GripperState::from_world(command.0, gripper, goal.position, [small, large])
-                .with_fingers(gripper, [first, second]);
-        }
-    }
 }

@@ -2,7 +2,7 @@
 //! future pose when following it, two poly-lines from the gripper's ends ending in arrow
 //! heads; its grasp part as a short arrow on each finger. DoF 1 dark blue, DoF 2 light blue.
 
-use adof_control::Controller;
+use adof_control::DofControl;
 use adof_sim::constants::{FINGER_OFFSET_X, FINGER_TRAVEL, GRIPPER_SIZE};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, GripperCommand};
@@ -52,12 +52,12 @@ pub fn grasp_arrows(pose: Pose2, dof: [f32; 4]) -> Option<[(Vec2, Vec2); 2]> {
 }
 
 pub(crate) fn draw_dof_arrows(
-    grippers: Query<(&Transform, &Controller), With<Gripper>>,
+    grippers: Query<(&Transform, &DofControl), With<Gripper>>,
     mut gizmos: Gizmos,
 ) {
-    for (transform, controller) in &grippers {
+    for (transform, control) in &grippers {
         let pose = Pose2::from_transform(transform);
-        let offered = controller.offered();
+        let offered = control.offered();
         for (axis, color) in DOF_COLORS.iter().enumerate().take(offered.input_dofs()) {
             let Some(column) = offered.column(axis) else {
                 continue;

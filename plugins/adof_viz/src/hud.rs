@@ -4,7 +4,8 @@
 
 use std::fmt::Write;
 
-use adof_control::{ControlAction, Controller, DofSourceSlot};
+use adof_control::{ControlAction, Controller, DofControl, DofSourceSlot};
+use adof_core::DofSelector;
 use adof_sim::{GripperObservation, InScene, SceneClock, Spikes, TaskProgress};
 use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
 use bevy::prelude::*;
@@ -110,7 +111,7 @@ pub(crate) fn toggle_hud(
 }
 
 fn describe(
-    controller: &Controller,
+    (controller, control): (&Controller, &DofControl),
     source: &DofSourceSlot,
     observation: Option<&GripperObservation>,
     spikes: bool,
@@ -118,32 +119,18 @@ fn describe(
     progress: &TaskProgress,
     fps: Option<f64>,
 ) -> String {
-    let selector = controller.selector();
     let mut text = String::new();
     let _ = writeln!(text, "Option {}", controller.option().label());
-    let chosen: Vec<String> = selector
-        .chosen()
-        .iter()
-        .map(|i| (i + 1).to_string())
-        .collect();
-    let _ = write!(text, "Offered DoFs: {}", chosen.join(", "));
-    if let Some(left) = selector.time_to_switch_s() {
-        let _ = write!(text, "   next switch in {left:.1} s");
-    }
-    let _ = writeln!(text, "   switches {}", selector.mode_switches());
-    let _ = writeln!(text, "DoF   forward sideways rotation   grasp   weight");
-    let set = selector.dof_set();
-    for (index, column) in set.matrix().column_iter().enumerate() {
-        let marker = if selector.chosen().contains(&index) {
-            '>'
-        } else {
-            ' '
-        };
-        let _ = write!(text, "{marker}{:<3}", index + 1);
-        for value in column.iter() {
-            let _ = write!(text, " {value:>8.3}");
+    match control.selector() {
+        Some(selector) => describe_dofs(&mut text, selector),
+        None => {
+            let _ = writeln!(
+                text,
+                "Mode {}   switches {}",
+                control.mode() + 1,
+                control.mode_switches()
+            );
         }
-        let _ = writeln!(text, " {:>8.3}", set.weights()[index]);
     }
     let _ = writeln!(
         text,
@@ -170,9 +157,39 @@ fn describe(
     text
 }
 
+/// The offered DoF indices, the time to the next idle switch and the complete set with
+/// its weights (the chosen DoFs marked).
+fn describe_dofs(text: &mut String, selector: &DofSelector) {
+    let chosen: Vec<String> = selector
+        .chosen()
+        .iter()
+        .map(|i| (i + 1).to_string())
+        .collect();
+    let _ = write!(text, "Offered DoFs: {}", chosen.join(", "));
+    if let Some(left) = selector.time_to_switch_s() {
+        let _ = write!(text, "   next switch in {left:.1} s");
+    }
+    let _ = writeln!(text, "   switches {}", selector.mode_switches());
+    let _ = writeln!(text, "DoF   forward sideways rotation   grasp   weight");
+    let set = selector.dof_set();
+    for (index, column) in set.matrix().column_iter().enumerate() {
+        let marker = if selector.chosen().contains(&index) {
+            '>'
+        } else {
+            ' '
+        };
+        let _ = write!(text, "{marker}{:<3}", index + 1);
+        for value in column.iter() {
+            let _ = write!(text, " {value:>8.3}");
+        }
+        let _ = writeln!(text, " {:>8.3}", set.weights()[index]);
+    }
+}
+
 pub(crate) fn update_hud(
     grippers: Query<(
         &Controller,
+        &DofControl,
         &DofSourceSlot,
         Option<&GripperObservation>,
         &InScene,
@@ -184,7 +201,7 @@ pub(crate) fn update_hud(
     mut hud: Single<&mut Text, (With<Hud>, Without<ResultBanner>)>,
     mut banner: Single<&mut Text, With<ResultBanner>>,
 ) {
-    let Some((controller, source, observation, in_scene)) = grippers.iter().next() else {
+    let Some((controller, control, source, observation, in_scene)) = grippers.iter().next() else {
         return;
     };
     let Ok((spikes, clock, progress)) = scenes.get(in_scene.0) else {
@@ -197,7 +214,7 @@ pub(crate) fn update_hud(
         .and_then(|fps| fps.smoothed());
     let run_s = clock.steps as f64 * step_s;
     let mut text = describe(
-        controller,
+        (controller, control),
         source,
         observation,
         spikes.0,
@@ -215,7 +232,7 @@ pub(crate) fn update_hud(
         Some(steps) => format!(
             "Both boxes delivered in {:.1} s with {} mode switches.\nPress R for the next run.",
             steps as f64 * step_s,
-            controller.selector().mode_switches()
+            control.mode_switches()
         ),
         None => String::new(),
     };
