@@ -94,6 +94,14 @@ fn two_simulated_participants_give_the_report_and_their_recordings_train_a_model
             assert_eq!(log.runs.len(), 1);
             assert_eq!(log.runs[0].header.seed, run.seed);
             assert_eq!(log.runs[0].header.option, run.option);
+            // The completing step's events are logged before the run's end closes the
+            // recording (they were lost while the two were unordered).
+            let complete = log.runs[0]
+                .events
+                .iter()
+                .any(|e| e.event == adof_record::log::EventKind::Complete);
+            assert_eq!(complete, run.success, "run {}: complete event", run.run);
+            assert!(log.ended, "run {}", run.run);
             let rows = read_file(&stem.with_extension("csv")).unwrap();
             if run.run == 1 {
                 // The study's runs replay exactly too.
