@@ -302,14 +302,7 @@ fn the_headless_apps_schedules_have_no_ambiguities_among_adofs_systems() {
     ));
     app.update();
     let data = adof_data(&app);
-    for (name, found) in [
-        ("FixedUpdate", ambiguities_on(&app, FixedUpdate, &data)),
-        ("PreUpdate", ambiguities_on(&app, PreUpdate, &data)),
-        ("Update", ambiguities_on(&app, Update, &data)),
-        ("Last", ambiguities_on(&app, Last, &data)),
-    ] {
-        assert!(found.is_empty(), "{name}: {found:?}");
-    }
+    assert_schedules_ordered(&app, &data);
 }
 
 /// The check above sees an ambiguity: two unordered systems writing the same component.

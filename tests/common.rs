@@ -171,6 +171,21 @@ pub fn ambiguities_on(
     shared
 }
 
+/// Fails naming the schedule and the data when any of `app`'s main schedules (`FixedUpdate`,
+/// `PreUpdate`, `Update`, `PostUpdate`, `Last`) has an unordered pair of systems sharing
+/// one of the `watched` components or resources.
+pub fn assert_schedules_ordered(app: &App, watched: &[Watched]) {
+    for (name, found) in [
+        ("FixedUpdate", ambiguities_on(app, FixedUpdate, watched)),
+        ("PreUpdate", ambiguities_on(app, PreUpdate, watched)),
+        ("Update", ambiguities_on(app, Update, watched)),
+        ("PostUpdate", ambiguities_on(app, PostUpdate, watched)),
+        ("Last", ambiguities_on(app, Last, watched)),
+    ] {
+        assert!(found.is_empty(), "{name}: {found:?}");
+    }
+}
+
 /// A component or resource whose accesses [`ambiguities_on`] checks.
 pub struct Watched {
     name: &'static str,
@@ -196,6 +211,8 @@ pub fn adof_data(app: &App) -> Vec<Watched> {
         component::<adof_sim::GripperObservation>(app),
         component::<adof_control::DeviceInput>(app),
         component::<adof_control::Controller>(app),
+        component::<adof_control::DofControl>(app),
+        component::<adof_control::DofInput>(app),
         component::<adof_control::DofSourceSlot>(app),
         component::<adof_infer::SceneModelSource>(app),
         component::<adof_control::ControlSettings>(app),

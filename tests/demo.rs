@@ -7,7 +7,6 @@ use adof_control::{Controller, DofControl, DofSourceSlot};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, SimBox};
 use adof_viz::{ARROW_STEPS, Hud, Notices, dof_arrow_paths, grasp_arrows};
-use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 
 fn demo_app(options: DemoOptions) -> App {
@@ -353,14 +352,5 @@ fn the_windowed_commands_exit_with_code_2_and_the_ways_out_without_a_display() {
 fn the_demo_schedules_have_no_ambiguities_among_adofs_systems() {
     let app = demo_app(DemoOptions::default());
     let data = crate::common::adof_data(&app);
-    let found = |label| crate::common::ambiguities_on(&app, label, &data);
-    for (name, found) in [
-        ("FixedUpdate", found(FixedUpdate.intern())),
-        ("PreUpdate", found(PreUpdate.intern())),
-        ("Update", found(Update.intern())),
-        ("PostUpdate", found(PostUpdate.intern())),
-        ("Last", found(Last.intern())),
-    ] {
-        assert!(found.is_empty(), "{name}: {found:?}");
-    }
+    crate::common::assert_schedules_ordered(&app, &data);
 }

@@ -292,12 +292,5 @@ fn the_headless_studys_schedules_order_every_pair_that_shares_adofs_data() {
     let mut data = adof_data(&app);
     data.push(component::<adof::study::plugin::Study>(&app));
     data.push(component::<adof_record::Recorder>(&app));
-    for (name, found) in [
-        ("FixedUpdate", ambiguities_on(&app, FixedUpdate, &data)),
-        ("PreUpdate", ambiguities_on(&app, PreUpdate, &data)),
-        ("Update", ambiguities_on(&app, Update, &data)),
-        ("Last", ambiguities_on(&app, Last, &data)),
-    ] {
-        assert!(found.is_empty(), "{name}: {found:?}");
-    }
+    assert_schedules_ordered(&app, &data);
 }

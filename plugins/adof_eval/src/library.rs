@@ -85,6 +85,7 @@ pub struct InferenceStatistics {
 
 impl InferenceStatistics {
     /// The figures of the app's inference queue (none without models).
+    #[cfg_attr(not(feature = "models"), allow(unused_variables))]
     pub(crate) fn of(world: &World) -> Self {
         #[cfg(feature = "models")]
         if let Some(queue) = world.get_resource::<InferenceQueue>() {
@@ -95,7 +96,6 @@ impl InferenceStatistics {
                 largest_batch: stats.largest_batch,
             };
         }
-        let _ = world;
         Self::default()
     }
 
