@@ -1,6 +1,6 @@
 //! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
 //! `adof dofs pca`, `adof train`, `adof crossval`, `adof score`, `adof eval`, `adof motion`,
-//! `adof replay`, `adof study`, `adof study-report`.
+//! `adof replay`, `adof study`, `adof study-report`, `adof models`.
 
 use std::process::ExitCode;
 
@@ -16,6 +16,10 @@ use crate::train::{TrainOptions, run_train};
 #[derive(Parser, Debug)]
 #[command(name = "adof", version, about)]
 pub struct Cli {
+    /// An assets folder whose `models/NAME` folders are preferred to the shipped models
+    /// (as the `ADOF_ASSETS` variable; see `adof models`).
+    #[arg(long, global = true, value_name = "DIR")]
+    pub assets: Option<std::path::PathBuf>,
     /// What to do; without a subcommand the windowed demo starts.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -49,6 +53,8 @@ pub enum Command {
     /// Fuzz the file readers: seeded mutations of valid files, no panic, no hang, values
     /// read back as written.
     Fuzz(crate::fuzz::FuzzOptions),
+    /// The models `--model NAME` can name, where each is taken from and its hash.
+    Models(crate::models::ModelsOptions),
     /// Measure speed: `adof bench sim`, `adof bench infer`.
     Bench {
         /// Which benchmark.
@@ -112,12 +118,19 @@ fn run_demo(options: crate::demo::DemoOptions) -> crate::error::AppResult<()> {
 /// ([`AppError::exit_code`]: 2 for a missing display, else 1).
 pub fn run() -> ExitCode {
     let mut command = Cli::command();
-    // The long version reads the shipped models: only when it is asked for.
-    if std::env::args_os().skip(1).any(|arg| arg == "--version") {
-        let models = crate::assets_dir().join("models");
-        command = command.long_version(crate::version::long_version(&models));
+    // The long version reads the models: only when it is asked for (after `--assets`).
+    let arguments: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    if arguments.iter().skip(1).any(|arg| arg == "--version") {
+        if let Some(dir) = assets_argument(&arguments) {
+            crate::models::set_assets_option(dir);
+        }
+        command = command.long_version(crate::version::long_version());
     }
-    let cli = Cli::from_arg_matches(&command.get_matches()).unwrap_or_else(|error| error.exit());
+    let cli = Cli::from_arg_matches(&command.get_matches_from(arguments))
+        .unwrap_or_else(|error| error.exit());
+    if let Some(dir) = &cli.assets {
+        crate::models::set_assets_option(dir.clone());
+    }
     let result = match cli.command {
         #[cfg(feature = "window")]
         None => run_demo(crate::demo::DemoOptions::default()),
@@ -137,6 +150,7 @@ pub fn run() -> ExitCode {
             which: BenchCommand::Eval(options),
         }) => bench::run_eval_bench(&options),
         Some(Command::Train(options)) => run_train(&options),
+        Some(Command::Models(options)) => crate::models::run_models(&options),
         Some(Command::Crossval(options)) => crate::crossval::run_crossval(&options),
         Some(Command::Score(options)) => run_score(&options),
         Some(Command::Eval(options)) => crate::eval::run_eval(&options),
@@ -160,4 +174,19 @@ pub fn run() -> ExitCode {
             ExitCode::from(error.exit_code())
         }
     }
+}
+
+/// The value of `--assets DIR` or `--assets=DIR` among `arguments`, read before clap parses
+/// them (for `--version`).
+fn assets_argument(arguments: &[std::ffi::OsString]) -> Option<std::path::PathBuf> {
+    let mut words = arguments.iter().skip(1).map(|arg| arg.to_string_lossy());
+    while let Some(word) = words.next() {
+        if word == "--assets" {
+            return words.next().map(|dir| dir.into_owned().into());
+        }
+        if let Some(dir) = word.strip_prefix("--assets=") {
+            return Some(dir.into());
+        }
+    }
+    None
 }

@@ -10,7 +10,7 @@ use adof_control::{
     Controller, DofSource, DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
-use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
+use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
@@ -199,7 +199,7 @@ impl Plugin for DemoPlugin {
         let fixed = self.fixed_dofs(&mut notices);
         let observation = self.observation_settings(&settings, &mut notices);
         let model_paths =
-            SceneModelPaths::from_setting(&settings.model, &crate::assets_dir().join("models"));
+            SceneModelLocations::from_setting(&settings.model, &crate::models::catalog());
         if self.windowed {
             // Also when the rasterizer draws: the panel can switch to the camera.
             app.add_plugins(VisionPlugin::default());

@@ -14,6 +14,7 @@ pub mod dofs;
 pub mod error;
 pub mod eval;
 pub mod fuzz;
+pub mod models;
 pub mod motion;
 #[cfg(feature = "window")]
 pub mod panel;
@@ -30,20 +31,6 @@ pub mod version;
 use std::path::{Path, PathBuf};
 
 use crate::error::{AppError, AppResult};
-
-/// The folder of the shipped assets: `$CARGO_MANIFEST_DIR/assets` under cargo, else
-/// `assets` beside the executable, else `./assets`.
-pub fn assets_dir() -> PathBuf {
-    if let Ok(dir) = std::env::var("CARGO_MANIFEST_DIR") {
-        return Path::new(&dir).join("assets");
-    }
-    let beside = std::env::current_exe()
-        .ok()
-        .and_then(|exe| exe.parent().map(|p| p.join("assets")));
-    beside
-        .filter(|p| p.is_dir())
-        .unwrap_or_else(|| PathBuf::from("assets"))
-}
 
 /// The settings file: `given` (`--settings`), else `adof.toml` in the current folder if it
 /// exists.

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use adof_control::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_core::{SignRule, UpdatePolicy};
-use adof_infer::{LoadSceneModels, SceneModelPaths, SceneModels};
+use adof_infer::{LoadSceneModels, SceneModelLocations, SceneModels};
 use adof_sim::{InScene, ObservationSettings, ObservationSource, Spikes};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
@@ -356,10 +356,9 @@ pub fn apply_edits(
         }
     }
     if edited.model != settings.model && models.is_some() {
-        let dir = crate::assets_dir().join("models");
-        commands.trigger(LoadSceneModels(SceneModelPaths::from_setting(
+        commands.trigger(LoadSceneModels(SceneModelLocations::from_setting(
             &edited.model,
-            &dir,
+            &crate::models::catalog(),
         )));
     }
     if let Some(mut observation) = observation

@@ -8,7 +8,7 @@ use adof_core::reference_data::{ReferenceRow, read_paths};
 use adof_learn::card::BaselineScores;
 use adof_learn::data::is_held_out;
 use adof_learn::inference::CARD_FILE;
-use adof_learn::{ModelCard, Scores, TrainedModel, resolve_model, score_rows};
+use adof_learn::{ModelCard, Scores, TrainedModel, score_rows};
 use serde::Serialize;
 
 use crate::error::{AppError, AppResult};
@@ -75,19 +75,15 @@ pub fn run_score(options: &ScoreOptions) -> AppResult<()> {
 
 /// Computes what `adof score` prints.
 pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
-    let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
-    let model = TrainedModel::load(&dir)?;
-    let card_path = dir.join(CARD_FILE);
-    let card = card_path
-        .exists()
-        .then(|| ModelCard::load(&card_path))
-        .transpose()?;
+    let location = crate::models::catalog().resolve(&options.model);
+    let model = TrainedModel::load_from(&location)?;
+    let card = ModelCard::of_model(&location)?;
     let mut files = read_paths(&options.data)?;
     if options.held_out {
         let card = card.as_ref().ok_or_else(|| {
             AppError::Arguments(format!(
                 "{}: missing (needed by --held-out)",
-                card_path.display()
+                location.file_path(CARD_FILE).display()
             ))
         })?;
         let held: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
@@ -113,7 +109,7 @@ pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
         .map(|c| c.baseline_covariances.scores_on(&rows, &c.label_weighting))
         .transpose()?;
     Ok(ScoreReport {
-        model: dir.display().to_string(),
+        model: location.to_string(),
         files: files.len(),
         scores,
         baselines,

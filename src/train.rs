@@ -166,11 +166,13 @@ impl TrainOptions {
             .with_seed(self.seed)
             .with_time_limit_s(self.time_limit)
             .with_weight_decay(self.weight_decay)
-            .with_init(self.init.as_ref().map(|name| {
-                adof_learn::resolve_model(name, &crate::assets_dir().join("models"))
-                    .display()
-                    .to_string()
-            }))
+            .with_init(self.init_location().map(|location| location.to_string()))
+    }
+
+    /// Where `--init`'s model is.
+    fn init_location(&self) -> Option<adof_learn::ModelLocation> {
+        let catalog = crate::models::catalog();
+        self.init.as_ref().map(|name| catalog.resolve(name))
     }
 }
 
@@ -230,6 +232,13 @@ pub fn run_train(options: &TrainOptions) -> AppResult<()> {
 /// Trains on `files` (read from `options.data`) as `options` say, writes the model folder
 /// and returns its card.
 pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<ModelCard> {
+    if let Some(adof_learn::ModelLocation::BuiltIn(model)) = options.init_location() {
+        return Err(AppError::Arguments(format!(
+            "--init {}: training starts from a model folder, and this one is only built in \
+             (no assets/models/{} under --assets, ADOF_ASSETS or the checkout; see adof models)",
+            model.name, model.name
+        )));
+    }
     let config = options.training_config();
     config.model.validate()?;
     let file_count = files.len();

@@ -11,17 +11,13 @@ use adof_core::{CompleteDofSet, UpdatePolicy};
 use adof_eval::{
     AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, UserProfile, run_episode, run_episodes,
 };
-use adof_infer::{InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelPaths};
+use adof_infer::{InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelLocations};
 use adof_learn::observation::Rasterizer;
 use adof_learn::{ModelError, ModelInput, TrainedModel};
 use adof_sim::{Completion, ObservationSettings, SimPlugin};
 use bevy::prelude::*;
 
 use crate::common::*;
-
-fn shipped(name: &str) -> std::path::PathBuf {
-    adof::assets_dir().join("models").join(name)
-}
 
 fn max_difference(a: &adof_core::Covariance, b: &adof_core::Covariance) -> f64 {
     (a.matrix() - b.matrix()).abs().max()
@@ -89,7 +85,7 @@ fn the_batched_forward_pass_equals_one_input_at_a_time_on_real_observations() {
 /// Episodes of options 2, 4 and 5 on the CNNs, with time limits that end them at
 /// different steps, so scenes leave and join the batch at different times.
 fn mixed_specs() -> Vec<EpisodeSpec> {
-    let source = AdaptiveSource::from_setting("cnn", &adof::assets_dir().join("models"));
+    let source = AdaptiveSource::from_setting("cnn", &shipped_catalog());
     let mut specs = Vec::new();
     for option in [
         ControlOption::AdaptiveButtons,
@@ -159,7 +155,7 @@ fn an_episode_gives_the_same_row_in_any_batch_on_any_thread_count() {
 #[test]
 fn a_model_library_reads_each_folder_once_and_shares_it() {
     let library = ModelLibrary::default();
-    let paths = SceneModelPaths::from_setting("mlp", &adof::assets_dir().join("models"));
+    let paths = SceneModelLocations::from_setting("mlp", &shipped_catalog());
     let first = library.scene_models(&paths);
     let second = library.scene_models(&paths);
     assert_eq!(library.loads(), 2);
@@ -167,9 +163,9 @@ fn a_model_library_reads_each_folder_once_and_shares_it() {
         panic!("{first:?}");
     };
     assert!(Arc::ptr_eq(a, b));
-    let missing = library.scene_models(&SceneModelPaths::from_setting(
+    let missing = library.scene_models(&SceneModelLocations::from_setting(
         "no-such-model",
-        &adof::assets_dir().join("models"),
+        &shipped_catalog(),
     ));
     assert!(missing.square.is_err() && missing.spikes.is_err());
     // One folder named for both scenes is read once.
@@ -209,7 +205,10 @@ fn counting_app(
         SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         InferPlugin {
-            models: SceneModelPaths::from_setting("none", std::path::Path::new("/nonexistent")),
+            models: SceneModelLocations::from_setting(
+                "none",
+                &adof_learn::ModelCatalog::folder("/nonexistent"),
+            ),
             loaded: None,
             observation: ObservationSettings::default(),
             attach_to_grippers: false,

@@ -7,6 +7,18 @@ use adof_sim::{GripperCommand, Layout, ResetScene, SceneEntities, SimPlugin};
 use bevy::app::Plugins;
 use bevy::prelude::*;
 
+/// A shipped model's folder in the checkout (`assets/models/NAME`).
+pub fn shipped(name: &str) -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/models")
+        .join(name)
+}
+
+/// The catalogue of the checkout's shipped model folders.
+pub fn shipped_catalog() -> adof_learn::ModelCatalog {
+    adof_learn::ModelCatalog::folder(shipped(""))
+}
+
 /// The committed fixture folder of reference data.
 pub fn fixture(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -41,7 +41,7 @@ fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::Episode
         seed,
         spikes: false,
         time_limit_s: 90.0,
-        source: adof_eval::AdaptiveSource::from_setting(source, &adof::assets_dir().join("models")),
+        source: adof_eval::AdaptiveSource::from_setting(source, &crate::common::shipped_catalog()),
         completion: adof_sim::Completion::EachDelivered,
     })
 }

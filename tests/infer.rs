@@ -3,7 +3,6 @@
 //! failure falls back to cardinal DoFs with a notice while zero input stays zero motion.
 
 use std::cell::Cell;
-use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -14,9 +13,9 @@ use adof_control::{
 };
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
 use adof_infer::{
-    InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelPaths, SourceStats,
+    InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelLocations, SourceStats,
 };
-use adof_learn::{ModelError, ModelInput};
+use adof_learn::{ModelError, ModelInput, ModelLocation};
 use adof_sim::{
     GripperCommand, GripperObservation, ObservationRequest, ObservationSettings, SceneEntities,
     SimPlugin,
@@ -25,16 +24,12 @@ use bevy::prelude::*;
 
 use crate::common::*;
 
-fn shipped(name: &str) -> PathBuf {
-    adof::assets_dir().join("models").join(name)
-}
-
-fn infer_app(models: SceneModelPaths, attach: bool) -> (App, SceneEntities) {
+fn infer_app(models: SceneModelLocations, attach: bool) -> (App, SceneEntities) {
     infer_app_in(models, attach, InferenceMode::Background)
 }
 
 fn infer_app_in(
-    models: SceneModelPaths,
+    models: SceneModelLocations,
     attach: bool,
     mode: InferenceMode,
 ) -> (App, SceneEntities) {
@@ -57,10 +52,10 @@ fn infer_app_in(
     (app, parts)
 }
 
-fn cnn_models() -> SceneModelPaths {
-    SceneModelPaths {
-        square: shipped("square-cnn"),
-        spikes: shipped("spikes-cnn"),
+fn cnn_models() -> SceneModelLocations {
+    SceneModelLocations {
+        square: ModelLocation::Folder(shipped("square-cnn")),
+        spikes: ModelLocation::Folder(shipped("spikes-cnn")),
     }
 }
 
@@ -364,9 +359,9 @@ fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
     std::fs::write(broken.join(adof_learn::inference::SPEC_FILE), "{ not json").unwrap();
     let missing = broken.join("nowhere");
     let (mut app, parts) = infer_app(
-        SceneModelPaths {
-            square: missing.clone(),
-            spikes: broken.clone(),
+        SceneModelLocations {
+            square: ModelLocation::Folder(missing.clone()),
+            spikes: ModelLocation::Folder(broken.to_path_buf()),
         },
         true,
     );
@@ -474,7 +469,7 @@ fn a_sources_samples_stay_bounded_and_the_latest_are_kept() {
 
 #[test]
 fn a_gripper_runs_its_own_models_and_loading_others_swaps_every_marked_gripper() {
-    let mlp = SceneModelPaths::from_setting("mlp", &adof::assets_dir().join("models"));
+    let mlp = SceneModelLocations::from_setting("mlp", &shipped_catalog());
     let (mut app, parts) = infer_app_in(cnn_models(), true, InferenceMode::Inline);
     let second = app.world_mut().spawn(adof_sim::SimScene { seed: 2 }).id();
     app.update();

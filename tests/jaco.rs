@@ -134,8 +134,9 @@ fn the_adaptive_sources_first_dof_points_at_the_target() {
 
 #[test]
 fn a_gripper_model_is_refused_for_the_jaco_naming_its_spec_file() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/square-cnn");
-    let error = adof_learn::TrainedModel::load_for_robot(&dir, JACO_DOFS).unwrap_err();
+    let dir = crate::common::shipped("square-cnn");
+    let location = adof_learn::ModelLocation::Folder(dir.clone());
+    let error = adof_learn::TrainedModel::load_for_robot(&location, JACO_DOFS).unwrap_err();
     let adof_learn::ModelError::OtherRobot {
         path,
         model_dofs,
@@ -148,5 +149,5 @@ fn a_gripper_model_is_refused_for_the_jaco_naming_its_spec_file() {
     assert_eq!(path, &dir.join(adof_learn::inference::SPEC_FILE));
     assert!(error.to_string().contains("model.json"), "{error}");
     // The gripper's own n loads it.
-    assert!(adof_learn::TrainedModel::load_for_robot(&dir, 4).is_ok());
+    assert!(adof_learn::TrainedModel::load_for_robot(&location, 4).is_ok());
 }

@@ -14,8 +14,11 @@ mod eval;
 mod fuzz;
 mod host;
 mod infer;
+mod install;
 mod jaco;
 mod learn;
+#[cfg(feature = "window")]
+mod model_assets;
 mod motion;
 mod recording;
 mod reference_data;

@@ -209,3 +209,37 @@ fn an_unwritable_folder_is_reported_the_run_goes_on_and_no_row_is_lost() {
     assert_eq!(rows, session.runs[0].steps.len());
     assert!(rows >= 69, "{rows} rows");
 }
+
+/// The windowed replay without a display stops before Bevy starts with exit code 2 and
+/// the ways out; `--headless` replays the same log there.
+#[test]
+fn the_windowed_replay_exits_with_code_2_without_a_display_and_headless_replays() {
+    let folder = scratch_dir("replay-no-display");
+    let mut app = recording_app(&folder, 7);
+    record_two_runs(&mut app, 10, 60);
+    let log = folder.join("two-runs.jsonl");
+    let replay = |extra: &[&str]| {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_adof"));
+        command.arg("replay").arg(&log).args(extra);
+        for name in ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"] {
+            command.env_remove(name);
+        }
+        command.output().unwrap()
+    };
+    let windowed = replay(&[]);
+    let stderr = String::from_utf8_lossy(&windowed.stderr);
+    if cfg!(feature = "window") {
+        assert_eq!(windowed.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains("needs a display"), "{stderr}");
+        assert!(stderr.contains("--headless"), "{stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let headless = replay(&["--headless"]);
+    let stdout = String::from_utf8_lossy(&headless.stdout);
+    assert!(
+        headless.status.success(),
+        "{stdout} {}",
+        String::from_utf8_lossy(&headless.stderr)
+    );
+    assert!(stdout.contains("reproduced"), "{stdout}");
+}

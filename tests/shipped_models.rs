@@ -6,15 +6,9 @@ use std::path::{Path, PathBuf};
 
 use adof_core::reference_data::ReferenceRow;
 use adof_learn::data::is_held_out;
-use adof_learn::{InputKind, TrainedModel};
+use adof_learn::{InputKind, ModelLocation, TrainedModel};
 
-use crate::common::{fixture, fixture_rows};
-
-fn shipped(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/models")
-        .join(name)
-}
+use crate::common::{fixture, fixture_rows, shipped};
 
 #[test]
 fn shipped_models_decode_and_give_unit_trace_covariances() {
@@ -332,7 +326,7 @@ fn the_long_version_names_each_shipped_model_with_the_hash_of_its_files() {
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(text.contains(env!("CARGO_PKG_VERSION")), "{text}");
     for name in ["spikes-cnn", "spikes-mlp", "square-cnn", "square-mlp"] {
-        let hash = adof::version::model_hash(&shipped(name));
+        let hash = adof::version::model_hash(&ModelLocation::Folder(shipped(name)));
         assert_eq!(hash.len(), 16);
         assert!(
             text.lines()
@@ -345,10 +339,16 @@ fn the_long_version_names_each_shipped_model_with_the_hash_of_its_files() {
     for file in adof::version::HASHED_FILES {
         std::fs::copy(shipped("square-mlp").join(file), dir.join(file)).unwrap();
     }
-    let copied = adof::version::model_hash(&dir);
-    assert_eq!(copied, adof::version::model_hash(&shipped("square-mlp")));
+    let copied = adof::version::model_hash(&ModelLocation::Folder(dir.to_path_buf()));
+    assert_eq!(
+        copied,
+        adof::version::model_hash(&ModelLocation::Folder(shipped("square-mlp")))
+    );
     let mut weights = std::fs::read(dir.join("weights.bpk")).unwrap();
     weights[100] ^= 1;
     std::fs::write(dir.join("weights.bpk"), weights).unwrap();
-    assert_ne!(adof::version::model_hash(&dir), copied);
+    assert_ne!(
+        adof::version::model_hash(&ModelLocation::Folder(dir.to_path_buf())),
+        copied
+    );
 }

@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use adof_core::SignRule;
 use adof_core::reference_data::ReferenceRow;
-use adof_learn::{TrainedModel, resolve_model};
+use adof_learn::TrainedModel;
 use adof_sim::ObservationSource;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -98,8 +98,8 @@ fn random_row(rng: &mut ChaCha8Rng) -> ReferenceRow {
 
 /// Times `options.calls` calls on one thread.
 pub fn measure_infer(options: &InferBenchOptions) -> AppResult<InferBenchReport> {
-    let dir = resolve_model(&options.model, &crate::assets_dir().join("models"));
-    let model = TrainedModel::load(&dir)?;
+    let location = crate::models::catalog().resolve(&options.model);
+    let model = TrainedModel::load_from(&location)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let rows: Vec<ReferenceRow> = (0..options.calls + 20)
@@ -141,7 +141,7 @@ pub fn measure_infer(options: &InferBenchOptions) -> AppResult<InferBenchReport>
     };
     let total = sorted(&|s| s.iter().sum());
     Ok(InferBenchReport {
-        model: dir.display().to_string(),
+        model: location.to_string(),
         calls: timed.len(),
         threads: 1,
         median_ms: percentile(&total, 0.5),
@@ -156,7 +156,7 @@ pub fn measure_infer(options: &InferBenchOptions) -> AppResult<InferBenchReport>
         compiled_speedup: burn / batched,
         live: match options.live_frames {
             0 => None,
-            frames => Some(measure_live(&dir, options.observation, frames)?),
+            frames => Some(measure_live(&location, options.observation, frames)?),
         },
     })
 }

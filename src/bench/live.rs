@@ -10,7 +10,10 @@ use std::time::{Duration, Instant};
 use adof_control::{
     CardinalSource, ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceSlot,
 };
-use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths, SceneModelSource, SourceStatistics};
+use adof_infer::{
+    InferPlugin, InferenceMode, ModelLocation, SceneModelLocations, SceneModelSource,
+    SourceStatistics,
+};
 use adof_sim::headless::headless_app;
 use adof_sim::{Gripper, ObservationSettings, ObservationSource, SimPlugin};
 use bevy::prelude::*;
@@ -58,7 +61,7 @@ fn spread(mut values: Vec<f64>) -> [f64; 3] {
     ]
 }
 
-fn live_app(model: &std::path::Path, source: ObservationSource) -> AppResult<App> {
+fn live_app(model: &ModelLocation, source: ObservationSource) -> AppResult<App> {
     let settings = ControlSettings {
         option: ControlOption::CardinalButtons,
         ..default()
@@ -67,9 +70,9 @@ fn live_app(model: &std::path::Path, source: ObservationSource) -> AppResult<App
         SimPlugin::original_rate(),
         ControlPlugin::headless(settings),
         InferPlugin {
-            models: SceneModelPaths {
-                square: model.to_path_buf(),
-                spikes: model.to_path_buf(),
+            models: SceneModelLocations {
+                square: model.clone(),
+                spikes: model.clone(),
             },
             loaded: None,
             observation: ObservationSettings {
@@ -134,7 +137,7 @@ fn run_frames(app: &mut App, frames: usize) -> Vec<f64> {
 
 /// The live path with `model`, `frames` frames per variant.
 pub fn measure_live(
-    model: &std::path::Path,
+    model: &ModelLocation,
     source: ObservationSource,
     frames: usize,
 ) -> AppResult<LiveReport> {

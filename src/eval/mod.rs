@@ -173,6 +173,10 @@ pub struct RunInfo {
     pub completion: String,
     /// The slice this folder holds (`None`: the whole run).
     pub shard: Option<Shard>,
+    /// The hash of the scene's model files ([`crate::version::model_hash`]; none for the
+    /// oracle), so that only shards run on the same model merge, wherever it was read from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_hash: Option<String>,
 }
 
 impl RunInfo {
@@ -188,7 +192,17 @@ impl RunInfo {
             model: options.model.clone(),
             completion: options.completion.clone(),
             shard: options.shard,
+            model_hash: scene_model(options).map(|location| crate::version::model_hash(&location)),
         }
+    }
+}
+
+/// Where the model of `options`' scene is read from (none for the oracle).
+pub fn scene_model(options: &EvalOptions) -> Option<adof_infer::ModelLocation> {
+    match AdaptiveSource::from_setting(&options.model, &crate::models::catalog()) {
+        AdaptiveSource::Models(locations) if options.scene.spikes() => Some(locations.spikes),
+        AdaptiveSource::Models(locations) => Some(locations.square),
+        AdaptiveSource::Oracle => None,
     }
 }
 
@@ -201,7 +215,7 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
             options.completion
         ))
     })?;
-    let source = AdaptiveSource::from_setting(&options.model, &crate::assets_dir().join("models"));
+    let source = AdaptiveSource::from_setting(&options.model, &crate::models::catalog());
     let mut specs = Vec::new();
     for &number in &options.options {
         let option = ControlOption::from_number(number)
@@ -358,6 +372,10 @@ pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
     }
     if options.json {
         return crate::print_json(&summary);
+    }
+    if let Some(location) = scene_model(options) {
+        let hash = crate::version::model_hash(&location);
+        println!("model: {location} (hash {hash})");
     }
     print_summary(&summary);
     Ok(())

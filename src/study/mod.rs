@@ -17,7 +17,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_eval::{SimulatedUserPlugin, UserProfile};
-use adof_infer::{InferPlugin, InferenceMode, SceneModelPaths};
+use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
 use adof_record::RecordPlugin;
 use adof_sim::headless::headless_app;
 use adof_sim::{ObservationSettings, SimPlugin};
@@ -207,8 +207,7 @@ pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
 /// The headless app of `study`: scene, control, simulated participant, models inline,
 /// recorder and the study's own systems.
 fn study_app(study: Study, settings: ControlSettings) -> App {
-    let models =
-        SceneModelPaths::from_setting(&settings.model, &crate::assets_dir().join("models"));
+    let models = SceneModelLocations::from_setting(&settings.model, &crate::models::catalog());
     let folder = study.folder.join(RECORDINGS_FOLDER);
     let plugins = (
         SimPlugin::original_rate(),

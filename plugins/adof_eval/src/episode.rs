@@ -3,7 +3,7 @@
 
 use adof_control::ControlOption;
 #[cfg(feature = "models")]
-use adof_infer::SceneModelPaths;
+use adof_infer::SceneModelLocations;
 use adof_sim::Completion;
 
 use serde::{Deserialize, Serialize};
@@ -34,18 +34,18 @@ pub struct EpisodeSpec {
 pub enum AdaptiveSource {
     /// The scene's models, run inline (the `models` feature).
     #[cfg(feature = "models")]
-    Models(SceneModelPaths),
+    Models(SceneModelLocations),
     /// An [`crate::OracleSource`]: the user's own intention as the first DoF (the bound).
     Oracle,
 }
 
 #[cfg(feature = "models")]
 impl AdaptiveSource {
-    /// `oracle`, or a model setting (`cnn`, `mlp`, a name or a folder) under `models_dir`.
-    pub fn from_setting(setting: &str, models_dir: &std::path::Path) -> Self {
+    /// `oracle`, or a model setting (`cnn`, `mlp`, a name or a folder) in `catalog`.
+    pub fn from_setting(setting: &str, catalog: &adof_infer::ModelCatalog) -> Self {
         match setting {
             "oracle" => Self::Oracle,
-            model => Self::Models(SceneModelPaths::from_setting(model, models_dir)),
+            model => Self::Models(SceneModelLocations::from_setting(model, catalog)),
         }
     }
 }

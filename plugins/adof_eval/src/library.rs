@@ -4,46 +4,45 @@
 
 #[cfg(feature = "models")]
 use std::collections::HashMap;
-#[cfg(feature = "models")]
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 #[cfg(feature = "models")]
 use std::sync::{Mutex, PoisonError};
 
 #[cfg(feature = "models")]
 use adof_infer::{
-    InferPlugin, InferenceMode, InferenceQueue, ModelSlot, SceneModelPaths, SceneModels, load_slot,
+    InferPlugin, InferenceMode, InferenceQueue, ModelLocation, ModelSlot, SceneModelLocations,
+    SceneModels, load_slot,
 };
 #[cfg(feature = "models")]
 use adof_sim::ObservationSettings;
 use bevy::prelude::*;
 
-/// The model folders of a process, each read from disk once and shared (the same `Arc`)
+/// The models of a process, each read once and shared (the same `Arc`)
 /// by every app and thread that runs it (empty without the `models` feature).
 #[derive(Default)]
 pub struct ModelLibrary {
     #[cfg(feature = "models")]
-    slots: Mutex<HashMap<PathBuf, ModelSlot>>,
+    slots: Mutex<HashMap<ModelLocation, ModelSlot>>,
     loads: AtomicUsize,
 }
 
 #[cfg(feature = "models")]
 impl ModelLibrary {
-    /// The models of both scenes, loading each folder the first time it is asked for.
-    pub fn scene_models(&self, paths: &SceneModelPaths) -> SceneModels {
+    /// The models of both scenes, loading each the first time it is asked for.
+    pub fn scene_models(&self, paths: &SceneModelLocations) -> SceneModels {
         SceneModels {
             square: self.slot(&paths.square),
             spikes: self.slot(&paths.spikes),
         }
     }
 
-    fn slot(&self, path: &std::path::Path) -> ModelSlot {
+    fn slot(&self, location: &ModelLocation) -> ModelSlot {
         let mut slots = self.slots.lock().unwrap_or_else(PoisonError::into_inner);
         slots
-            .entry(path.to_path_buf())
+            .entry(location.clone())
             .or_insert_with(|| {
                 self.loads.fetch_add(1, Ordering::Relaxed);
-                let slot = load_slot(path);
+                let slot = load_slot(location);
                 if let Err(reason) = &slot {
                     warn!("{reason}");
                 }
@@ -54,7 +53,7 @@ impl ModelLibrary {
 
     /// The model plugin of an app whose episodes run `paths`' models from this library,
     /// batched over all scenes of a step.
-    pub(crate) fn batched_plugin(&self, paths: &SceneModelPaths) -> InferPlugin {
+    pub(crate) fn batched_plugin(&self, paths: &SceneModelLocations) -> InferPlugin {
         InferPlugin {
             models: paths.clone(),
             loaded: Some(self.scene_models(paths)),
@@ -66,7 +65,7 @@ impl ModelLibrary {
 }
 
 impl ModelLibrary {
-    /// Model folders read from disk so far.
+    /// Models read so far.
     pub fn loads(&self) -> usize {
         self.loads.load(Ordering::Relaxed)
     }

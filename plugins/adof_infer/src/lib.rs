@@ -6,9 +6,12 @@
 //! [`adof_sim::GripperObservation`]. The model runs on the async compute pool (the frame
 //! never waits for it), inline, or batched over all scenes of the app
 //! ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
-//! to cardinal DoFs with a notice.
+//! to cardinal DoFs with a notice. With the `assets` feature, [`ModelAssetPlugin`] loads
+//! model folders through a host's asset server instead ([`GripperModelAssets`]).
 #![warn(missing_docs)]
 
+#[cfg(feature = "assets")]
+mod assets;
 mod error;
 mod models;
 mod observe;
@@ -20,9 +23,12 @@ use adof_control::{ControlSystems, ControlledScenePlugins, Controller};
 use adof_sim::{ObservationRequest, ObservationSettings, SimSystems};
 use bevy::prelude::*;
 
+pub use adof_learn::{ModelCatalog, ModelLocation};
+#[cfg(feature = "assets")]
+pub use assets::{GripperModelAssets, ModelAsset, ModelAssetLoader, ModelAssetPlugin};
 pub use error::PredictionError;
 pub use models::{
-    GripperModels, LoadSceneModels, ModelSlot, SceneModelPaths, SceneModelSource, SceneModels,
+    GripperModels, LoadSceneModels, ModelSlot, SceneModelLocations, SceneModelSource, SceneModels,
     load_slot,
 };
 pub use observe::RasterizerClock;
@@ -49,7 +55,7 @@ pub enum InferSystems {
 #[derive(Debug, Clone)]
 pub struct InferPlugin {
     /// The model folders of both scenes.
-    pub models: SceneModelPaths,
+    pub models: SceneModelLocations,
     /// Models loaded already (shared by the apps of a batch run, so each is read from
     /// disk once per process): used instead of loading `models`.
     pub loaded: Option<SceneModels>,
@@ -84,7 +90,7 @@ impl PluginGroup for LearnedScenePlugins {
 impl Default for InferPlugin {
     fn default() -> Self {
         Self {
-            models: SceneModelPaths::default(),
+            models: SceneModelLocations::default(),
             loaded: None,
             observation: ObservationSettings::default(),
             attach_to_grippers: true,

@@ -3,11 +3,10 @@
 //! whenever the scene's spikes are switched. A model that failed to load gives a
 //! [`FallbackSource`] that says why.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use adof_control::DofSourceSlot;
-use adof_learn::{ModelError, TrainedModel};
+use adof_learn::{ModelCatalog, ModelError, ModelLocation, TrainedModel};
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
 
@@ -15,37 +14,37 @@ use crate::predictor::{NamedModel, Predictor};
 use crate::queue::InferenceQueue;
 use crate::source::{FallbackSource, InferenceMode, ModelSource, SourceStats};
 
-/// Model folders for the scene without and with spikes.
+/// Where the models of the scene without and with spikes are.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SceneModelPaths {
+pub struct SceneModelLocations {
     /// Boxes without spikes.
-    pub square: PathBuf,
+    pub square: ModelLocation,
     /// Boxes with a spike.
-    pub spikes: PathBuf,
+    pub spikes: ModelLocation,
 }
 
 /// The shipped CNNs under Bevy's `assets/models` (relative to the working folder).
-impl Default for SceneModelPaths {
+impl Default for SceneModelLocations {
     fn default() -> Self {
-        Self::from_setting("cnn", std::path::Path::new("assets/models"))
+        Self::from_setting("cnn", &ModelCatalog::folder("assets/models"))
     }
 }
 
-impl SceneModelPaths {
-    /// The folders a model setting names: `cnn` or `mlp` give the shipped model of that
-    /// kind for each scene (`square-cnn`, `spikes-cnn`, ...); anything else is a shipped
-    /// model's name or a folder, used for both scenes.
-    pub fn from_setting(model: &str, models_dir: &std::path::Path) -> Self {
+impl SceneModelLocations {
+    /// The models a model setting names in `catalog`: `cnn` or `mlp` give the shipped
+    /// model of that kind for each scene (`square-cnn`, `spikes-cnn`, ...); anything else
+    /// is a model's name or a folder, used for both scenes.
+    pub fn from_setting(model: &str, catalog: &ModelCatalog) -> Self {
         match model {
             "cnn" | "mlp" => Self {
-                square: models_dir.join(format!("square-{model}")),
-                spikes: models_dir.join(format!("spikes-{model}")),
+                square: catalog.resolve(&format!("square-{model}")),
+                spikes: catalog.resolve(&format!("spikes-{model}")),
             },
             other => {
-                let path = adof_learn::resolve_model(other, models_dir);
+                let location = catalog.resolve(other);
                 Self {
-                    square: path.clone(),
-                    spikes: path,
+                    square: location.clone(),
+                    spikes: location,
                 }
             }
         }
@@ -78,8 +77,8 @@ impl std::fmt::Debug for SceneModels {
 }
 
 impl SceneModels {
-    /// Loads both model folders; a failure is kept as its error.
-    pub fn load(paths: &SceneModelPaths) -> Self {
+    /// Loads both models; a failure is kept as its error.
+    pub fn load(paths: &SceneModelLocations) -> Self {
         Self {
             square: load_slot(&paths.square),
             spikes: load_slot(&paths.spikes),
@@ -88,7 +87,7 @@ impl SceneModels {
 
     /// [`SceneModels::load`], with a warning for each model that failed (its grippers
     /// fall back to cardinal DoFs).
-    pub fn load_reporting(paths: &SceneModelPaths) -> Self {
+    pub fn load_reporting(paths: &SceneModelLocations) -> Self {
         let models = Self::load(paths);
         for slot in [&models.square, &models.spikes] {
             if let Err(reason) = slot {
@@ -104,20 +103,21 @@ impl SceneModels {
     }
 }
 
-/// Loads one model folder as a named predictor.
-pub fn load_slot(path: &std::path::Path) -> ModelSlot {
-    let name = path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
-    TrainedModel::load_for_robot(path, adof_core::cardinal::planar_gripper().dim())
-        .map(|model| Arc::new(NamedModel { name, model }) as Arc<dyn Predictor>)
+/// Loads one model as a named predictor.
+pub fn load_slot(location: &ModelLocation) -> ModelSlot {
+    TrainedModel::load_for_robot(location, adof_core::cardinal::planar_gripper().dim())
+        .map(|model| named_predictor(location.name(), model))
 }
 
-/// Asks for other scene models (a settings change, say): both folders are loaded, and
+/// A loaded model as the predictor shown under `name`.
+pub(crate) fn named_predictor(name: String, model: TrainedModel) -> Arc<dyn Predictor> {
+    Arc::new(NamedModel { name, model })
+}
+
+/// Asks for other scene models (a settings change, say): both are loaded, and
 /// every gripper marked [`SceneModelSource`] gets its scene's new model at the next step.
 #[derive(Event, Debug, Clone, PartialEq)]
-pub struct LoadSceneModels(pub SceneModelPaths);
+pub struct LoadSceneModels(pub SceneModelLocations);
 
 pub(crate) fn load_scene_models(
     load: On<LoadSceneModels>,

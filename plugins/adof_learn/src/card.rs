@@ -9,6 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::data::SplitOptions;
 use crate::error::CardError;
+use crate::folder::CARD_FILE;
+use crate::location::ModelLocation;
 use crate::metrics::{BaselineCovariances, Scores};
 use crate::training::{MemberRun, TrainingConfig};
 
@@ -85,6 +87,15 @@ impl ModelCard {
     pub fn load(path: &Path) -> Result<Self, CardError> {
         let text = adof_core::files::read_text(path)?;
         Self::parse(path, &text)
+    }
+
+    /// Reads the card of a model (its [`CARD_FILE`]), `None` where it has none.
+    pub fn of_model(location: &ModelLocation) -> Result<Option<Self>, CardError> {
+        if !location.has(CARD_FILE) {
+            return Ok(None);
+        }
+        let text = location.read_text(CARD_FILE)?;
+        Self::parse(&location.file_path(CARD_FILE), &text).map(Some)
     }
 
     /// Parses a card's `text` (`path` names it in errors).

@@ -122,6 +122,9 @@ pub enum CardError {
     /// The text is not a card's JSON (or a field does not read).
     #[error(transparent)]
     Syntax(#[from] adof_core::JsonError),
+    /// The model's card cannot be read from where the model is.
+    #[error(transparent)]
+    Model(#[from] ModelError),
 }
 
 /// Why training stopped without a model.

@@ -1,7 +1,7 @@
 //! A trained model on disk and in use: the files of a model folder, loading with clear
 //! errors (missing, unreadable, mismatched), and prediction of checked covariances.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::ReferenceRow;
@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::compiled::CompiledNet;
 use crate::data::InputEncoder;
 use crate::error::ModelError;
+use crate::location::ModelLocation;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
 use crate::observation::Observation;
 
@@ -36,6 +37,30 @@ pub fn parse_spec(text: &str) -> Result<ModelSpec, serde_json::Error> {
         fill_config_defaults(model);
     }
     serde_json::from_value(value)
+}
+
+/// Parses and checks a [`SPEC_FILE`]'s text read from `location` (errors name the file):
+/// this build's format and an architecture that validates.
+fn checked_spec(location: &ModelLocation, text: &str) -> Result<ModelSpec, ModelError> {
+    let path = location.file_path(SPEC_FILE);
+    let unreadable = |message: String| ModelError::Unreadable {
+        path: path.clone(),
+        message,
+    };
+    let spec = parse_spec(text).map_err(|e| unreadable(e.to_string()))?;
+    if spec.format != FORMAT {
+        return Err(unreadable(format!(
+            "format {} (this build reads {FORMAT})",
+            spec.format
+        )));
+    }
+    spec.model
+        .validate()
+        .map_err(|error| ModelError::InvalidSpec {
+            path: path.clone(),
+            error,
+        })?;
+    Ok(spec)
 }
 
 /// Gives a [`ModelConfig`] written before an option existed that option's default: every
@@ -89,16 +114,6 @@ pub struct TrainedModel {
     device: Device,
 }
 
-/// Resolves `--model`: an existing path, else a shipped model's name under `models_dir`.
-pub fn resolve_model(name_or_path: &str, models_dir: &Path) -> PathBuf {
-    let path = PathBuf::from(name_or_path);
-    if path.exists() {
-        path
-    } else {
-        models_dir.join(name_or_path)
-    }
-}
-
 impl TrainedModel {
     /// Wraps a trained network (moved to the plain CPU device, validation mode).
     pub fn new(spec: ModelSpec, network: CovarianceNet) -> Self {
@@ -119,59 +134,72 @@ impl TrainedModel {
 
     /// Loads the model folder `dir` ([`SPEC_FILE`] and [`WEIGHTS_FILE`]).
     pub fn load(dir: &Path) -> Result<Self, ModelError> {
-        let spec_path = dir.join(SPEC_FILE);
-        if !spec_path.exists() {
-            return Err(ModelError::Missing(spec_path));
-        }
-        let unreadable = |path: &Path, message: String| ModelError::Unreadable {
-            path: path.to_path_buf(),
+        Self::load_from(&ModelLocation::Folder(dir.to_path_buf()))
+    }
+
+    /// Loads a model from its folder or from the files built into the program; errors
+    /// name the file ([`ModelLocation::file_path`]).
+    pub fn load_from(location: &ModelLocation) -> Result<Self, ModelError> {
+        let spec = checked_spec(location, &location.read_text(SPEC_FILE)?)?;
+        let weights = location.read(WEIGHTS_FILE)?;
+        Self::with_weights(location, spec, weights.into_owned())
+    }
+
+    /// Builds a model from the text of its [`SPEC_FILE`] and the bytes of its
+    /// [`WEIGHTS_FILE`], read from `location` (which errors name).
+    pub fn from_files(
+        location: &ModelLocation,
+        spec_text: &str,
+        weights: Vec<u8>,
+    ) -> Result<Self, ModelError> {
+        Self::with_weights(location, checked_spec(location, spec_text)?, weights)
+    }
+
+    /// The network of `spec` with the burnpack `weights`.
+    fn with_weights(
+        location: &ModelLocation,
+        spec: ModelSpec,
+        weights: Vec<u8>,
+    ) -> Result<Self, ModelError> {
+        let mismatch = |message: String| ModelError::Mismatch {
+            path: location.file_path(WEIGHTS_FILE),
             message,
         };
-        let text = adof_core::files::read_text(&spec_path)
-            .map_err(|e| unreadable(&spec_path, e.to_string()))?;
-        let spec = parse_spec(&text).map_err(|e| unreadable(&spec_path, e.to_string()))?;
-        if spec.format != FORMAT {
-            return Err(unreadable(
-                &spec_path,
-                format!("format {} (this build reads {FORMAT})", spec.format),
-            ));
-        }
-        spec.model
-            .validate()
-            .map_err(|error| ModelError::InvalidSpec {
-                path: spec_path.clone(),
-                error,
-            })?;
-        let weights = dir.join(WEIGHTS_FILE);
-        if !weights.exists() {
-            return Err(ModelError::Missing(weights));
-        }
+        let bytes = burn::tensor::Bytes::from_bytes_vec(weights);
+        let record =
+            burn::store::ModuleRecord::from_bytes(bytes).map_err(|e| mismatch(e.to_string()))?;
         let device = Device::flex();
         let network = spec
             .model
             .init(&device)
-            .try_load_file(&weights)
-            .map_err(|e| ModelError::Mismatch {
-                path: weights.clone(),
-                message: e.to_string(),
-            })?;
+            .try_load_record(record)
+            .map_err(|e| mismatch(e.to_string()))?;
         Ok(Self::new(spec, network))
     }
 
-    /// Loads the model folder `dir` for a robot with `robot_dofs` DoFs: as
-    /// [`TrainedModel::load`], and an error naming the spec file when the model's label
-    /// space (the 2D gripper's four DoFs) has another size.
-    pub fn load_for_robot(dir: &Path, robot_dofs: usize) -> Result<Self, ModelError> {
-        let model = Self::load(dir)?;
-        let model_dofs = model.robot_dofs();
+    /// Loads a model for a robot with `robot_dofs` DoFs: as [`TrainedModel::load_from`],
+    /// and an error naming the spec file when the model's label space (the 2D gripper's
+    /// four DoFs) has another size.
+    pub fn load_for_robot(location: &ModelLocation, robot_dofs: usize) -> Result<Self, ModelError> {
+        Self::load_from(location)?.for_robot(location, robot_dofs)
+    }
+
+    /// This model if it predicts the DoFs of a robot with `robot_dofs` DoFs, else
+    /// [`ModelError::OtherRobot`] naming `location`'s spec file.
+    pub fn for_robot(
+        self,
+        location: &ModelLocation,
+        robot_dofs: usize,
+    ) -> Result<Self, ModelError> {
+        let model_dofs = self.robot_dofs();
         if model_dofs != robot_dofs {
             return Err(ModelError::OtherRobot {
-                path: dir.join(SPEC_FILE),
+                path: location.file_path(SPEC_FILE),
                 model_dofs,
                 robot_dofs,
             });
         }
-        Ok(model)
+        Ok(self)
     }
 
     /// The robot DoFs of the DoF sets it predicts.
