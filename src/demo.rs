@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use adof_control::{
     CardinalSource, ControlOption, ControlPlugin, ControlSettings, ControlledScenePlugins,
-    Controller, DofSource, DofSourceSlot, StaticSource, StoredDofSet,
+    Controller, DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
 use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
@@ -267,7 +267,7 @@ impl Plugin for DemoPlugin {
 }
 
 fn give_fixed_dofs(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {
-    let source: Box<dyn DofSource> = match &dofs.0 {
+    let source: Box<adof_control::GripperDofSource> = match &dofs.0 {
         Some((name, set)) => Box::new(StaticSource::new(name.clone(), set.clone())),
         None => Box::new(CardinalSource),
     };

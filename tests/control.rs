@@ -220,7 +220,7 @@ fn first_idle_switch_after_adaptive_input_returns_to_the_first_dofs() {
 /// A source the test feeds by hand.
 struct ManualSource(Arc<Mutex<Option<CompleteDofSet>>>);
 
-impl DofSource for ManualSource {
+impl DofSource<adof_control::SourceInput<'_>> for ManualSource {
     fn name(&self) -> String {
         "manual".into()
     }

@@ -1,13 +1,13 @@
 //! A 7-DoF robot for the DoF control layer: a kinematic end effector of a Kinova Jaco
 //! (x, y, z, roll, pitch, yaw, fingers, the order of `adof_core::cardinal::KINOVA_JACO_DOFS`)
 //! with a target pose to reach, driven by [`adof_dof_control`] on a 3-axis joystick, either
-//! by the Jaco's three cardinal modes or adaptively, with an oracle source whose first DoF
-//! points at the target. Shared by the `jaco_reach` example and its test.
+//! by the Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose
+//! first DoF points at the target. Shared by the `jaco_reach` example and its test.
 
 use adof_core::cardinal::{KINOVA_JACO_DOFS, KINOVA_JACO_JOYSTICK_AXES, kinova_jaco_modes};
 use adof_core::{CompleteDofSet, Covariance, DVector, SelectorConfig, SignRule};
 use adof_dof_control::{
-    DofControl, DofControlPlugin, DofControlSystems, ProposedDofs, RobotCommand,
+    DofControl, DofControlPlugin, DofControlSystems, DofSource, ProposedDofs, RobotCommand,
 };
 use bevy::prelude::*;
 
@@ -77,12 +77,17 @@ impl Plugin for JacoPlugin {
         let (start, target) = (self.start, self.target);
         app.add_plugins(DofControlPlugin::<EffectorVelocity>::default())
             .add_systems(Startup, move |mut commands: Commands| {
-                commands.spawn((control.clone(), Effector(start), Target(target)));
+                commands.spawn((
+                    control.clone(),
+                    Effector(start),
+                    Target(target),
+                    JacoDofSource(Box::new(TargetOracle)),
+                ));
             })
             .add_systems(
                 FixedUpdate,
                 (
-                    propose_towards_target.in_set(DofControlSystems::Input),
+                    propose_from_source.in_set(DofControlSystems::Input),
                     move_effector.after(DofControlSystems::Decide),
                 ),
             );
@@ -116,10 +121,33 @@ pub fn oracle_set(left: &DVector<f64>) -> Option<CompleteDofSet> {
         .map(|c| c.dof_set(SignRule::default(), None))
 }
 
-/// The oracle: a complete set whose first DoF points from the effector to the target.
-fn propose_towards_target(mut robots: Query<(&Effector, &Target, &mut ProposedDofs)>) {
-    for (effector, target, mut proposed) in &mut robots {
-        proposed.0 = oracle_set(&remaining(effector, target));
+/// What the robot's DoF source observes: what is left to the target ([`remaining`]).
+pub struct ToTarget(pub DVector<f64>);
+
+/// The oracle as a DoF source of seven DoFs: a complete set whose first DoF points from
+/// the effector to the target ([`oracle_set`]).
+pub struct TargetOracle;
+
+impl DofSource<ToTarget> for TargetOracle {
+    fn name(&self) -> String {
+        "oracle".into()
+    }
+
+    fn poll(&mut self, left: &ToTarget) -> Option<CompleteDofSet> {
+        oracle_set(&left.0)
+    }
+}
+
+/// The robot's DoF source.
+#[derive(Component)]
+pub struct JacoDofSource(pub Box<dyn DofSource<ToTarget>>);
+
+/// Each step the source sees what is left and its set is proposed to the DoF control.
+fn propose_from_source(
+    mut robots: Query<(&Effector, &Target, &mut JacoDofSource, &mut ProposedDofs)>,
+) {
+    for (effector, target, mut source, mut proposed) in &mut robots {
+        proposed.0 = source.0.poll(&ToTarget(remaining(effector, target)));
     }
 }
 

@@ -32,7 +32,7 @@ pub use settings::{
 };
 pub use source::{
     CardinalSource, DofSetFileError, DofSetProblem, DofSource, DofSourceNotice, DofSourceSlot,
-    SourceInput, StaticSource, StoredDofSet, label_covariance,
+    GripperDofSource, SourceInput, StaticSource, StoredDofSet, label_covariance,
 };
 
 /// Ordering of the control plugin's systems.

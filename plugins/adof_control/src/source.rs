@@ -6,6 +6,7 @@ use std::path::Path;
 
 use adof_core::reference_data::ReferenceRow;
 use adof_core::{CompleteDofSet, Covariance, DMatrix, DVector, SignRule};
+pub use adof_dof_control::DofSource;
 use adof_sim::{GripperObservation, GripperState};
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -26,19 +27,9 @@ pub struct SourceInput<'a> {
     pub applies_now: bool,
 }
 
-/// A provider of complete DoF sets for one gripper.
-pub trait DofSource: Send + Sync + 'static {
-    /// A short name for the HUD and logs.
-    fn name(&self) -> String;
-    /// Called every step; returns a new set when one is ready. Must not block: a slow
-    /// source hands work off and returns its result later.
-    fn poll(&mut self, input: &SourceInput) -> Option<CompleteDofSet>;
-    /// Something the user must be told (a failure and the fallback taken), handed out once;
-    /// the control plugin logs it and sends it as a [`DofSourceNotice`].
-    fn take_notice(&mut self) -> Option<String> {
-        None
-    }
-}
+/// A provider of complete DoF sets for one gripper: a [`DofSource`] of the gripper's
+/// [`SourceInput`]. Its notices are logged and sent as [`DofSourceNotice`]s.
+pub type GripperDofSource = dyn for<'a> DofSource<SourceInput<'a>>;
 
 /// A DoF source's notice for the user (shown on screen by the windowed app).
 #[derive(Message, Debug, Clone, PartialEq)]
@@ -51,7 +42,7 @@ pub struct DofSourceNotice {
 
 /// The DoF source of a gripper (adaptive options 4 and 5 use it).
 #[derive(Component)]
-pub struct DofSourceSlot(pub Box<dyn DofSource>);
+pub struct DofSourceSlot(pub Box<GripperDofSource>);
 
 impl Default for DofSourceSlot {
     fn default() -> Self {
@@ -63,7 +54,7 @@ impl Default for DofSourceSlot {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct CardinalSource;
 
-impl DofSource for CardinalSource {
+impl DofSource<SourceInput<'_>> for CardinalSource {
     fn name(&self) -> String {
         "cardinal".into()
     }
@@ -97,7 +88,7 @@ impl StaticSource {
     }
 }
 
-impl DofSource for StaticSource {
+impl DofSource<SourceInput<'_>> for StaticSource {
     fn name(&self) -> String {
         self.name.clone()
     }

@@ -3,12 +3,14 @@
 //! The host gives an entity a [`DofControl`] (cardinal modes cycled by the user, or a
 //! complete DoF set whose first m DoFs the inputs drive, as the paper's adaptive control),
 //! writes the device's m values into its [`DofInput`] and, for adaptive control, new
-//! complete sets into its [`ProposedDofs`] in [`DofControlSystems::Input`]. Each fixed step
+//! complete sets into its [`ProposedDofs`] in [`DofControlSystems::Input`] (from a
+//! [`DofSource`] of the host's observation, for example). Each fixed step
 //! the plugin turns the input into the robot command v = D u and hands it to the host's
 //! command component through [`RobotCommand`]. Zero input always gives zero motion.
 #![warn(missing_docs)]
 
 mod control;
+mod source;
 
 use std::marker::PhantomData;
 
@@ -16,6 +18,7 @@ use bevy::ecs::component::Mutable;
 use bevy::prelude::*;
 
 pub use control::{DofControl, DofInput, ProposedDofs};
+pub use source::DofSource;
 
 /// The host's command component, which receives v = D u (n values, in the robot's own
 /// units per second) once a fixed step.

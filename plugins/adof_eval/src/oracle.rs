@@ -37,7 +37,7 @@ pub fn oracle_set(intention: [f32; 4]) -> Option<CompleteDofSet> {
     Covariance::along(&v, ORACLE_EPS).map(|c| c.dof_set(SignRule::default(), None))
 }
 
-impl DofSource for OracleSource {
+impl DofSource<SourceInput<'_>> for OracleSource {
     fn name(&self) -> String {
         "oracle (the user's intention)".into()
     }

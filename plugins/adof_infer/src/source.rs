@@ -267,7 +267,7 @@ impl ModelSource {
     }
 }
 
-impl DofSource for ModelSource {
+impl DofSource<SourceInput<'_>> for ModelSource {
     fn name(&self) -> String {
         match &self.failure {
             Some(_) => format!("cardinal (model {} failed)", self.predictor.name()),
@@ -328,7 +328,7 @@ impl FallbackSource {
     }
 }
 
-impl DofSource for FallbackSource {
+impl DofSource<SourceInput<'_>> for FallbackSource {
     fn name(&self) -> String {
         "cardinal (no model)".into()
     }
