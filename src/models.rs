@@ -101,6 +101,13 @@ pub struct ModelsOptions {
     /// Print one JSON array instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Write this model's files (as `--model NAME` finds them) to the folder `--out`
+    /// instead of listing, e.g. to start training from a built-in model.
+    #[arg(long, value_name = "NAME", requires = "out")]
+    pub export: Option<String>,
+    /// The folder `--export` writes (created if needed).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// One line of `adof models`.
@@ -133,6 +140,9 @@ pub fn model_listing() -> Vec<ModelListing> {
 /// `adof models`: every model by name, where it is taken from, its hash and the copies it
 /// hides.
 pub fn run_models(options: &ModelsOptions) -> AppResult<()> {
+    if let (Some(name), Some(out)) = (&options.export, &options.out) {
+        return export_model(name, out);
+    }
     let listing = model_listing();
     if options.json {
         return crate::print_json(&listing);
@@ -146,5 +156,22 @@ pub fn run_models(options: &ModelsOptions) -> AppResult<()> {
             println!("{:<12} {:<16}  (hides {hidden})", "", "");
         }
     }
+    Ok(())
+}
+
+/// Writes the files of the model `name` (model.json, weights.bpk, card.json where it has
+/// one) into `out`.
+pub fn export_model(name: &str, out: &Path) -> AppResult<()> {
+    let location = catalog().resolve(name);
+    adof_core::files::create_folder(out)?;
+    for file in crate::version::HASHED_FILES {
+        if file == CARD_FILE && !location.has(file) {
+            continue;
+        }
+        let bytes = location.read(file)?;
+        let path = out.join(file);
+        adof_core::files::write_atomically(&path, &bytes)?;
+    }
+    println!("{location} written to {}", out.display());
     Ok(())
 }

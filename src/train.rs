@@ -234,8 +234,8 @@ pub fn run_train(options: &TrainOptions) -> AppResult<()> {
 pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<ModelCard> {
     if let Some(adof_learn::ModelLocation::BuiltIn(model)) = options.init_location() {
         return Err(AppError::Arguments(format!(
-            "--init {}: training starts from a model folder, and this one is only built in \
-             (no assets/models/{} under --assets, ADOF_ASSETS or the checkout; see adof models)",
+            "--init {}: training starts from a model folder, and this one is only built in: \
+             `adof models --export {} --out DIR` writes its folder, then pass --init DIR",
             model.name, model.name
         )));
     }

@@ -143,6 +143,40 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
     assert_eq!(refused.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("run.json differs"), "{stderr}");
 
+    // A built-in model's files can be written out, e.g. to start training from them.
+    let data_arg = data.to_str().unwrap();
+    let output = adof_in(
+        &empty,
+        &[
+            "train",
+            "--data",
+            data_arg,
+            "--init",
+            "square-mlp",
+            "--input",
+            "mlp",
+            "--out",
+            "m",
+        ],
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("adof models --export square-mlp"),
+        "{stderr}"
+    );
+    succeeded(&adof_in(
+        &empty,
+        &["models", "--export", "square-mlp", "--out", "exported"],
+    ));
+    for file in adof::version::HASHED_FILES {
+        assert_eq!(
+            std::fs::read(empty.join("exported").join(file)).unwrap(),
+            std::fs::read(shipped("square-mlp").join(file)).unwrap(),
+            "{file}"
+        );
+    }
+
     let version = succeeded(&adof_in(&empty, &["--version"]));
     assert!(version.contains("built-in square-cnn"), "{version}");
 }
