@@ -4,7 +4,7 @@
 
 use std::process::ExitCode;
 
-use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 
 use crate::bench::{self, EvalBenchOptions, InferBenchOptions, SimBenchOptions};
 use crate::dofs::{PcaOptions, run_pca};
@@ -14,12 +14,15 @@ use crate::train::{TrainOptions, run_train};
 
 /// Adaptive DoF mapping for assistive robot control.
 #[derive(Parser, Debug)]
-#[command(name = "adof", version, about)]
+#[command(name = "adof", about, disable_version_flag = true)]
 pub struct Cli {
     /// An assets folder whose `models/NAME` folders are preferred to the shipped models
     /// (as the `ADOF_ASSETS` variable; see `adof models`).
     #[arg(long, global = true, value_name = "DIR")]
     pub assets: Option<std::path::PathBuf>,
+    /// Print the version and each model on offer with the hash of its files.
+    #[arg(long, short = 'V')]
+    pub version: bool,
     /// What to do; without a subcommand the windowed demo starts.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -117,19 +120,13 @@ fn run_demo(options: crate::demo::DemoOptions) -> crate::error::AppResult<()> {
 /// Parses the command line, runs it, and maps errors to a message and their exit code
 /// ([`AppError::exit_code`]: 2 for a missing display, else 1).
 pub fn run() -> ExitCode {
-    let mut command = Cli::command();
-    // The long version reads the models: only when it is asked for (after `--assets`).
-    let arguments: Vec<std::ffi::OsString> = std::env::args_os().collect();
-    if arguments.iter().skip(1).any(|arg| arg == "--version") {
-        if let Some(dir) = assets_argument(&arguments) {
-            crate::models::set_assets_option(dir);
-        }
-        command = command.long_version(crate::version::long_version());
-    }
-    let cli = Cli::from_arg_matches(&command.get_matches_from(arguments))
-        .unwrap_or_else(|error| error.exit());
+    let cli = Cli::parse();
     if let Some(dir) = &cli.assets {
         crate::models::set_assets_option(dir.clone());
+    }
+    if cli.version {
+        println!("adof {}", crate::version::long_version());
+        return ExitCode::SUCCESS;
     }
     let result = match cli.command {
         #[cfg(feature = "window")]
@@ -174,19 +171,4 @@ pub fn run() -> ExitCode {
             ExitCode::from(error.exit_code())
         }
     }
-}
-
-/// The value of `--assets DIR` or `--assets=DIR` among `arguments`, read before clap parses
-/// them (for `--version`).
-fn assets_argument(arguments: &[std::ffi::OsString]) -> Option<std::path::PathBuf> {
-    let mut words = arguments.iter().skip(1).map(|arg| arg.to_string_lossy());
-    while let Some(word) = words.next() {
-        if word == "--assets" {
-            return words.next().map(|dir| dir.into_owned().into());
-        }
-        if let Some(dir) = word.strip_prefix("--assets=") {
-            return Some(dir.into());
-        }
-    }
-    None
 }

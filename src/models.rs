@@ -68,19 +68,16 @@ pub fn asset_folders() -> Vec<PathBuf> {
             .and_then(|exe| exe.parent().map(|dir| dir.join("assets"))),
     );
     folders.push(PathBuf::from("assets"));
-    let mut kept: Vec<PathBuf> = Vec::new();
-    for folder in folders {
-        let same = |k: &PathBuf| k == &folder || same_folder(k, &folder);
-        if folder.is_dir() && !kept.iter().any(same) {
-            kept.push(folder);
+    // The checkout's folder is often also `./assets`: each folder once, first place kept.
+    let mut seen = Vec::new();
+    folders.retain(|folder| match folder.canonicalize() {
+        Ok(real) if folder.is_dir() && !seen.contains(&real) => {
+            seen.push(real);
+            true
         }
-    }
-    kept
-}
-
-/// Whether two paths name one folder.
-fn same_folder(a: &Path, b: &Path) -> bool {
-    matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b)
+        _ => false,
+    });
+    folders
 }
 
 /// The models `--model NAME` can name: `models/NAME` in each of [`asset_folders`], then

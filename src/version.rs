@@ -3,9 +3,10 @@
 //! models that made it.
 
 use adof_learn::ModelLocation;
+use adof_learn::inference::{CARD_FILE, SPEC_FILE, WEIGHTS_FILE};
 
 /// The files of a model the hash covers, in this order (spec, weights, card).
-pub const HASHED_FILES: [&str; 3] = ["model.json", "weights.bpk", "card.json"];
+pub const HASHED_FILES: [&str; 3] = [SPEC_FILE, WEIGHTS_FILE, CARD_FILE];
 
 /// The version text: `adof VERSION`, then one line per model of [`crate::models::catalog`]
 /// (sorted by name) with the first 16 hex digits of the BLAKE3 hash over its

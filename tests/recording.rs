@@ -221,7 +221,7 @@ fn the_windowed_replay_exits_with_code_2_without_a_display_and_headless_replays(
     let replay = |extra: &[&str]| {
         let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_adof"));
         command.arg("replay").arg(&log).args(extra);
-        for name in ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"] {
+        for name in adof::display::DISPLAY_VARIABLES {
             command.env_remove(name);
         }
         command.output().unwrap()

@@ -367,14 +367,14 @@ pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
     }
     let mut summary = summarize(&run.results);
     summary.throughput = Some(run.throughput());
+    let info = RunInfo::of(options);
     if let Some(dir) = &options.out {
-        write_outputs(dir, &RunInfo::of(options), &run.results, &summary)?;
+        write_outputs(dir, &info, &run.results, &summary)?;
     }
     if options.json {
         return crate::print_json(&summary);
     }
-    if let Some(location) = scene_model(options) {
-        let hash = crate::version::model_hash(&location);
+    if let (Some(location), Some(hash)) = (scene_model(options), &info.model_hash) {
         println!("model: {location} (hash {hash})");
     }
     print_summary(&summary);

@@ -93,26 +93,28 @@ impl Controller {
     /// adaptive and the update policy takes new sets at this input (by default only at
     /// zero input).
     pub fn takes_new_dofs_at(&self, control: &DofControl, input: &DeviceInput) -> bool {
-        control.takes_new_set_at(&self.input_values(input))
+        let u: Vec<f64> = self
+            .input_values(input)
+            .iter()
+            .map(|&v| f64::from(v))
+            .collect();
+        control.takes_new_set_at(&u)
     }
 
-    /// The DoF control's input for this step: the option's values and the next/first
-    /// requests.
-    pub fn dof_input(&self, input: &DeviceInput) -> DofInput {
-        DofInput {
-            axes: self.input_values(input).iter().map(|&v| v as f32).collect(),
-            next: input.next_dofs,
-            first: input.first_dofs,
-        }
+    /// Writes the DoF control's input for this step into `into`: the option's values and
+    /// the next/first requests (its buffer is reused).
+    pub fn write_dof_input(&self, input: &DeviceInput, into: &mut DofInput) {
+        into.axes.clear();
+        into.axes.extend_from_slice(self.input_values(input));
+        into.next = input.next_dofs;
+        into.first = input.first_dofs;
     }
 
     /// The values u the option's inputs give the DoF state machine.
-    fn input_values(&self, input: &DeviceInput) -> Vec<f64> {
+    fn input_values<'a>(&self, input: &'a DeviceInput) -> &'a [f32] {
         match self.option {
-            ControlOption::CardinalButtons => input.cardinal_buttons.map(f64::from).to_vec(),
-            ControlOption::CardinalPairs | ControlOption::AdaptiveButtons => {
-                input.dof_buttons.map(f64::from).to_vec()
-            }
+            ControlOption::CardinalButtons => &input.cardinal_buttons,
+            ControlOption::CardinalPairs | ControlOption::AdaptiveButtons => &input.dof_buttons,
             // The continuous options also take the matching keys (digital values) while the
             // stick is at rest, so every option works on a keyboard.
             ControlOption::Gamepad => or_keys(&input.axes, &input.cardinal_buttons),
@@ -122,13 +124,12 @@ impl Controller {
 }
 
 /// The stick values, or the keys' values where every stick value is zero.
-fn or_keys(stick: &[f32], keys: &[f32]) -> Vec<f64> {
-    let source = if stick.iter().all(|&v| v == 0.0) {
+fn or_keys<'a>(stick: &'a [f32], keys: &'a [f32]) -> &'a [f32] {
+    if stick.iter().all(|&v| v == 0.0) {
         keys
     } else {
         stick
-    };
-    source.iter().map(|&v| f64::from(v)).collect()
+    }
 }
 
 pub(crate) fn attach_controller(
@@ -255,7 +256,7 @@ pub(crate) fn write_dof_inputs(
     mut grippers: Query<(&mut DeviceInput, &Controller, &mut DofInput)>,
 ) {
     for (mut device, controller, mut input) in &mut grippers {
-        *input = controller.dof_input(&device);
+        controller.write_dof_input(&device, &mut input);
         device.next_dofs = false;
         device.first_dofs = false;
     }
