@@ -157,7 +157,7 @@ pub fn run() -> ExitCode {
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),
         Some(Command::Study(options)) => crate::study::run_study(&options),
         Some(Command::StudyReport(options)) => crate::study::run_report(&options),
-        Some(Command::Settings { out }) => adof_control::ControlSettings::default()
+        Some(Command::Settings { out }) => crate::settings::Settings::default()
             .save(&out)
             .map_err(AppError::from),
         Some(Command::Dofs {

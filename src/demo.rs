@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use adof_control::{
-    CardinalSource, ControlOption, ControlPlugin, ControlSettings, ControlledScenePlugins,
-    Controller, DofSourceSlot, StaticSource, StoredDofSet,
+    CardinalSource, ControlOption, ControlPlugin, ControlledScenePlugins, Controller,
+    DofSourceSlot, StaticSource, StoredDofSet,
 };
 use adof_core::CompleteDofSet;
 use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
@@ -16,9 +16,11 @@ use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
 use adof_vision::VisionPlugin;
 
+use crate::demo_actions::DemoActionsPlugin;
 use crate::panel::SettingsPanelPlugin;
 use crate::recording::DemoRecordingPlugin;
-use adof_viz::{Notices, VizPlugin};
+use crate::settings::{DemoSettings, Settings};
+use adof_viz::{HudHelp, Notices, VizPlugin};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::diagnostic::FrameTimeDiagnosticsPlugin;
 use bevy::prelude::*;
@@ -102,25 +104,26 @@ enum ExitStage {
 }
 
 impl DemoPlugin {
-    fn settings(&self, notices: &mut Vec<String>) -> ControlSettings {
+    fn settings(&self, notices: &mut Vec<String>) -> Settings {
         let mut settings = match self.settings_path() {
             Some(path) => {
-                let (settings, errors) = ControlSettings::load(&path);
+                let (settings, errors) = Settings::load(&path);
                 notices.extend(errors.iter().map(ToString::to_string));
                 settings
             }
-            None => ControlSettings::default(),
+            None => Settings::default(),
         };
         if let Some(option) = self.options.option.and_then(ControlOption::from_number) {
-            settings.option = option;
+            settings.control.option = option;
         }
+        let demo = &mut settings.demo;
         if let Some(model) = &self.options.model {
-            settings.model = model.clone();
+            demo.model = model.clone();
         }
         if let Some(observation) = self.options.observation {
-            settings.observation = observation;
+            demo.observation = observation;
         }
-        settings.spikes |= self.options.spikes;
+        demo.spikes |= self.options.spikes;
         settings
     }
 
@@ -147,7 +150,7 @@ impl DemoPlugin {
     /// rasterizer draws, with a notice.
     fn observation_settings(
         &self,
-        settings: &ControlSettings,
+        settings: &DemoSettings,
         notices: &mut Vec<String>,
     ) -> ObservationSettings {
         let mut source = settings.observation;
@@ -197,13 +200,22 @@ impl Plugin for DemoPlugin {
         let mut notices = Vec::new();
         let settings = self.settings(&mut notices);
         let fixed = self.fixed_dofs(&mut notices);
-        let observation = self.observation_settings(&settings, &mut notices);
+        let observation = self.observation_settings(&settings.demo, &mut notices);
         let model_paths =
-            SceneModelLocations::from_setting(&settings.model, &crate::models::catalog());
+            SceneModelLocations::from_setting(&settings.demo.model, &crate::models::catalog());
         if self.windowed {
             // Also when the rasterizer draws: the panel can switch to the camera.
             app.add_plugins(VisionPlugin::default());
         }
+        // Before the recorder: a session started in the first frame records them too.
+        app.insert_resource(settings.demo.recorded())
+            .insert_resource(settings.demo.clone())
+            .insert_resource(help())
+            // After the frame's edits (the panel's, in `Update`).
+            .add_systems(
+                PostUpdate,
+                record_demo_settings.run_if(resource_changed::<DemoSettings>),
+            );
         if self.recording {
             app.add_plugins(DemoRecordingPlugin {
                 folder: self
@@ -230,14 +242,15 @@ impl Plugin for DemoPlugin {
             ControlledScenePlugins {
                 sim: SimPlugin {
                     seed: self.options.seed,
-                    spikes: settings.spikes,
+                    spikes: settings.demo.spikes,
                     ..SimPlugin::original_rate()
                 },
                 control: ControlPlugin {
-                    settings,
+                    settings: settings.control,
                     devices: true,
                 },
             },
+            DemoActionsPlugin { devices: true },
             VizPlugin,
         ))
         .insert_resource(Notices(notices));
@@ -264,6 +277,19 @@ impl Plugin for DemoPlugin {
             .add_systems(Update, exit_when_due);
         }
     }
+}
+
+/// The HUD's keyboard help: the control's keys, then the demo's own.
+fn help() -> HudHelp {
+    let control = HudHelp::default().0;
+    HudHelp(format!(
+        "{control}\n1-5 control option, P spikes, R new run, H HUD."
+    ))
+}
+
+/// A recording's session line keeps the demo's settings in use (model, observation).
+fn record_demo_settings(settings: Res<DemoSettings>, mut host: ResMut<adof_record::HostSettings>) {
+    *host = settings.recorded();
 }
 
 fn give_fixed_dofs(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {

@@ -8,6 +8,7 @@ pub mod cli;
 pub mod crossval;
 #[cfg(feature = "window")]
 pub mod demo;
+pub mod demo_actions;
 #[cfg(feature = "window")]
 pub mod display;
 pub mod dofs;
@@ -23,6 +24,7 @@ pub mod plot;
 pub mod recording;
 pub mod replay;
 pub mod score;
+pub mod settings;
 pub mod study;
 pub mod table;
 pub mod train;

@@ -9,6 +9,7 @@
 
 use std::path::PathBuf;
 
+use crate::settings::{DemoSettings, Settings};
 use adof_control::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_core::{SignRule, UpdatePolicy};
 use adof_infer::{LoadSceneModels, SceneModelLocations, SceneModels};
@@ -72,7 +73,7 @@ const ROWS: [PanelRow; 10] = [
 /// New settings from the panel (or a script): the control plugin, the scene, the model
 /// and the observation source follow them.
 #[derive(Message, Debug, Clone, PartialEq)]
-pub struct SettingsEdit(pub ControlSettings);
+pub struct SettingsEdit(pub Settings);
 
 /// A request to write the current settings to the panel's file.
 #[derive(Message, Debug, Clone, Copy, PartialEq, Eq)]
@@ -128,42 +129,46 @@ impl Plugin for SettingsPanelPlugin {
 }
 
 /// The setting after `row`'s one step (the option and spikes as shown, not as stored).
-pub fn step(row: PanelRow, settings: &ControlSettings, camera: bool) -> ControlSettings {
+pub fn step(row: PanelRow, settings: &Settings, camera: bool) -> Settings {
     let mut next = settings.clone();
+    let (settings, demo) = (&settings.control, &settings.demo);
+    let (next_control, next_demo) = (&mut next.control, &mut next.demo);
     match row {
         PanelRow::Option => {
-            next.option =
+            next_control.option =
                 ControlOption::from_number(settings.option.number() % 5 + 1).unwrap_or_default();
         }
-        PanelRow::AdaptiveDofs => next.adaptive_dofs = 3 - settings.adaptive_dofs.clamp(1, 2),
+        PanelRow::AdaptiveDofs => {
+            next_control.adaptive_dofs = 3 - settings.adaptive_dofs.clamp(1, 2);
+        }
         PanelRow::Policy => {
-            next.policy = match settings.policy {
+            next_control.policy = match settings.policy {
                 UpdatePolicy::ApplyAtZeroInput => UpdatePolicy::TrackPermutation,
                 UpdatePolicy::TrackPermutation => UpdatePolicy::KeepIndex,
                 UpdatePolicy::KeepIndex => UpdatePolicy::ApplyAtZeroInput,
             };
         }
         PanelRow::SignRule => {
-            next.sign_rule = match settings.sign_rule {
+            next_control.sign_rule = match settings.sign_rule {
                 SignRule::LargestComponentPositive => SignRule::MatchPrevious,
                 SignRule::MatchPrevious => SignRule::LargestComponentPositive,
             };
         }
-        PanelRow::AutoSwitch => next.auto_switch = !settings.auto_switch,
+        PanelRow::AutoSwitch => next_control.auto_switch = !settings.auto_switch,
         PanelRow::IdleTime => {
             let at = IDLE_TIMES_S
                 .iter()
                 .position(|&t| t > settings.idle_switch_s);
-            next.idle_switch_s = IDLE_TIMES_S[at.unwrap_or(0)];
+            next_control.idle_switch_s = IDLE_TIMES_S[at.unwrap_or(0)];
         }
         PanelRow::Model => {
-            let at = MODEL_CHOICES.iter().position(|&m| m == settings.model);
+            let at = MODEL_CHOICES.iter().position(|&m| m == demo.model);
             let next_at = at.map_or(0, |i| (i + 1) % MODEL_CHOICES.len());
-            next.model = MODEL_CHOICES[next_at].into();
+            next_demo.model = MODEL_CHOICES[next_at].into();
         }
-        PanelRow::Spikes => next.spikes = !settings.spikes,
+        PanelRow::Spikes => next_demo.spikes = !demo.spikes,
         PanelRow::Observation => {
-            next.observation = match settings.observation {
+            next_demo.observation = match demo.observation {
                 ObservationSource::Rasterizer if camera => ObservationSource::Camera,
                 _ => ObservationSource::Rasterizer,
             };
@@ -174,7 +179,8 @@ pub fn step(row: PanelRow, settings: &ControlSettings, camera: bool) -> ControlS
 }
 
 /// The text of a row.
-pub fn row_text(row: PanelRow, settings: &ControlSettings, state: &PanelState) -> String {
+pub fn row_text(row: PanelRow, settings: &Settings, state: &PanelState) -> String {
+    let (settings, demo) = (&settings.control, &settings.demo);
     let policy = match settings.policy {
         UpdatePolicy::ApplyAtZeroInput => "at zero input",
         UpdatePolicy::TrackPermutation => "at once, follow each DoF",
@@ -194,9 +200,9 @@ pub fn row_text(row: PanelRow, settings: &ControlSettings, state: &PanelState) -
         PanelRow::SignRule => format!("Sign rule: {sign}"),
         PanelRow::AutoSwitch => format!("Idle switch: {}", on(settings.auto_switch)),
         PanelRow::IdleTime => format!("Idle time: {} s", settings.idle_switch_s),
-        PanelRow::Model => format!("Model: {}", settings.model),
-        PanelRow::Spikes => format!("Spikes: {}", on(settings.spikes)),
-        PanelRow::Observation => format!("Observation: {}", settings.observation.name()),
+        PanelRow::Model => format!("Model: {}", demo.model),
+        PanelRow::Spikes => format!("Spikes: {}", on(demo.spikes)),
+        PanelRow::Observation => format!("Observation: {}", demo.observation.name()),
         PanelRow::Save if state.status.is_empty() => {
             format!("Save to {}", state.save_to.display())
         }
@@ -245,6 +251,23 @@ fn spawn_panel(mut commands: Commands) {
         });
 }
 
+/// The settings in force: the control plugin's and the demo's.
+#[derive(SystemParam)]
+pub struct CurrentSettings<'w> {
+    control: Res<'w, ControlSettings>,
+    demo: Res<'w, DemoSettings>,
+}
+
+impl CurrentSettings<'_> {
+    /// Both parts, as the settings file holds them.
+    fn get(&self) -> Settings {
+        Settings {
+            control: self.control.clone(),
+            demo: self.demo.clone(),
+        }
+    }
+}
+
 /// The grippers and their scenes, whose option and spikes the panel shows and sets.
 #[derive(SystemParam)]
 pub struct InUse<'w, 's> {
@@ -262,11 +285,11 @@ pub struct InUse<'w, 's> {
 
 impl InUse<'_, '_> {
     /// The settings with the option and spikes in use (the first gripper's).
-    fn shown(&self, settings: &ControlSettings) -> ControlSettings {
-        let mut shown = settings.clone();
+    fn shown(&self, settings: Settings) -> Settings {
+        let mut shown = settings;
         if let Some((controller, _, in_scene)) = self.grippers.iter().next() {
-            shown.option = controller.option();
-            shown.spikes = self.scenes.get(in_scene.0).is_ok_and(|s| s.0);
+            shown.control.option = controller.option();
+            shown.demo.spikes = self.scenes.get(in_scene.0).is_ok_and(|s| s.0);
         }
         shown
     }
@@ -274,7 +297,7 @@ impl InUse<'_, '_> {
 
 fn press_rows(
     rows: Query<(&Interaction, &PanelRow), Changed<Interaction>>,
-    settings: Res<ControlSettings>,
+    settings: CurrentSettings,
     camera: Option<Res<adof_vision::ObservationLayer>>,
     in_use: InUse,
     mut state: ResMut<PanelState>,
@@ -291,7 +314,7 @@ fn press_rows(
                 saves.write(SaveSettings);
             }
             _ => {
-                let shown = in_use.shown(&settings);
+                let shown = in_use.shown(settings.get());
                 edits.write(SettingsEdit(step(*row, &shown, camera.is_some())));
             }
         }
@@ -305,13 +328,13 @@ fn toggle_with_key(keys: Res<ButtonInput<KeyCode>>, mut state: ResMut<PanelState
 }
 
 fn show_rows(
-    settings: Res<ControlSettings>,
+    settings: CurrentSettings,
     state: Res<PanelState>,
     in_use: InUse,
     mut rows: Query<(&PanelRow, &Children, &mut Node)>,
     mut texts: Query<&mut Text>,
 ) {
-    let shown = in_use.shown(&settings);
+    let shown = in_use.shown(settings.get());
     for (row, children, mut node) in &mut rows {
         let display = if state.open || *row == PanelRow::Header {
             Display::Flex
@@ -334,7 +357,8 @@ fn show_rows(
 /// model to the model sources, the observation source, the rest to the control plugin.
 pub fn apply_edits(
     mut edits: MessageReader<SettingsEdit>,
-    mut settings: ResMut<ControlSettings>,
+    mut control: ResMut<ControlSettings>,
+    mut demo: ResMut<DemoSettings>,
     observation: Option<ResMut<ObservationSettings>>,
     models: Option<Res<SceneModels>>,
     mut in_use: InUse,
@@ -343,19 +367,26 @@ pub fn apply_edits(
     let Some(SettingsEdit(edited)) = edits.read().last().cloned() else {
         return;
     };
-    let shown = in_use.shown(&settings);
+    let shown = in_use.shown(Settings {
+        control: control.clone(),
+        demo: demo.clone(),
+    });
     let InUse { grippers, scenes } = &mut in_use;
+    let Settings {
+        control: edited_control,
+        demo: edited,
+    } = edited;
     for (_, mut input, in_scene) in grippers.iter_mut() {
-        if edited.option != shown.option {
-            input.select_option = Some(edited.option);
+        if edited_control.option != shown.control.option {
+            input.select_option = Some(edited_control.option);
         }
-        if edited.spikes != shown.spikes
+        if edited.spikes != shown.demo.spikes
             && let Ok(mut spikes) = scenes.get_mut(in_scene.0)
         {
             spikes.0 = edited.spikes;
         }
     }
-    if edited.model != settings.model && models.is_some() {
+    if edited.model != demo.model && models.is_some() {
         commands.trigger(LoadSceneModels(SceneModelLocations::from_setting(
             &edited.model,
             &crate::models::catalog(),
@@ -366,18 +397,19 @@ pub fn apply_edits(
     {
         observation.source = edited.observation;
     }
-    *settings = edited;
+    *control = edited_control;
+    *demo = edited;
 }
 
 fn save_settings(
     mut saves: MessageReader<SaveSettings>,
-    settings: Res<ControlSettings>,
+    settings: CurrentSettings,
     mut state: ResMut<PanelState>,
 ) {
     if saves.read().count() == 0 {
         return;
     }
-    state.status = match settings.save(&state.save_to) {
+    state.status = match settings.get().save(&state.save_to) {
         Ok(()) => "saved".into(),
         Err(error) => format!("failed: {error}"),
     };

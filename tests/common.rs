@@ -64,6 +64,13 @@ pub fn scenes(app: &mut App) -> Vec<(Entity, SceneEntities)> {
     scenes
 }
 
+/// Turns the spikes of `gripper`'s scene on or off, as the demo's P key does.
+pub fn toggle_spikes(app: &mut App, gripper: Entity) {
+    let scene = app.world().get::<adof_sim::InScene>(gripper).unwrap().0;
+    let mut spikes = app.world_mut().get_mut::<adof_sim::Spikes>(scene).unwrap();
+    spikes.0 = !spikes.0;
+}
+
 /// The only (first) scene.
 pub fn first_scene(app: &mut App) -> (Entity, SceneEntities) {
     scenes(app)[0]
@@ -230,5 +237,8 @@ pub fn adof_data(app: &App) -> Vec<Watched> {
         component::<adof_control::ControlSettings>(app),
         component::<adof_infer::InferenceQueue>(app),
         component::<adof_sim::ObservationSettings>(app),
+        component::<adof::demo_actions::DemoRequests>(app),
+        component::<adof::settings::DemoSettings>(app),
+        component::<adof_record::HostSettings>(app),
     ]
 }

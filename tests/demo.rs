@@ -167,6 +167,7 @@ fn arrows_follow_the_dof() {
 #[test]
 fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
     use adof::panel::{PanelState, SaveSettings, SettingsEdit};
+    use adof::settings::Settings;
     use adof_control::{ControlOption, ControlSettings};
     let _turn = crate::common::async_pool_turn();
     let folder = crate::common::scratch_dir("panel");
@@ -176,11 +177,17 @@ fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
         settings: Some(file.clone()),
         ..default()
     });
-    let mut edited = app.world().resource::<ControlSettings>().clone();
-    edited.option = ControlOption::AdaptiveStick;
-    edited.adaptive_dofs = 1;
-    edited.model = "mlp".into();
-    edited.spikes = true;
+    let mut edited = Settings {
+        control: app.world().resource::<ControlSettings>().clone(),
+        demo: app
+            .world()
+            .resource::<adof::settings::DemoSettings>()
+            .clone(),
+    };
+    edited.control.option = ControlOption::AdaptiveStick;
+    edited.control.adaptive_dofs = 1;
+    edited.demo.model = "mlp".into();
+    edited.demo.spikes = true;
     app.world_mut().write_message(SettingsEdit(edited.clone()));
     run_until(&mut app, |world| {
         let (controller, input_dofs, source) = the_gripper(world);
@@ -194,7 +201,7 @@ fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
     app.world_mut().write_message(SaveSettings);
     app.update();
     assert_eq!(app.world().resource::<PanelState>().status, "saved");
-    let (saved, errors) = ControlSettings::load(&file);
+    let (saved, errors) = Settings::load(&file);
     assert!(errors.is_empty(), "{errors:?}");
     assert_eq!(saved, edited);
 }
@@ -202,8 +209,7 @@ fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
 #[test]
 fn panel_rows_step_through_every_value_and_come_back() {
     use adof::panel::{PanelRow, step};
-    use adof_control::ControlSettings;
-    let start = ControlSettings::default();
+    let start = adof::settings::Settings::default();
     for (row, cycle) in [
         (PanelRow::Option, 5),
         (PanelRow::AdaptiveDofs, 2),
@@ -222,16 +228,16 @@ fn panel_rows_step_through_every_value_and_come_back() {
     }
     // Without a camera the observation stays with the rasterizer.
     let stepped = step(PanelRow::Observation, &start, false);
-    assert_eq!(stepped.observation, start.observation);
+    assert_eq!(stepped.demo.observation, start.demo.observation);
     // Idle times run through the list and wrap around.
     let mut idle = start.clone();
     let mut seen = Vec::new();
     for _ in 0..adof::panel::IDLE_TIMES_S.len() {
         idle = step(PanelRow::IdleTime, &idle, true);
-        seen.push(idle.idle_switch_s);
+        seen.push(idle.control.idle_switch_s);
     }
     assert_eq!(seen.len(), adof::panel::IDLE_TIMES_S.len());
-    assert!(seen.contains(&start.idle_switch_s));
+    assert!(seen.contains(&start.control.idle_switch_s));
 }
 
 #[test]
@@ -277,6 +283,17 @@ fn f3_starts_and_stops_recording_and_the_status_line_says_so() {
     for file in recorder.saved() {
         assert!(file.starts_with(&dir) && file.is_file(), "{file:?}");
     }
+    // The session line keeps the control's settings and the demo's own beside them.
+    let log = recorder
+        .saved()
+        .iter()
+        .find(|f| f.extension().is_some_and(|e| e == "jsonl"));
+    let session = adof_record::read_log(log.unwrap()).unwrap();
+    let settings = &session.session.settings;
+    assert_eq!(settings["option"], "cardinal_pairs", "{settings}");
+    assert_eq!(settings["model"], "cnn", "{settings}");
+    assert_eq!(settings["keys"]["restart"][0], "KeyR", "{settings}");
+    assert_eq!(settings["keys"]["dof1_plus"][0], "KeyW", "{settings}");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Real-device paths through leafwing-input-manager, headless: pressed keys and injected
 //! gamepad axes reach `DeviceInput` and the gripper command.
 
+use adof::demo_actions::{DemoActionsPlugin, DemoRequests};
 use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
 use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
 use bevy::input::InputPlugin;
@@ -10,21 +11,33 @@ use leafwing_input_manager::prelude::*;
 
 use crate::common::*;
 
-fn device_app(option: ControlOption) -> (App, SceneEntities) {
+/// The scene and the control plugin on real devices, with the demo's own keys when
+/// `demo_keys`.
+fn devices_app(option: ControlOption, demo_keys: bool) -> (App, SceneEntities) {
     let settings = ControlSettings {
         option,
         ..default()
     };
-    let mut app = app((
-        InputPlugin,
-        SimPlugin::original_rate(),
-        ControlPlugin {
-            settings,
-            devices: true,
-        },
-    ));
+    let control = ControlPlugin {
+        settings,
+        devices: true,
+    };
+    let mut app = if demo_keys {
+        app((
+            InputPlugin,
+            SimPlugin::original_rate(),
+            control,
+            DemoActionsPlugin { devices: true },
+        ))
+    } else {
+        app((InputPlugin, SimPlugin::original_rate(), control))
+    };
     let (_, parts) = first_scene(&mut app);
     (app, parts)
+}
+
+fn device_app(option: ControlOption) -> (App, SceneEntities) {
+    devices_app(option, true)
 }
 
 fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
@@ -87,6 +100,52 @@ fn continuous_options_also_work_on_the_keyboard() {
     step(&mut app, 2);
     // Option 5 with the cardinal source: DoF 1 is forward.
     assert_eq!(command_of(&app, &parts), [1.0, 0.0, 0.0, 0.0]);
+}
+
+/// The demo's keys (P spikes, R new run, the digits) are the demo's: with them the scene
+/// and option follow, with the control plugin alone the same keys do nothing.
+#[test]
+fn the_demos_keys_work_through_its_own_plugin_and_not_the_controls() {
+    for demo_keys in [true, false] {
+        let (mut app, parts) = devices_app(ControlOption::CardinalButtons, demo_keys);
+        let scene = app
+            .world()
+            .get::<adof_sim::InScene>(parts.gripper)
+            .unwrap()
+            .0;
+        let seed = app.world().get::<adof_sim::SimScene>(scene).unwrap().seed;
+        for key in [KeyCode::KeyP, KeyCode::KeyR, KeyCode::Digit4] {
+            key.press(app.world_mut());
+        }
+        step(&mut app, 2);
+        let (_, parts) = first_scene(&mut app);
+        let world = app.world();
+        let spikes = world.get::<adof_sim::Spikes>(scene).unwrap().0;
+        let new_seed = world.get::<adof_sim::SimScene>(scene).unwrap().seed;
+        let controller = world
+            .get::<adof_control::Controller>(parts.gripper)
+            .unwrap();
+        let expected_option = if demo_keys {
+            ControlOption::AdaptiveButtons
+        } else {
+            ControlOption::CardinalButtons
+        };
+        assert_eq!(spikes, demo_keys, "P with demo keys {demo_keys}");
+        assert_eq!(
+            new_seed == seed + 1,
+            demo_keys,
+            "R with demo keys {demo_keys}"
+        );
+        assert_eq!(controller.option(), expected_option);
+        if demo_keys {
+            let requests = world.get::<DemoRequests>(parts.gripper).unwrap();
+            assert_eq!(
+                *requests,
+                DemoRequests::default(),
+                "each request counts once"
+            );
+        }
+    }
 }
 
 fn connect_gamepad(app: &mut App) {

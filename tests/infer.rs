@@ -160,10 +160,7 @@ fn shipped_models_drive_option_4_and_follow_the_spikes() {
         "a still scene keeps its image"
     );
     let before = adaptive_set(&app, &parts);
-    app.world_mut()
-        .get_mut::<DeviceInput>(parts.gripper)
-        .unwrap()
-        .toggle_spikes = true;
+    toggle_spikes(&mut app, parts.gripper);
     step_until(&mut app, &parts, |app| {
         source_name(app, &parts) == "model spikes-cnn"
             && !same_dofs(&adaptive_set(app, &parts), &before)
@@ -370,10 +367,7 @@ fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
         notices[0].contains(&missing.display().to_string()),
         "{notices:?}"
     );
-    app.world_mut()
-        .get_mut::<DeviceInput>(parts.gripper)
-        .unwrap()
-        .toggle_spikes = true;
+    toggle_spikes(&mut app, parts.gripper);
     let notices = fallback_notices(&mut app, &parts);
     assert!(notices[0].contains("model.json"), "{notices:?}");
 }

@@ -24,6 +24,7 @@ mod recording;
 mod reference_data;
 mod replay;
 mod scene;
+mod settings;
 mod shipped_models;
 mod study;
 mod tables;

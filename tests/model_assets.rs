@@ -4,9 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use adof_control::{
-    ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceNotice, DofSourceSlot,
-};
+use adof_control::{ControlOption, ControlPlugin, ControlSettings, DofSourceNotice, DofSourceSlot};
 use adof_infer::{
     GripperModelAssets, InferPlugin, InferenceMode, ModelAsset, ModelAssetPlugin, ModelCatalog,
     SceneModelLocations,
@@ -114,10 +112,7 @@ fn model_folders_load_as_assets_and_one_without_weights_falls_back_naming_the_fi
     );
 
     // The scene with spikes takes the broken one: cardinal DoFs, and a notice naming it.
-    app.world_mut()
-        .get_mut::<DeviceInput>(parts.gripper)
-        .unwrap()
-        .toggle_spikes = true;
+    toggle_spikes(&mut app, parts.gripper);
     let notices: Vec<String> = step_collecting::<DofSourceNotice>(&mut app, 3)
         .into_iter()
         .map(|notice| notice.message)

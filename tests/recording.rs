@@ -5,7 +5,8 @@
 use std::path::Path;
 use std::time::Duration;
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
+use adof::demo_actions::{DemoActionsPlugin, DemoRequests};
+use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::reference_data::read_file;
 use adof_eval::{SimulatedUser, SimulatedUserPlugin, UserProfile};
 use adof_record::log::{EventKind, LogLine};
@@ -31,6 +32,7 @@ fn recording_app(folder: &Path, seed: u64) -> App {
             ..SimPlugin::original_rate()
         },
         ControlPlugin::headless(settings),
+        DemoActionsPlugin { devices: false },
         SimulatedUserPlugin,
         RecordPlugin {
             folder: folder.to_path_buf(),
@@ -68,8 +70,8 @@ fn record_two_runs(app: &mut App, before: usize, steps: usize) {
     step(app, before);
     let gripper = start(app, "two-runs", 1);
     step(app, steps - 1);
-    let mut input = app.world_mut().get_mut::<DeviceInput>(gripper).unwrap();
-    input.restart = true;
+    let mut requests = app.world_mut().get_mut::<DemoRequests>(gripper).unwrap();
+    requests.restart = true;
     step(app, steps);
     request(app, RecordingRequest::Stop);
     step(app, 1);

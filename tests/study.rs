@@ -251,8 +251,8 @@ fn a_study_killed_mid_run_leaves_valid_files_up_to_the_last_row() {
 
 #[test]
 fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
+    use adof::settings::Settings;
     use adof::study::protocol::StudyProtocol;
-    use adof_control::ControlSettings;
     let dir = scratch_dir("study-settings");
     let path = dir.join("adof.toml");
     std::fs::write(
@@ -260,12 +260,13 @@ fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
         "option = \"adaptive_buttons\"\n\n[study]\nruns = 4\nruns_per_block = 2\n",
     )
     .unwrap();
-    let (mut settings, errors) = ControlSettings::load(&path);
+    let (mut settings, errors) = Settings::load(&path);
     assert!(errors.is_empty(), "{errors:?}");
-    assert_eq!(settings.option.number(), 4);
-    settings.idle_switch_s = 7.5;
+    assert_eq!(settings.control.option.number(), 4);
+    settings.control.idle_switch_s = 7.5;
+    settings.demo.model = "mlp".into();
     settings.save(&path).unwrap();
-    let (saved, errors) = ControlSettings::load(&path);
+    let (saved, errors) = Settings::load(&path);
     assert!(errors.is_empty(), "{errors:?}");
     assert_eq!(saved, settings);
     let protocol = StudyProtocol::load(&path).unwrap();

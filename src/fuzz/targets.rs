@@ -4,10 +4,11 @@
 
 use std::path::Path;
 
-use adof_control::{ControlSettings, StoredDofSet};
+use adof_control::StoredDofSet;
 use adof_core::reference_data::{COLUMNS, Sequence, parse as parse_reference};
 use adof_eval::EpisodeResult;
 
+use crate::settings::Settings;
 use crate::study::protocol::StudyProtocol;
 use crate::study::results::{RUN_COLUMNS, RunResult, parse_runs};
 
@@ -69,7 +70,7 @@ impl FuzzTarget {
             ],
             Self::Log => vec![SAMPLE_LOG.as_bytes().to_vec()],
             Self::Settings => vec![
-                ControlSettings::default().to_toml().into_bytes(),
+                Settings::default().to_toml().into_bytes(),
                 b"[gamepad]\ndead_zone = 0.2\n\n[study]\nmethods = [2, 4]\nruns = 4\n".to_vec(),
             ],
             Self::ModelCard | Self::ModelSpec => Vec::new(),
@@ -158,8 +159,8 @@ impl FuzzTarget {
             }
             Self::Settings => {
                 let _ = StudyProtocol::parse(path, &text);
-                let (settings, first_errors) = ControlSettings::parse(path, &text);
-                let (again, errors) = ControlSettings::parse(path, &settings.to_toml());
+                let (settings, first_errors) = Settings::parse(path, &text);
+                let (again, errors) = Settings::parse(path, &settings.to_toml());
                 if !errors.is_empty() {
                     return Err(BrokenContract(format!(
                         "written back, it has errors: {errors:?}"

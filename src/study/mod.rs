@@ -15,7 +15,7 @@ pub mod simulated;
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings};
+use adof_control::{ControlOption, ControlPlugin};
 use adof_eval::{SimulatedUserPlugin, UserProfile};
 use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
 use adof_record::RecordPlugin;
@@ -23,6 +23,7 @@ use adof_sim::headless::headless_app;
 use adof_sim::{ObservationSettings, SimPlugin};
 use bevy::prelude::*;
 
+use crate::settings::Settings;
 use crate::study::plugin::{Study, StudyPlugin, StudyStage};
 use crate::study::protocol::{StudyProtocol, seed_of};
 use crate::study::results::ParticipantRecord;
@@ -95,7 +96,7 @@ fn participant_folder(out: &Path, id: &str) -> AppResult<PathBuf> {
 }
 
 /// The study resource for `options`, with its protocol and settings.
-fn prepare(options: &StudyOptions) -> AppResult<(Study, ControlSettings, Vec<String>)> {
+fn prepare(options: &StudyOptions) -> AppResult<(Study, Settings, Vec<String>)> {
     check_participant(&options.participant)?;
     let simulated = match &options.simulated {
         Some(name) => Some(
@@ -106,7 +107,7 @@ fn prepare(options: &StudyOptions) -> AppResult<(Study, ControlSettings, Vec<Str
     };
     let (settings, protocol, notices) = match options.settings_path() {
         Some(path) => {
-            let (settings, errors) = ControlSettings::load(&path);
+            let (settings, errors) = Settings::load(&path);
             let protocol = StudyProtocol::load(&path)?;
             (
                 settings,
@@ -114,11 +115,7 @@ fn prepare(options: &StudyOptions) -> AppResult<(Study, ControlSettings, Vec<Str
                 errors.iter().map(ToString::to_string).collect(),
             )
         }
-        None => (
-            ControlSettings::default(),
-            StudyProtocol::default(),
-            Vec::new(),
-        ),
+        None => (Settings::default(), StudyProtocol::default(), Vec::new()),
     };
     let seed = options
         .seed
@@ -136,10 +133,8 @@ fn prepare(options: &StudyOptions) -> AppResult<(Study, ControlSettings, Vec<Str
         finished: false,
         ratings: Vec::new(),
     };
-    let settings = ControlSettings {
-        option: ControlOption::from_number(plan[0].option).unwrap_or_default(),
-        ..settings
-    };
+    let mut settings = settings;
+    settings.control.option = ControlOption::from_number(plan[0].option).unwrap_or_default();
     Ok((
         Study::new(record, plan, simulated, folder),
         settings,
@@ -194,7 +189,7 @@ pub fn headless_study_app(options: &StudyOptions) -> AppResult<App> {
 }
 
 /// Runs the study in a headless app with the simulated participant until it is done.
-pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
+pub fn run_headless(study: Study, settings: Settings) -> Study {
     let mut app = study_app(study, settings);
     while app.world().resource::<Study>().stage != StudyStage::Done {
         app.update();
@@ -206,12 +201,13 @@ pub fn run_headless(study: Study, settings: ControlSettings) -> Study {
 
 /// The headless app of `study`: scene, control, simulated participant, models inline,
 /// recorder and the study's own systems.
-fn study_app(study: Study, settings: ControlSettings) -> App {
-    let models = SceneModelLocations::from_setting(&settings.model, &crate::models::catalog());
+fn study_app(study: Study, settings: Settings) -> App {
+    let models = SceneModelLocations::from_setting(&settings.demo.model, &crate::models::catalog());
+    let recorded = settings.demo.recorded();
     let folder = study.folder.join(RECORDINGS_FOLDER);
     let plugins = (
         SimPlugin::original_rate(),
-        ControlPlugin::headless(settings),
+        ControlPlugin::headless(settings.control),
         SimulatedUserPlugin,
         InferPlugin {
             models,
@@ -229,15 +225,15 @@ fn study_app(study: Study, settings: ControlSettings) -> App {
         SimulatedParticipantPlugin,
     );
     let mut app = headless_app(plugins, 1);
-    app.insert_resource(study);
+    app.insert_resource(study).insert_resource(recorded);
     app
 }
 
 #[cfg(feature = "window")]
-fn run_windowed(study: Study, settings: ControlSettings, options: &StudyOptions) -> AppResult<()> {
+fn run_windowed(study: Study, settings: Settings, options: &StudyOptions) -> AppResult<()> {
     let folder = study.folder.join(RECORDINGS_FOLDER);
     let demo = crate::demo::DemoOptions {
-        option: Some(settings.option.number()),
+        option: Some(settings.control.option.number()),
         settings: options.settings_path(),
         capture: options.capture.clone(),
         ..default()
@@ -268,7 +264,7 @@ fn run_windowed(study: Study, settings: ControlSettings, options: &StudyOptions)
 }
 
 #[cfg(not(feature = "window"))]
-fn run_windowed(_: Study, _: ControlSettings, _: &StudyOptions) -> AppResult<()> {
+fn run_windowed(_: Study, _: Settings, _: &StudyOptions) -> AppResult<()> {
     Err(AppError::Unavailable(
         "built without the `window` feature: run a simulated participant with --headless".into(),
     ))

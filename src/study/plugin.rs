@@ -7,10 +7,11 @@ use std::path::PathBuf;
 use adof_control::{ControlOption, ControlSettings, ControlSystems, DeviceInput, DofControl};
 use adof_eval::{SimulatedUser, SimulatedUserSystems, UserProfile};
 use adof_record::sink::LineFile;
-use adof_record::{RecordSystems, Recorder};
+use adof_record::{HostSettings, RecordSystems, Recorder};
 use adof_sim::{Gripper, InScene, SceneClock, SimSystems, StepRate, TaskProgress, respawn_scene};
 use bevy::prelude::*;
 
+use crate::demo_actions::DemoRequests;
 use crate::study::protocol::{PlannedRun, StudyProtocol};
 use crate::study::results::{
     ParticipantRecord, RUN_COLUMNS, RUNS_FILE, Rating, RunResult, write_participant,
@@ -215,6 +216,7 @@ impl Plugin for StudyPlugin {
 #[derive(bevy::ecs::system::SystemParam)]
 struct RunWorld<'w, 's> {
     settings: ResMut<'w, ControlSettings>,
+    host: Res<'w, HostSettings>,
     fixed: Res<'w, Time<Fixed>>,
     step_rate: Res<'w, StepRate>,
     time: ResMut<'w, Time<Virtual>>,
@@ -259,7 +261,7 @@ fn advance(
                     "run{:02}-option{}-{scene_name}",
                     planned.run, planned.option
                 );
-                recorder.start(Some(name), &world.settings, world.step_rate.0);
+                recorder.start(Some(name), &world.settings, &world.host, world.step_rate.0);
             }
             world.time.unpause();
             study.stage = StudyStage::Running { index };
@@ -296,13 +298,15 @@ fn advance(
 }
 
 /// While the study runs, the participant cannot restart, change the option or the spikes.
-fn hold_requests(mut inputs: Query<&mut DeviceInput>) {
-    for mut input in &mut inputs {
-        let asks = input.restart || input.select_option.is_some() || input.toggle_spikes;
-        if asks {
-            input.restart = false;
+fn hold_requests(mut inputs: Query<(&mut DeviceInput, Option<&mut DemoRequests>)>) {
+    for (mut input, requests) in &mut inputs {
+        if input.select_option.is_some() {
             input.select_option = None;
-            input.toggle_spikes = false;
+        }
+        if let Some(mut requests) = requests
+            && *requests != DemoRequests::default()
+        {
+            *requests = DemoRequests::default();
         }
     }
 }

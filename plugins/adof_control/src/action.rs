@@ -1,11 +1,12 @@
-//! [`ControlAction`]: everything a person can do with keyboard or gamepad, as
-//! leafwing-input-manager actions (bound in the settings, read into `DeviceInput`).
+//! [`ControlAction`]: what a person does with keyboard or gamepad to drive the gripper, as
+//! leafwing-input-manager actions (bound in the settings, read into `DeviceInput`). An
+//! application's own keys (restart, HUD, ...) are its own action set.
 
 use bevy::prelude::*;
 use leafwing_input_manager::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// Everything a user can do with keyboard or gamepad.
+/// What a user does with keyboard or gamepad to drive the gripper.
 #[derive(
     Actionlike,
     Debug,
@@ -50,22 +51,6 @@ pub enum ControlAction {
     NextDofs,
     /// Back to the first DoFs (Q).
     FirstDofs,
-    /// Start a new run (R).
-    Restart,
-    /// Show or hide the HUD (H).
-    ToggleHud,
-    /// Spikes on or off (P).
-    ToggleSpikes,
-    /// Select control option 1.
-    Option1,
-    /// Select control option 2.
-    Option2,
-    /// Select control option 3.
-    Option3,
-    /// Select control option 4.
-    Option4,
-    /// Select control option 5.
-    Option5,
     /// Gamepad left stick: forward (y) and sideways (x); the adaptive stick.
     #[actionlike(DualAxis)]
     Stick,

@@ -1,12 +1,12 @@
 //! [`Controller`]: the 2D gripper's binding to the robot-agnostic DoF control
 //! (`adof_dof_control`). It keeps the option and the latest adaptive set, builds the
 //! gripper's [`DofControl`] for the option, turns the device input into the option's
-//! [`DofInput`] and applies the user's requests (option, restart, spikes); the generic
-//! plugin writes v = D u into `GripperCommand`.
+//! [`DofInput`] and applies an option the user selects; the generic plugin writes
+//! v = D u into `GripperCommand`.
 
 use adof_core::{CompleteDofSet, cardinal};
 use adof_dof_control::{DofControl, DofInput};
-use adof_sim::{GripperObservation, GripperState, InScene, Layout, ResetScene, SimScene, Spikes};
+use adof_sim::{GripperObservation, GripperState};
 use bevy::prelude::*;
 
 use crate::device::DeviceInput;
@@ -222,29 +222,13 @@ fn poll_each(
     }
 }
 
+/// Applies an option the user selected (the request is taken: it counts once).
 pub(crate) fn handle_requests(
     settings: Res<ControlSettings>,
-    mut grippers: Query<(&mut DeviceInput, &mut Controller, &mut DofControl, &InScene)>,
-    mut scenes: Query<(&mut SimScene, &mut Spikes)>,
-    mut commands: Commands,
+    mut grippers: Query<(&mut DeviceInput, &mut Controller, &mut DofControl)>,
 ) {
-    for (mut input, mut controller, mut control, in_scene) in &mut grippers {
+    for (mut input, mut controller, mut control) in &mut grippers {
         if let Some(option) = input.select_option.take() {
-            controller.set_option(option, &settings, &mut control);
-        }
-        let Ok((mut scene, mut spikes)) = scenes.get_mut(in_scene.0) else {
-            continue;
-        };
-        if std::mem::take(&mut input.toggle_spikes) {
-            spikes.0 = !spikes.0;
-        }
-        if std::mem::take(&mut input.restart) {
-            scene.seed = scene.seed.wrapping_add(1);
-            commands.trigger(ResetScene {
-                entity: in_scene.0,
-                layout: Layout::random(scene.seed),
-            });
-            let option = controller.option;
             controller.set_option(option, &settings, &mut control);
         }
     }

@@ -27,11 +27,7 @@ pub struct DeviceInput {
     pub next_dofs: bool,
     /// Return to the first DoFs.
     pub first_dofs: bool,
-    /// Start a new run.
-    pub restart: bool,
-    /// Toggle the spikes.
-    pub toggle_spikes: bool,
-    /// Select this control option.
+    /// Select this control option (an application's option keys or panel write it).
     pub select_option: Option<ControlOption>,
 }
 
@@ -79,16 +75,6 @@ pub(crate) fn read_devices(
         .map(|v| shape_axis(v, dead_zone, snap));
         input.next_dofs |= actions.just_pressed(&NextDofs);
         input.first_dofs |= actions.just_pressed(&FirstDofs);
-        input.restart |= actions.just_pressed(&Restart);
-        input.toggle_spikes |= actions.just_pressed(&ToggleSpikes);
-        for (action, option) in [Option1, Option2, Option3, Option4, Option5]
-            .into_iter()
-            .zip(ControlOption::ALL)
-        {
-            if actions.just_pressed(&action) {
-                input.select_option = Some(option);
-            }
-        }
     }
 }
 

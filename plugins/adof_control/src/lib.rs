@@ -14,6 +14,7 @@ mod device;
 mod group;
 mod option;
 mod settings;
+pub mod settings_file;
 mod source;
 
 use adof_dof_control::DofControlPlugin;
@@ -27,9 +28,8 @@ pub use controller::Controller;
 pub use device::{DeviceInput, shape_axis};
 pub use group::ControlledScenePlugins;
 pub use option::ControlOption;
-pub use settings::{
-    APP_SECTIONS, ControlSettings, GamepadSettings, SettingsError, settings_line, toml_error_line,
-};
+pub use settings::{ControlSettings, GamepadSettings, bindings_map, one_each};
+pub use settings_file::{SettingsError, SettingsReader, settings_line, toml_error_line};
 pub use source::{
     CardinalSource, DofSetFileError, DofSetProblem, DofSource, DofSourceNotice, DofSourceSlot,
     GripperDofSource, SourceInput, StaticSource, StoredDofSet, label_covariance,
@@ -55,6 +55,10 @@ pub enum ControlSystems {
     /// `Last`: and once at the end of the frame, so a result that finished during the
     /// frame reaches the controller (and the arrows) in the same frame.
     LateSources,
+    /// `FixedUpdate`, inside [`ControlSystems::Sources`] after the second poll: an option
+    /// the user selected ([`DeviceInput::select_option`]) applies. An application's own
+    /// requests that reset a controller (a new run) go after it.
+    Requests,
     /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`): the option's
     /// input, then `adof_dof_control`'s [`DofControlSystems`].
     Decide,
@@ -113,6 +117,9 @@ impl Plugin for ControlPlugin {
                 FixedUpdate,
                 (
                     ControlSystems::SourceWork.in_set(ControlSystems::Sources),
+                    ControlSystems::Requests
+                        .in_set(ControlSystems::Sources)
+                        .after(ControlSystems::SourceWork),
                     (DofControlSystems::Input, DofControlSystems::Decide)
                         .in_set(ControlSystems::Decide),
                 ),
@@ -124,13 +131,11 @@ impl Plugin for ControlPlugin {
                         .chain()
                         .in_set(ControlSystems::Sources)
                         .before(ControlSystems::SourceWork),
-                    (
-                        controller::collect_from_sources,
-                        controller::handle_requests,
-                    )
-                        .chain()
+                    controller::collect_from_sources
                         .in_set(ControlSystems::Sources)
-                        .after(ControlSystems::SourceWork),
+                        .after(ControlSystems::SourceWork)
+                        .before(ControlSystems::Requests),
+                    controller::handle_requests.in_set(ControlSystems::Requests),
                     controller::write_dof_inputs.in_set(DofControlSystems::Input),
                 ),
             );

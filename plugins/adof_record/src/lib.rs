@@ -23,7 +23,7 @@ use adof_sim::SimSystems;
 use bevy::prelude::*;
 
 pub use log::{RecordedRun, RecordedSession, parse_log, read_log};
-pub use recorder::{Recorder, RecordingRequest, utc_stamp};
+pub use recorder::{HostSettings, Recorder, RecordingRequest, utc_stamp};
 pub use replay::{
     ReplayPlugin, ReplayReport, ReplaySystems, ReplayTolerance, layout_of, replay_headless,
 };
@@ -73,6 +73,7 @@ impl Plugin for RecordPlugin {
             self.retry_interval,
             self.restart_on_start,
         ))
+        .init_resource::<HostSettings>()
         .add_message::<RecordingRequest>()
         // A session starts (and its settings apply) before the frame's devices are read.
         .configure_sets(

@@ -11,6 +11,30 @@ use bevy::prelude::*;
 use crate::log::{EndLine, LOG_FORMAT, LOG_VERSION, LogLine, SessionLine};
 use crate::sink::{LineFile, free_name, recover_partials};
 
+/// The host application's own settings (the demo's model and observation, say) that a
+/// session line records beside the control settings; empty unless the host sets them.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct HostSettings(pub serde_json::Map<String, serde_json::Value>);
+
+/// The session line's settings: the control settings' keys, then the host's.
+fn session_settings(settings: &ControlSettings, host: &HostSettings) -> serde_json::Value {
+    let mut all = match serde_json::to_value(settings) {
+        Ok(serde_json::Value::Object(map)) => map,
+        _ => serde_json::Map::new(),
+    };
+    for (key, value) in &host.0 {
+        match (all.get_mut(key), value) {
+            (Some(serde_json::Value::Object(mine)), serde_json::Value::Object(theirs)) => {
+                mine.extend(theirs.clone());
+            }
+            _ => {
+                all.insert(key.clone(), value.clone());
+            }
+        }
+    }
+    serde_json::Value::Object(all)
+}
+
 /// Starts or stops the recording.
 #[derive(Message, Debug, Clone, PartialEq, Eq)]
 pub enum RecordingRequest {
@@ -132,7 +156,13 @@ impl Recorder {
     /// Opens a session now (a no-op while one is open). Its first run starts at the next
     /// reset of the scene; [`RecordingRequest::Start`] also restarts the run when the
     /// plugin is so set.
-    pub fn start(&mut self, name: Option<String>, settings: &ControlSettings, step_hz: f64) {
+    pub fn start(
+        &mut self,
+        name: Option<String>,
+        settings: &ControlSettings,
+        host: &HostSettings,
+        step_hz: f64,
+    ) {
         if self.session.is_some() {
             return;
         }
@@ -186,7 +216,7 @@ impl Recorder {
             name: name.clone(),
             started_unix_s,
             step_hz,
-            settings: serde_json::to_value(settings).unwrap_or_default(),
+            settings: session_settings(settings, host),
         }));
         notes.insert(0, format!("recording {name}"));
         info!("{}", notes.join("; "));

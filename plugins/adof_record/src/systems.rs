@@ -13,7 +13,7 @@ use bevy::prelude::*;
 use crate::log::{
     EventKind, EventLine, InputRecord, LayoutRecord, LogLine, RunLine, StepLine, WorldPose,
 };
-use crate::recorder::{Recorder, RecordingRequest};
+use crate::recorder::{HostSettings, Recorder, RecordingRequest};
 
 fn world_pose(pose: Pose2) -> WorldPose {
     [pose.position.x, pose.position.y, pose.angle]
@@ -24,7 +24,7 @@ fn world_pose(pose: Pose2) -> WorldPose {
 pub(crate) fn handle_requests(
     mut requests: MessageReader<RecordingRequest>,
     mut recorder: ResMut<Recorder>,
-    mut settings: ResMut<ControlSettings>,
+    (mut settings, host): (ResMut<ControlSettings>, Res<HostSettings>),
     step_rate: Res<StepRate>,
     scenes: Query<(Entity, &SimScene, &Spikes)>,
     controllers: Query<&Controller>,
@@ -52,7 +52,7 @@ pub(crate) fn handle_requests(
                         spikes.0,
                     );
                 }
-                recorder.start(name, &settings, step_rate.0);
+                recorder.start(name, &settings, &host, step_rate.0);
             }
             Some(_) => {}
             None => recorder.stop(),

@@ -1,19 +1,18 @@
-//! The HUD (toggle with H): control option, offered DoF indices, the complete DoF set with
+//! The HUD (shown while [`HudVisible`]; the demo toggles it with H): control option, offered DoF indices, the complete DoF set with
 //! its weights, time to the next idle switch, FPS, the run's progress and notices; the
 //! keyboard help; and the result of a finished run.
 
 use std::fmt::Write;
 
-use adof_control::{ControlAction, Controller, DofControl, DofSourceSlot};
+use adof_control::{Controller, DofControl, DofSourceSlot};
 use adof_core::DofSelector;
 use adof_sim::{GripperObservation, InScene, SceneClock, Spikes, TaskProgress};
 use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
 use bevy::prelude::*;
-use leafwing_input_manager::prelude::ActionState;
 
 use crate::Notices;
 
-/// Whether the HUD is shown.
+/// Whether the HUD is shown (the host toggles it).
 #[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct HudVisible(pub bool);
 
@@ -31,10 +30,21 @@ pub struct Hud;
 #[derive(Component, Debug, Clone, Copy)]
 pub struct ResultBanner;
 
-const HELP: &str = "Option 1: arrows move, J/L turn, I/K close/open.   \
+/// The keyboard help at the bottom left; the default names the control's default keys,
+/// a host adds its own.
+#[derive(Resource, Debug, Clone, PartialEq, Eq)]
+pub struct HudHelp(pub String);
+
+impl Default for HudHelp {
+    fn default() -> Self {
+        Self(
+            "Option 1: arrows move, J/L turn, I/K close/open.   \
 Options 2 and 4: W/S first DoF, D/A second DoF.\n\
-E next DoFs, Q first DoFs.   Options 3 and 5: gamepad sticks and triggers (or the keys).\n\
-1-5 control option, P spikes, R new run, H HUD.";
+E next DoFs, Q first DoFs.   Options 3 and 5: gamepad sticks and triggers (or the keys)."
+                .into(),
+        )
+    }
+}
 
 /// A line of overlay text at an absolute place on the screen.
 fn overlay_text(name: &'static str, size: f32, color: Color, node: Node) -> impl Bundle {
@@ -53,7 +63,7 @@ fn overlay_text(name: &'static str, size: f32, color: Color, node: Node) -> impl
     )
 }
 
-pub(crate) fn spawn_hud(mut commands: Commands) {
+pub(crate) fn spawn_hud(help: Res<HudHelp>, mut commands: Commands) {
     let at = |top: Val, bottom: Val, left: Val| Node {
         top,
         bottom,
@@ -76,7 +86,7 @@ pub(crate) fn spawn_hud(mut commands: Commands) {
             Color::srgb(0.25, 0.25, 0.3),
             at(Val::Auto, Val::Px(6.0), Val::Px(8.0)),
         ))
-        .insert(Text::new(HELP));
+        .insert(Text::new(help.0.clone()));
     commands.spawn((
         ResultBanner,
         overlay_text(
@@ -88,17 +98,7 @@ pub(crate) fn spawn_hud(mut commands: Commands) {
     ));
 }
 
-pub(crate) fn toggle_hud(
-    actions: Query<&ActionState<ControlAction>>,
-    mut visible: ResMut<HudVisible>,
-    mut huds: Query<&mut Visibility, With<Hud>>,
-) {
-    if actions
-        .iter()
-        .any(|a| a.just_pressed(&ControlAction::ToggleHud))
-    {
-        visible.0 = !visible.0;
-    }
+pub(crate) fn show_hud(visible: Res<HudVisible>, mut huds: Query<&mut Visibility, With<Hud>>) {
     if visible.is_changed() {
         for mut visibility in &mut huds {
             *visibility = if visible.0 {

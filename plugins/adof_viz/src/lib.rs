@@ -12,7 +12,7 @@ mod thumbnail;
 use bevy::prelude::*;
 
 pub use arrows::{ARROW_STEPS, DOF_COLORS, dof_arrow_paths, grasp_arrows};
-pub use hud::{Hud, HudVisible};
+pub use hud::{Hud, HudHelp, HudVisible};
 pub use thumbnail::{ObservationThumbnail, THUMBNAIL_PX, observation_picture};
 
 /// Messages the user must see (a broken settings entry, a missing model and the fallback
@@ -39,6 +39,7 @@ impl Plugin for VizPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Notices>()
             .init_resource::<HudVisible>()
+            .init_resource::<HudHelp>()
             .insert_resource(ClearColor(Color::srgb(0.93, 0.93, 0.9)))
             .configure_sets(
                 Update,
@@ -61,11 +62,7 @@ impl Plugin for VizPlugin {
             .add_systems(Update, arrows::draw_dof_arrows.in_set(VizSystems::Gizmos))
             .add_systems(
                 Update,
-                (
-                    hud::toggle_hud,
-                    hud::update_hud,
-                    thumbnail::update_thumbnail,
-                )
+                (hud::show_hud, hud::update_hud, thumbnail::update_thumbnail)
                     .chain()
                     .in_set(VizSystems::Hud),
             );
