@@ -114,7 +114,8 @@ pub struct ModelListing {
     pub name: String,
     /// Where it is taken from: a folder, or `built-in NAME`.
     pub location: String,
-    /// The first 16 hex digits of the BLAKE3 hash of its files ([`crate::version`]).
+    /// The first 16 hex digits of the BLAKE3 hash of its files
+    /// ([`adof_learn::ModelLocation::content_hash`]).
     pub hash: String,
     /// Copies of that name it hides.
     pub hidden: Vec<String>,
@@ -126,7 +127,7 @@ pub fn model_listing() -> Vec<ModelListing> {
         .entries()
         .into_iter()
         .map(|entry| ModelListing {
-            hash: crate::version::model_hash(&entry.location),
+            hash: entry.location.content_hash(),
             name: entry.name,
             location: entry.location.to_string(),
             hidden: entry.hidden.iter().map(ModelLocation::to_string).collect(),
@@ -161,7 +162,7 @@ pub fn run_models(options: &ModelsOptions) -> AppResult<()> {
 pub fn export_model(name: &str, out: &Path) -> AppResult<()> {
     let location = catalog().resolve(name);
     adof_core::files::create_folder(out)?;
-    for file in crate::version::HASHED_FILES {
+    for file in adof_learn::inference::HASHED_FILES {
         if file == CARD_FILE && !location.has(file) {
             continue;
         }

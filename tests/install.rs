@@ -89,7 +89,7 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
 
     let out = empty.join("eval");
     let evaluated = short_eval(&empty, &["--out", "eval"]);
-    let cnn = adof::version::model_hash(&ModelLocation::Folder(shipped("square-cnn")));
+    let cnn = ModelLocation::Folder(shipped("square-cnn")).content_hash();
     assert!(
         evaluated.contains(&format!("model: built-in square-cnn (hash {cnn})")),
         "{evaluated}"
@@ -169,7 +169,7 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
         &empty,
         &["models", "--export", "square-mlp", "--out", "exported"],
     ));
-    for file in adof::version::HASHED_FILES {
+    for file in adof_learn::inference::HASHED_FILES {
         assert_eq!(
             std::fs::read(empty.join("exported").join(file)).unwrap(),
             std::fs::read(shipped("square-mlp").join(file)).unwrap(),
@@ -187,7 +187,7 @@ fn a_users_assets_folder_is_preferred_and_hides_the_built_in_model() {
     let assets = scratch_dir("install-assets");
     let copy = assets.join("models/square-mlp");
     std::fs::create_dir_all(&copy).unwrap();
-    for file in adof::version::HASHED_FILES {
+    for file in adof_learn::inference::HASHED_FILES {
         std::fs::copy(shipped("square-mlp").join(file), copy.join(file)).unwrap();
     }
     let assets_arg = assets.to_str().unwrap();
@@ -242,7 +242,7 @@ fn a_built_in_model_predicts_what_its_folder_predicts() {
         let a = built_in.covariances(&rows[..40]).unwrap();
         let b = folder.covariances(&rows[..40]).unwrap();
         assert_eq!(a, b, "{}", model.name);
-        for file in adof::version::HASHED_FILES {
+        for file in adof_learn::inference::HASHED_FILES {
             let bytes = ModelLocation::BuiltIn(model).read(file).unwrap();
             assert_eq!(
                 *bytes,

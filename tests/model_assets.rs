@@ -39,7 +39,7 @@ fn model_folders_load_as_assets_and_one_without_weights_falls_back_naming_the_fi
     for dir in [&good, &broken] {
         std::fs::create_dir_all(dir).unwrap();
     }
-    for file in adof::version::HASHED_FILES {
+    for file in adof_learn::inference::HASHED_FILES {
         std::fs::copy(shipped("square-mlp").join(file), good.join(file)).unwrap();
     }
     std::fs::copy(

@@ -326,7 +326,7 @@ fn the_long_version_names_each_shipped_model_with_the_hash_of_its_files() {
     let text = String::from_utf8(output.stdout).unwrap();
     assert!(text.contains(env!("CARGO_PKG_VERSION")), "{text}");
     for name in ["spikes-cnn", "spikes-mlp", "square-cnn", "square-mlp"] {
-        let hash = adof::version::model_hash(&ModelLocation::Folder(shipped(name)));
+        let hash = ModelLocation::Folder(shipped(name)).content_hash();
         assert_eq!(hash.len(), 16);
         assert!(
             text.lines()
@@ -336,19 +336,19 @@ fn the_long_version_names_each_shipped_model_with_the_hash_of_its_files() {
     }
     // Another weight file is another hash.
     let dir = crate::common::scratch_dir("version-hash");
-    for file in adof::version::HASHED_FILES {
+    for file in adof_learn::inference::HASHED_FILES {
         std::fs::copy(shipped("square-mlp").join(file), dir.join(file)).unwrap();
     }
-    let copied = adof::version::model_hash(&ModelLocation::Folder(dir.to_path_buf()));
+    let copied = ModelLocation::Folder(dir.to_path_buf()).content_hash();
     assert_eq!(
         copied,
-        adof::version::model_hash(&ModelLocation::Folder(shipped("square-mlp")))
+        ModelLocation::Folder(shipped("square-mlp")).content_hash()
     );
     let mut weights = std::fs::read(dir.join("weights.bpk")).unwrap();
     weights[100] ^= 1;
     std::fs::write(dir.join("weights.bpk"), weights).unwrap();
     assert_ne!(
-        adof::version::model_hash(&ModelLocation::Folder(dir.to_path_buf())),
+        ModelLocation::Folder(dir.to_path_buf()).content_hash(),
         copied
     );
 }

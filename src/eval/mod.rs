@@ -173,7 +173,7 @@ pub struct RunInfo {
     pub completion: String,
     /// The slice this folder holds (`None`: the whole run).
     pub shard: Option<Shard>,
-    /// The hash of the scene's model files ([`crate::version::model_hash`]; none for the
+    /// The hash of the scene's model files ([`adof_learn::ModelLocation::content_hash`]; none for the
     /// oracle), so that only shards run on the same model merge, wherever it was read from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_hash: Option<String>,
@@ -192,7 +192,7 @@ impl RunInfo {
             model: options.model.clone(),
             completion: options.completion.clone(),
             shard: options.shard,
-            model_hash: scene_model(options).map(|location| crate::version::model_hash(&location)),
+            model_hash: scene_model(options).map(|location| location.content_hash()),
         }
     }
 }

@@ -8,5 +8,7 @@ pub const WEIGHTS_FILE: &str = "weights.bpk";
 pub const CARD_FILE: &str = "card.json";
 /// The loss curves (PNG).
 pub const PLOT_FILE: &str = "loss.png";
+/// The files a model's hash covers, in this order ([`crate::ModelLocation::content_hash`]).
+pub const HASHED_FILES: [&str; 3] = [SPEC_FILE, WEIGHTS_FILE, CARD_FILE];
 /// Version of the model folder layout.
 pub const FORMAT: u32 = 1;

@@ -16,7 +16,7 @@ use crate::location::ModelLocation;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
 use crate::observation::Observation;
 
-pub use crate::folder::{CARD_FILE, FORMAT, PLOT_FILE, SPEC_FILE, WEIGHTS_FILE};
+pub use crate::folder::{CARD_FILE, FORMAT, HASHED_FILES, PLOT_FILE, SPEC_FILE, WEIGHTS_FILE};
 
 /// What `model.json` holds: enough to rebuild the network and read its output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -7,7 +7,7 @@ use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 
 use crate::error::ModelError;
-use crate::folder::SPEC_FILE;
+use crate::folder::{HASHED_FILES, SPEC_FILE};
 
 /// A model folder's files built into a program (`include_bytes!`), e.g. the shipped
 /// models, so that the program runs from any folder.
@@ -29,6 +29,20 @@ pub enum ModelLocation {
 }
 
 impl ModelLocation {
+    /// The first 16 hex digits of the BLAKE3 hash over the model's [`HASHED_FILES`] (each
+    /// file's name, length and bytes; a missing file counts as empty): the same for a
+    /// folder and a built-in copy of the same files, so a figure can be tied to its model.
+    pub fn content_hash(&self) -> String {
+        let mut hasher = blake3::Hasher::new();
+        for name in HASHED_FILES {
+            let bytes = self.read(name).unwrap_or_default();
+            hasher.update(name.as_bytes());
+            hasher.update(&(bytes.len() as u64).to_le_bytes());
+            hasher.update(&bytes);
+        }
+        hasher.finalize().to_hex()[..16].to_string()
+    }
+
     /// The model's name: the folder's last component, or the built-in model's name.
     pub fn name(&self) -> String {
         match self {
