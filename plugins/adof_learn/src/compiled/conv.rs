@@ -1,12 +1,16 @@
 //! The compiled 3x3 conv block: batch norm folded into the weights, a direct convolution
 //! blocked as 8 output channels x 8 pixels in registers (vectorised with AVX2 and FMA
-//! where the CPU has them, chosen at run time), then bias, ReLU and 2x2 max-pool.
+//! where the CPU has them, chosen at run time), then bias, ReLU and 2x2 max-pool. Pixels
+//! whose whole input is the layer's background take its precomputed sums ([`background`]).
 
 use super::values;
 use crate::error::CompileError;
 
+mod background;
 #[cfg(target_arch = "x86_64")]
 mod x86;
+
+use background::{PixelRun, dirty_runs};
 
 /// Output channels (and pixels of a row) a kernel step holds in registers.
 const BLOCK: usize = 8;
@@ -21,6 +25,27 @@ pub(super) struct ConvLayer {
     packed: Vec<f32>,
     /// `[out_channels]`: conv bias and norm shift together.
     bias: Vec<f32>,
+    /// `[in_channels, side, side]`: the layer's input for an empty observation (zero for
+    /// the first layer, the previous layer's [`ConvLayer::background_out`] after it);
+    /// empty when not known (then every pixel is computed).
+    background_in: Vec<f32>,
+    /// `[out_channels, side / 2, side / 2]`: the layer's output for it.
+    background_out: Vec<f32>,
+}
+
+/// Scratch space of one conv layer, reused across inputs.
+#[derive(Debug, Default)]
+pub(super) struct ConvScratch {
+    /// The input's channels and side `padded` is laid out for.
+    shape: (usize, usize),
+    /// The zero-padded input (one shape's: its border stays zero from call to call).
+    padded: Vec<f32>,
+    /// The sums before pooling.
+    sums: Vec<f32>,
+    /// Per row, a bit per pixel that must be computed.
+    rows: Vec<u64>,
+    /// The output pixels the kernel computes.
+    runs: Vec<PixelRun>,
 }
 
 impl ConvLayer {
@@ -70,82 +95,141 @@ impl ConvLayer {
             out_channels,
             packed,
             bias,
+            background_in: Vec::new(),
+            background_out: Vec::new(),
         })
     }
 
+    /// The layer with `input` (`[in_channels, side, side]`, what an empty observation
+    /// gives it) as its background: its output for it is computed here, whole.
+    pub(super) fn with_background(mut self, input: Vec<f32>, side: usize) -> Self {
+        self.background_in.clear();
+        let mut output = Vec::new();
+        self.forward(&input, side, &mut ConvScratch::default(), &mut output);
+        self.background_in = input;
+        self.background_out = output;
+        self
+    }
+
+    /// The output where the observation is empty: the next layer's background.
+    pub(super) fn background_out(&self) -> &[f32] {
+        &self.background_out
+    }
+
     /// `input[in_channels, side, side]` -> `output[out_channels, side / 2, side / 2]`:
-    /// conv, bias, ReLU, 2x2 max-pool. `padded` and `sums` are scratch space.
+    /// conv, bias, ReLU, 2x2 max-pool; the kernel and the pool run only where the input is
+    /// not all background around a pool window, the rest is the background's output (the
+    /// same bits the kernel and pool would give).
     pub(super) fn forward(
         &self,
         input: &[f32],
         side: usize,
-        padded: &mut Vec<f32>,
-        sums: &mut Vec<f32>,
+        scratch: &mut ConvScratch,
         output: &mut Vec<f32>,
     ) {
-        pad(input, self.in_channels, side, padded);
+        let ConvScratch {
+            shape,
+            padded,
+            sums,
+            rows,
+            runs,
+        } = scratch;
+        let computed = dirty_runs(input, side, &self.background_in, rows, runs);
+        if *shape != (self.in_channels, side) {
+            // Another layout's border is not this one's: start from zeros.
+            *shape = (self.in_channels, side);
+            padded.clear();
+        }
+        pad_rows(input, self.in_channels, side, runs, padded);
         let blocks = self.out_channels.div_ceil(BLOCK);
-        // Every sum is written by the kernel: the buffer only grows, never cleared.
+        // The kernel writes the sums of the runs, and only those are read.
         let len = blocks * BLOCK * side * side;
         if sums.len() < len {
             sums.resize(len, 0.0);
         }
         let sums = &mut sums[..len];
-        convolve(&self.packed, self.in_channels, side, padded, sums);
-        // ReLU and a common bias commute with the max, so pool first: relu(max + bias).
-        let pixels = side * side;
-        let half = side / 2;
+        convolve(&self.packed, self.in_channels, side, padded, runs, sums);
+        // The background's output, then each run's pool windows: relu(max + bias) (ReLU
+        // and a common bias commute with the max, so pool first).
+        let (pixels, half) = (side * side, side / 2);
         output.clear();
-        output.reserve(self.out_channels * half * half);
-        for (channel, bias) in sums.chunks_exact(pixels).zip(&self.bias) {
-            for pair in channel.chunks_exact(2 * side) {
-                let (upper, lower) = pair.split_at(side);
-                output.extend(
-                    upper
-                        .chunks_exact(2)
-                        .zip(lower.chunks_exact(2))
-                        .map(|(u, l)| (u[0].max(u[1]).max(l[0].max(l[1])) + bias).max(0.0)),
-                );
+        if self.background_out.len() == self.out_channels * half * half {
+            output.extend_from_slice(&self.background_out);
+        } else {
+            output.resize(self.out_channels * half * half, 0.0);
+        }
+        if computed == 0 {
+            return;
+        }
+        let pooled = output.chunks_exact_mut(half * half);
+        for ((plane, bias), target) in sums.chunks_exact(pixels).zip(&self.bias).zip(pooled) {
+            // The runs come in pairs of rows: the upper row's runs cover both.
+            for run in runs.iter().filter(|run| run.y % 2 == 0 && run.y + 1 < side) {
+                let upper = &plane[run.y * side + run.x0..run.y * side + run.x1];
+                let lower = &plane[(run.y + 1) * side + run.x0..(run.y + 1) * side + run.x1];
+                let at = run.y / 2 * half + run.x0 / 2;
+                let pooled = upper
+                    .chunks_exact(2)
+                    .zip(lower.chunks_exact(2))
+                    .map(|(u, l)| (u[0].max(u[1]).max(l[0].max(l[1])) + bias).max(0.0));
+                for (out, value) in target[at..].iter_mut().zip(pooled) {
+                    *out = value;
+                }
             }
         }
     }
 }
 
-/// `input[channels, side, side]` -> `padded[channels, side + 2, side + 2]` with a border of
-/// zeros, and `BLOCK` more zeros at the end (a kernel step reads a whole vector).
-fn pad(input: &[f32], channels: usize, side: usize, padded: &mut Vec<f32>) {
+/// The rows of `input[channels, side, side]` the kernel reads for `runs` (sorted by row)
+/// into `padded[channels, side + 2, side + 2]`, which has a border of zeros and `BLOCK`
+/// more zeros at the end (a kernel step reads a whole vector). The buffer is kept from
+/// call to call: its border is written once, and rows no run reads keep what they held
+/// (a read past a run's end lands only in lanes that are not stored).
+fn pad_rows(input: &[f32], channels: usize, side: usize, runs: &[PixelRun], padded: &mut Vec<f32>) {
     let wide = side + 2;
-    padded.clear();
-    padded.resize(channels * wide * wide + BLOCK, 0.0);
-    for (plane, source) in padded
-        .chunks_exact_mut(wide * wide)
-        .zip(input.chunks_exact(side * side))
-    {
-        for (row, line) in plane
-            .chunks_exact_mut(wide)
-            .skip(1)
-            .zip(source.chunks_exact(side))
-        {
-            row[1..=side].copy_from_slice(line);
+    let len = channels * wide * wide + BLOCK;
+    if padded.len() != len {
+        padded.clear();
+        padded.resize(len, 0.0);
+    }
+    let mut copied = 0;
+    for run in runs {
+        let rows = run.y.saturating_sub(1).max(copied)..(run.y + 2).min(side);
+        for y in rows.clone() {
+            for (plane, source) in padded
+                .chunks_exact_mut(wide * wide)
+                .zip(input.chunks_exact(side * side))
+            {
+                let at = (y + 1) * wide + 1;
+                plane[at..at + side].copy_from_slice(&source[y * side..(y + 1) * side]);
+            }
         }
+        copied = copied.max(rows.end);
     }
 }
 
-/// The sums of the conv, `sums[blocks * 8, side, side]` from `padded[channels, side + 2,
-/// side + 2]`, on the widest vector unit the CPU has.
-fn convolve(packed: &[f32], channels: usize, side: usize, padded: &[f32], sums: &mut [f32]) {
+/// The sums of the conv at the pixels of `runs`, in `sums[blocks * 8, side, side]`, from
+/// `padded[channels, side + 2, side + 2]`, on the widest vector unit the CPU has.
+fn convolve(
+    packed: &[f32],
+    channels: usize,
+    side: usize,
+    padded: &[f32],
+    runs: &[PixelRun],
+    sums: &mut [f32],
+) {
     #[cfg(target_arch = "x86_64")]
     if super::has_avx2_fma() {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has the features the function is compiled for.
-            unsafe { x86::convolve_avx512(packed, channels, side, padded, sums) };
+            unsafe { x86::convolve_avx512(packed, channels, side, padded, runs, sums) };
         } else {
             // SAFETY: as above.
-            unsafe { x86::convolve_avx2(packed, channels, side, padded, sums) };
+            unsafe { x86::convolve_avx2(packed, channels, side, padded, runs, sums) };
         }
         return;
     }
-    convolve_blocks::<false>(packed, channels, side, padded, sums);
+    convolve_blocks::<false>(packed, channels, side, padded, runs, sums);
 }
 
 /// Each tap's offset in `padded[channels, side + 2, side + 2]` from the top-left source
@@ -160,16 +244,16 @@ fn tap_offsets(channels: usize, side: usize) -> Vec<usize> {
         .collect()
 }
 
-/// The direct convolution: for each block of 8 output channels and each run of 8 pixels
-/// of a row (or fewer at the row's end), 64 sums in registers over all `channels * 9`
-/// taps. `FUSED`: multiply-adds with one rounding (`f32::mul_add`, only where the CPU has
-/// FMA).
+/// The direct convolution: for each block of 8 output channels and each 8 pixels of a
+/// run (or fewer at its end), 64 sums in registers over all `channels * 9` taps. `FUSED`:
+/// multiply-adds with one rounding (`f32::mul_add`, only where the CPU has FMA).
 #[inline(always)]
 fn convolve_blocks<const FUSED: bool>(
     packed: &[f32],
     channels: usize,
     side: usize,
     padded: &[f32],
+    runs: &[PixelRun],
     sums: &mut [f32],
 ) {
     let wide = side + 2;
@@ -177,9 +261,9 @@ fn convolve_blocks<const FUSED: bool>(
     let offsets = tap_offsets(channels, side);
     let pixels = side * side;
     for (block, weights) in packed.chunks_exact(taps * BLOCK).enumerate() {
-        for y in 0..side {
-            for x0 in (0..side).step_by(BLOCK) {
-                let run = BLOCK.min(side - x0);
+        for &PixelRun { y, x0, x1 } in runs {
+            for x0 in (x0..x1).step_by(BLOCK) {
+                let run = BLOCK.min(x1 - x0);
                 let base = y * wide + x0;
                 let mut acc = [[0.0f32; BLOCK]; BLOCK];
                 for (tap_weights, &offset) in weights.chunks_exact(BLOCK).zip(&offsets) {
@@ -205,6 +289,7 @@ fn convolve_blocks<const FUSED: bool>(
 
 #[cfg(test)]
 mod tests {
+    use super::background::all_pixels;
     use super::*;
 
     /// The plain sums of a 3x3 conv with zero padding, straight from the definition.
@@ -269,27 +354,31 @@ mod tests {
                         weights[o * taps + tap];
                 }
             }
+            let mut runs = Vec::new();
+            all_pixels(side, &mut runs);
             let mut padded = Vec::new();
-            pad(&input, channels, side, &mut padded);
+            pad_rows(&input, channels, side, &runs, &mut padded);
             let expected = reference(&weights, channels, outputs, side, &input);
             let mut plain = vec![0.0f32; blocks * BLOCK * side * side];
-            convolve_blocks::<false>(&packed, channels, side, &padded, &mut plain);
+            convolve_blocks::<false>(&packed, channels, side, &padded, &runs, &mut plain);
             let mut dispatched = plain.clone();
-            convolve(&packed, channels, side, &padded, &mut dispatched);
+            convolve(&packed, channels, side, &padded, &runs, &mut dispatched);
             #[cfg(target_arch = "x86_64")]
             if crate::compiled::has_avx2_fma() {
                 // Each x86 kernel does the same multiply-adds in the same order: the same bits.
                 let mut fused = vec![0.0f32; blocks * BLOCK * side * side];
-                convolve_blocks::<true>(&packed, channels, side, &padded, &mut fused);
+                convolve_blocks::<true>(&packed, channels, side, &padded, &runs, &mut fused);
                 assert_eq!(fused, dispatched, "{channels} {outputs} {side}");
                 let mut tiled = vec![0.0f32; fused.len()];
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
-                unsafe { x86::convolve_avx2(&packed, channels, side, &padded, &mut tiled) };
+                unsafe { x86::convolve_avx2(&packed, channels, side, &padded, &runs, &mut tiled) };
                 assert_eq!(fused, tiled, "AVX2 {channels} {outputs} {side}");
                 if std::arch::is_x86_feature_detected!("avx512f") {
                     tiled.fill(0.0);
                     // SAFETY: the CPU has AVX-512F too.
-                    unsafe { x86::convolve_avx512(&packed, channels, side, &padded, &mut tiled) };
+                    unsafe {
+                        x86::convolve_avx512(&packed, channels, side, &padded, &runs, &mut tiled)
+                    };
                     assert_eq!(fused, tiled, "AVX-512 {channels} {outputs} {side}");
                 }
             }

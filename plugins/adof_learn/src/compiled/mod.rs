@@ -1,9 +1,11 @@
 //! The inference-only forward pass of a trained [`CovarianceNet`] on the CPU, without
 //! burn's tensor operations: batch norm folded into the conv weights, each 3x3 conv a
 //! register-blocked direct convolution ([`conv`]), the dense layers and the covariance
-//! layer on plain slices, vectorised with AVX2 and FMA where the CPU has them. Each
-//! input runs on its own with buffers reused across the batch, so a row's result does not
-//! depend on the batch it is in.
+//! layer on plain slices, vectorised with AVX2 and FMA where the CPU has them. A conv
+//! computes only the pixels whose input differs from what an empty observation gives it
+//! (an observation is mostly empty); the others keep the empty observation's output, the
+//! same bits. Each input runs on its own with buffers reused across the batch (and kept
+//! per thread), so a row's result does not depend on the batch it is in.
 //! Same values as [`CovarianceNet::forward`] to about 1e-6 (summation order and the
 //! folding round differently).
 
@@ -12,7 +14,7 @@ use burn::prelude::*;
 
 mod conv;
 
-use conv::ConvLayer;
+use conv::{ConvLayer, ConvScratch};
 
 use crate::model::{CovarianceNet, DOFS, InputKind, POLAR_FEATURES};
 use crate::observation::CHANNELS;
@@ -124,17 +126,21 @@ fn multiply_add_rows<const FUSED: bool>(input: &[f32], weights: &[f32], output: 
     }
 }
 
-/// Scratch buffers of one forward pass, reused across its inputs.
+thread_local! {
+    /// Each thread's scratch buffers, kept from call to call (no allocation or zeroing of
+    /// the large conv buffers per batch).
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::default();
+}
+
+/// Scratch buffers of forward passes, reused across inputs and calls.
 #[derive(Default)]
 struct Scratch {
     /// The current layer's input.
     image: Vec<f32>,
     /// The current layer's output.
     next: Vec<f32>,
-    /// A conv's zero-padded input.
-    padded: Vec<f32>,
-    /// A conv's sums before pooling.
-    sums: Vec<f32>,
+    /// Each conv layer's own.
+    convs: Vec<ConvScratch>,
     /// A member's output vectors.
     vectors: Vec<f32>,
 }
@@ -146,12 +152,19 @@ impl CompiledNet {
             .members
             .iter()
             .map(|member| {
+                // Each layer's output for an empty observation is the next one's background.
+                let mut side = network.image_size;
+                let mut background = vec![0.0; CHANNELS * side * side];
+                let mut convs: Vec<ConvLayer> = Vec::new();
+                for block in &member.blocks {
+                    let layer = ConvLayer::from_block(&block.conv, &block.norm)?
+                        .with_background(background, side);
+                    background = layer.background_out().to_vec();
+                    side /= 2;
+                    convs.push(layer);
+                }
                 Ok(CompiledMember {
-                    convs: member
-                        .blocks
-                        .iter()
-                        .map(|block| ConvLayer::from_block(&block.conv, &block.norm))
-                        .collect::<Result<_, CompileError>>()?,
+                    convs,
                     dense: member
                         .dense
                         .iter()
@@ -187,17 +200,18 @@ impl CompiledNet {
                 row_len: self.input_len,
             });
         }
-        let mut scratch = Scratch::default();
         let mut out = Vec::with_capacity(batch * DOFS * DOFS);
         let mut vectors = Vec::with_capacity(self.members.len() * self.vectors * DOFS);
-        for row in rows.chunks_exact(self.input_len.max(1)) {
-            vectors.clear();
-            for member in &self.members {
-                self.member_vectors(member, row, &mut scratch);
-                vectors.extend_from_slice(&scratch.vectors);
+        SCRATCH.with_borrow_mut(|scratch| {
+            for row in rows.chunks_exact(self.input_len.max(1)) {
+                vectors.clear();
+                for member in &self.members {
+                    self.member_vectors(member, row, scratch);
+                    vectors.extend_from_slice(&scratch.vectors);
+                }
+                out.extend(covariance_of(&vectors, self.eps));
             }
-            out.extend(covariance_of(&vectors, self.eps));
-        }
+        });
         Ok(out)
     }
 
@@ -212,13 +226,11 @@ impl CompiledNet {
                 for (index, conv) in member.convs.iter().enumerate() {
                     // The first conv reads the row's image where it lies.
                     let input = if index == 0 { &row[..pixels] } else { &current };
-                    conv.forward(
-                        input,
-                        side,
-                        &mut scratch.padded,
-                        &mut scratch.sums,
-                        &mut scratch.next,
-                    );
+                    if scratch.convs.len() <= index {
+                        scratch.convs.resize_with(index + 1, ConvScratch::default);
+                    }
+                    let layer_scratch = &mut scratch.convs[index];
+                    conv.forward(input, side, layer_scratch, &mut scratch.next);
                     std::mem::swap(&mut current, &mut scratch.next);
                     side /= 2;
                 }

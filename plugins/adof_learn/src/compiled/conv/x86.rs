@@ -4,7 +4,7 @@
 
 use std::arch::x86_64::*;
 
-use super::{BLOCK, tap_offsets};
+use super::{BLOCK, PixelRun, tap_offsets};
 
 /// Pixels of a 512-bit run.
 const WIDE_RUN: usize = 2 * BLOCK;
@@ -19,9 +19,10 @@ pub(super) fn convolve_avx2(
     channels: usize,
     side: usize,
     padded: &[f32],
+    runs: &[PixelRun],
     sums: &mut [f32],
 ) {
-    convolve_tiled::<false>(packed, channels, side, padded, sums);
+    convolve_tiled::<false>(packed, channels, side, padded, runs, sums);
 }
 
 /// [`convolve_avx2`] with 512-bit tiles (8 channels x 2 or 1 runs of 16 pixels) where a
@@ -32,20 +33,22 @@ pub(super) fn convolve_avx512(
     channels: usize,
     side: usize,
     padded: &[f32],
+    runs: &[PixelRun],
     sums: &mut [f32],
 ) {
-    convolve_tiled::<true>(packed, channels, side, padded, sums);
+    convolve_tiled::<true>(packed, channels, side, padded, runs, sums);
 }
 
-/// The tiled convolution, `sums[blocks * 8, side, side]` from `padded[channels, side + 2,
-/// side + 2]`; 512-bit tiles first when `AVX512` (only inlined into a caller with the
-/// features of the tiles it runs).
+/// The tiled convolution at the pixels of `runs`, in `sums[blocks * 8, side, side]`, from
+/// `padded[channels, side + 2, side + 2]`; 512-bit tiles first when `AVX512` (only
+/// inlined into a caller with the features of the tiles it runs).
 #[inline(always)]
 fn convolve_tiled<const AVX512: bool>(
     packed: &[f32],
     channels: usize,
     side: usize,
     padded: &[f32],
+    runs: &[PixelRun],
     sums: &mut [f32],
 ) {
     let wide = side + 2;
@@ -56,6 +59,10 @@ fn convolve_tiled<const AVX512: bool>(
     // zeros past the last plane for a short run's full-vector read).
     assert!(padded.len() >= channels * wide * wide + BLOCK);
     assert!(sums.len() >= blocks * BLOCK * pixels && packed.len() == blocks * taps * BLOCK);
+    assert!(
+        runs.iter()
+            .all(|r| r.y < side && r.x0 < r.x1 && r.x1 <= side)
+    );
     let offsets = tap_offsets(channels, side);
     let tile = ConvTile {
         offsets: &offsets,
@@ -65,23 +72,23 @@ fn convolve_tiled<const AVX512: bool>(
     for block in 0..blocks {
         let weights = &packed[block * taps * BLOCK..(block + 1) * taps * BLOCK];
         let first = block * BLOCK;
-        for y in 0..side {
+        for &PixelRun { y, x0, x1 } in runs {
             let (source, target) = (y * wide, y * side);
-            let mut x0 = 0;
+            let mut x0 = x0;
             if AVX512 {
-                while x0 + 2 * WIDE_RUN <= side {
+                while x0 + 2 * WIDE_RUN <= x1 {
                     // SAFETY: two runs of 16 inside row y, in the bounds checked above; the
                     // CPU has AVX-512F (this function is inlined only where it does).
                     unsafe { tile.run512::<2>(weights, source + x0, first, target + x0, sums) };
                     x0 += 2 * WIDE_RUN;
                 }
-                while x0 + WIDE_RUN <= side {
+                while x0 + WIDE_RUN <= x1 {
                     // SAFETY: as above, one run of 16.
                     unsafe { tile.run512::<1>(weights, source + x0, first, target + x0, sums) };
                     x0 += WIDE_RUN;
                 }
             }
-            while x0 + 2 * BLOCK <= side {
+            while x0 + 2 * BLOCK <= x1 {
                 for quad in [0, 4] {
                     // SAFETY: a pair of runs of 8 inside row y, in the bounds checked above.
                     unsafe {
@@ -98,8 +105,8 @@ fn convolve_tiled<const AVX512: bool>(
                 }
                 x0 += 2 * BLOCK;
             }
-            while x0 < side {
-                let run = BLOCK.min(side - x0);
+            while x0 < x1 {
+                let run = BLOCK.min(x1 - x0);
                 // SAFETY: one run inside row y (its read may pass the row's end, at most
                 // into the spare zeros; only `run` lanes are stored).
                 unsafe { tile.run::<8, 1>(weights, 0, source + x0, first, target + x0, run, sums) };
