@@ -1,6 +1,7 @@
 //! Headless apps for tests, benchmarks and batch runs: `MinimalPlugins`, the scene
 //! plugin, time advanced by whole fixed steps per `app.update()`, single-threaded
-//! executors (on 2 cores the multi-threaded executor costs more than the work).
+//! executors (on 2 cores the multi-threaded executor costs more than the work) and no
+//! static transform optimisation.
 
 use bevy::app::{FixedMain, Plugins, RunFixedMainLoop};
 use bevy::ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
@@ -38,11 +39,16 @@ pub fn use_single_threaded_executors(app: &mut App) {
 }
 
 /// A finished headless app with `MinimalPlugins` and `plugins` (normally a [`SimPlugin`]
-/// first), advancing `fixed_steps_per_update` physics steps per `app.update()`.
+/// first), advancing `fixed_steps_per_update` physics steps per `app.update()`. Bevy's
+/// static transform optimisation is off: in a scene where every body moves it saves
+/// nothing, and its dirty-tree pass spawns tasks on the compute pool at every update (a
+/// thread wake-up each, about a fifth of an option-4 episode's time); the transforms are
+/// the same.
 pub fn headless_app<M>(plugins: impl Plugins<M>, fixed_steps_per_update: u32) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins).add_plugins(plugins);
-    app.insert_resource(TimeUpdateStrategy::FixedTimesteps(fixed_steps_per_update));
+    app.insert_resource(TimeUpdateStrategy::FixedTimesteps(fixed_steps_per_update))
+        .insert_resource(bevy::transform::StaticTransformOptimizations::Disabled);
     use_single_threaded_executors(&mut app);
     app.finish();
     app.cleanup();
