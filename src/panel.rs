@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use crate::settings::{DemoSettings, Settings};
+use crate::settings::{CurrentSettings, DemoSettings, Settings};
 use adof_control::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_core::{SignRule, UpdatePolicy};
 use adof_infer::{LoadSceneModels, SceneModelLocations, SceneModels};
@@ -249,23 +249,6 @@ fn spawn_panel(mut commands: Commands) {
                 panel.spawn(row(kind));
             }
         });
-}
-
-/// The settings in force: the control plugin's and the demo's.
-#[derive(SystemParam)]
-pub struct CurrentSettings<'w> {
-    control: Res<'w, ControlSettings>,
-    demo: Res<'w, DemoSettings>,
-}
-
-impl CurrentSettings<'_> {
-    /// Both parts, as the settings file holds them.
-    fn get(&self) -> Settings {
-        Settings {
-            control: self.control.clone(),
-            demo: self.demo.clone(),
-        }
-    }
 }
 
 /// The grippers and their scenes, whose option and spikes the panel shows and sets.

@@ -190,3 +190,20 @@ impl Settings {
         write_settings(path, &self.to_table())
     }
 }
+
+/// The settings in force in an app: the control plugin's and the demo's resources.
+#[derive(bevy::ecs::system::SystemParam)]
+pub struct CurrentSettings<'w> {
+    control: Res<'w, ControlSettings>,
+    demo: Res<'w, DemoSettings>,
+}
+
+impl CurrentSettings<'_> {
+    /// Both parts, as the settings file holds them.
+    pub fn get(&self) -> Settings {
+        Settings {
+            control: self.control.clone(),
+            demo: self.demo.clone(),
+        }
+    }
+}
