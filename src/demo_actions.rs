@@ -118,6 +118,10 @@ fn carry_out_requests(
     mut commands: Commands,
 ) {
     for (mut requests, mut controller, mut control, in_scene) in &mut grippers {
+        // Taken only when asked: a gripper's requests are not marked changed every step.
+        if *requests == DemoRequests::default() {
+            continue;
+        }
         let DemoRequests {
             restart,
             toggle_spikes,

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use adof_control::settings_file::{load_settings, merge_settings, write_settings};
+use adof_control::settings_file::{load_settings, merge_settings, parse_settings, write_settings};
 use adof_control::{ControlSettings, SettingsError, SettingsReader, bindings_map, one_each};
 use adof_sim::ObservationSource;
 use bevy::prelude::*;
@@ -158,9 +158,7 @@ impl Settings {
 
     /// Parses settings `text` (`path` names it in errors), as [`Settings::load`].
     pub fn parse(path: &Path, text: &str) -> (Self, Vec<SettingsError>) {
-        let mut reader = SettingsReader::new(path, text);
-        let settings = Self::read(&mut reader);
-        (settings, reader.finish())
+        parse_settings(path, text, Self::read)
     }
 
     fn read(reader: &mut SettingsReader) -> Self {

@@ -93,12 +93,13 @@ impl Controller {
     /// adaptive and the update policy takes new sets at this input (by default only at
     /// zero input).
     pub fn takes_new_dofs_at(&self, control: &DofControl, input: &DeviceInput) -> bool {
-        let u: Vec<f64> = self
-            .input_values(input)
-            .iter()
-            .map(|&v| f64::from(v))
-            .collect();
-        control.takes_new_set_at(&u)
+        // At most the four axes of a device: on the stack (this runs at every poll).
+        let values = self.input_values(input);
+        let mut u = [0.0f64; 4];
+        for (u, &v) in u.iter_mut().zip(values) {
+            *u = f64::from(v);
+        }
+        control.takes_new_set_at(&u[..values.len().min(u.len())])
     }
 
     /// Writes the DoF control's input for this step into `into`: the option's values and

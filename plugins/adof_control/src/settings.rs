@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::action::ControlAction;
 use crate::option::ControlOption;
-use crate::settings_file::{SettingsError, SettingsReader, load_settings, write_settings};
+use crate::settings_file::{
+    SettingsError, SettingsReader, load_settings, parse_settings, write_settings,
+};
 
 /// The gamepad's dead zone and snapping of the original (a table that sets only one of
 /// them keeps the other's default).
@@ -149,9 +151,7 @@ impl ControlSettings {
 
     /// Parses settings `text` (`path` names it in errors) as the only owner of the file.
     pub fn parse(path: &Path, text: &str) -> (Self, Vec<SettingsError>) {
-        let mut reader = SettingsReader::new(path, text);
-        let settings = Self::read(&mut reader);
-        (settings, reader.finish())
+        parse_settings(path, text, Self::read)
     }
 
     /// Takes this crate's entries from a settings file that other owners read too; what

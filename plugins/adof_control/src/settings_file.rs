@@ -144,6 +144,18 @@ impl<'a> SettingsReader<'a> {
     }
 }
 
+/// Parses settings `text` (`path` names it in errors) with `read` (each owner's part),
+/// then reports what no owner took.
+pub fn parse_settings<S>(
+    path: &Path,
+    text: &str,
+    read: impl FnOnce(&mut SettingsReader) -> S,
+) -> (S, Vec<SettingsError>) {
+    let mut reader = SettingsReader::new(path, text);
+    let settings = read(&mut reader);
+    (settings, reader.finish())
+}
+
 /// Reads the settings file at `path` with `read` (each owner's part); a missing or
 /// unreadable file gives `read`'s defaults and one error naming the file.
 pub fn load_settings<S>(
@@ -162,9 +174,7 @@ pub fn load_settings<S>(
             )),
         ),
     };
-    let mut reader = SettingsReader::new(path, &text);
-    let settings = read(&mut reader);
-    let mut errors = reader.finish();
+    let (settings, mut errors) = parse_settings(path, &text, read);
     errors.extend(unreadable);
     (settings, errors)
 }

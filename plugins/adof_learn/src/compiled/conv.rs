@@ -36,10 +36,8 @@ pub(super) struct ConvLayer {
 /// Scratch space of one conv layer, reused across inputs.
 #[derive(Debug, Default)]
 pub(super) struct ConvScratch {
-    /// The input's channels and side `padded` is laid out for.
-    shape: (usize, usize),
-    /// The zero-padded input (one shape's: its border stays zero from call to call).
-    padded: Vec<f32>,
+    /// The zero-padded input.
+    padded: PaddedInput,
     /// The sums before pooling.
     sums: Vec<f32>,
     /// Per row, a bit per pixel that must be computed.
@@ -128,19 +126,13 @@ impl ConvLayer {
         output: &mut Vec<f32>,
     ) {
         let ConvScratch {
-            shape,
             padded,
             sums,
             rows,
             runs,
         } = scratch;
         let computed = dirty_runs(input, side, &self.background_in, rows, runs);
-        if *shape != (self.in_channels, side) {
-            // Another layout's border is not this one's: start from zeros.
-            *shape = (self.in_channels, side);
-            padded.clear();
-        }
-        pad_rows(input, self.in_channels, side, runs, padded);
+        let padded = padded.fill_rows(input, self.in_channels, side, runs);
         let blocks = self.out_channels.div_ceil(BLOCK);
         // The kernel writes the sums of the runs, and only those are read.
         let len = blocks * BLOCK * side * side;
@@ -180,31 +172,49 @@ impl ConvLayer {
     }
 }
 
-/// The rows of `input[channels, side, side]` the kernel reads for `runs` (sorted by row)
-/// into `padded[channels, side + 2, side + 2]`, which has a border of zeros and `BLOCK`
-/// more zeros at the end (a kernel step reads a whole vector). The buffer is kept from
-/// call to call: its border is written once, and rows no run reads keep what they held
-/// (a read past a run's end lands only in lanes that are not stored).
-fn pad_rows(input: &[f32], channels: usize, side: usize, runs: &[PixelRun], padded: &mut Vec<f32>) {
-    let wide = side + 2;
-    let len = channels * wide * wide + BLOCK;
-    if padded.len() != len {
-        padded.clear();
-        padded.resize(len, 0.0);
-    }
-    let mut copied = 0;
-    for run in runs {
-        let rows = run.y.saturating_sub(1).max(copied)..(run.y + 2).min(side);
-        for y in rows.clone() {
-            for (plane, source) in padded
-                .chunks_exact_mut(wide * wide)
-                .zip(input.chunks_exact(side * side))
-            {
-                let at = (y + 1) * wide + 1;
-                plane[at..at + side].copy_from_slice(&source[y * side..(y + 1) * side]);
-            }
+/// A layer's input with a border of zeros, `[channels, side + 2, side + 2]` and `BLOCK`
+/// more zeros at the end (a kernel step reads a whole vector), kept from call to call: the
+/// border is written once per layout, and rows no run reads keep what they held (a read
+/// past a run's end lands only in lanes that are not stored).
+#[derive(Debug, Default)]
+pub(super) struct PaddedInput {
+    /// The `(channels, side)` the values are laid out for.
+    layout: (usize, usize),
+    values: Vec<f32>,
+}
+
+impl PaddedInput {
+    /// Copies the rows of `input[channels, side, side]` the kernel reads for `runs`
+    /// (sorted by row) in; starts from zeros when the layout is another one's.
+    fn fill_rows(
+        &mut self,
+        input: &[f32],
+        channels: usize,
+        side: usize,
+        runs: &[PixelRun],
+    ) -> &[f32] {
+        let wide = side + 2;
+        if self.layout != (channels, side) || self.values.is_empty() {
+            self.layout = (channels, side);
+            self.values.clear();
+            self.values.resize(channels * wide * wide + BLOCK, 0.0);
         }
-        copied = copied.max(rows.end);
+        let mut copied = 0;
+        for run in runs {
+            let rows = run.y.saturating_sub(1).max(copied)..(run.y + 2).min(side);
+            for y in rows.clone() {
+                for (plane, source) in self
+                    .values
+                    .chunks_exact_mut(wide * wide)
+                    .zip(input.chunks_exact(side * side))
+                {
+                    let at = (y + 1) * wide + 1;
+                    plane[at..at + side].copy_from_slice(&source[y * side..(y + 1) * side]);
+                }
+            }
+            copied = copied.max(rows.end);
+        }
+        &self.values
     }
 }
 
@@ -356,28 +366,28 @@ mod tests {
             }
             let mut runs = Vec::new();
             all_pixels(side, &mut runs);
-            let mut padded = Vec::new();
-            pad_rows(&input, channels, side, &runs, &mut padded);
+            let mut padding = PaddedInput::default();
+            let padded = padding.fill_rows(&input, channels, side, &runs);
             let expected = reference(&weights, channels, outputs, side, &input);
             let mut plain = vec![0.0f32; blocks * BLOCK * side * side];
-            convolve_blocks::<false>(&packed, channels, side, &padded, &runs, &mut plain);
+            convolve_blocks::<false>(&packed, channels, side, padded, &runs, &mut plain);
             let mut dispatched = plain.clone();
-            convolve(&packed, channels, side, &padded, &runs, &mut dispatched);
+            convolve(&packed, channels, side, padded, &runs, &mut dispatched);
             #[cfg(target_arch = "x86_64")]
             if crate::compiled::has_avx2_fma() {
                 // Each x86 kernel does the same multiply-adds in the same order: the same bits.
                 let mut fused = vec![0.0f32; blocks * BLOCK * side * side];
-                convolve_blocks::<true>(&packed, channels, side, &padded, &runs, &mut fused);
+                convolve_blocks::<true>(&packed, channels, side, padded, &runs, &mut fused);
                 assert_eq!(fused, dispatched, "{channels} {outputs} {side}");
                 let mut tiled = vec![0.0f32; fused.len()];
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
-                unsafe { x86::convolve_avx2(&packed, channels, side, &padded, &runs, &mut tiled) };
+                unsafe { x86::convolve_avx2(&packed, channels, side, padded, &runs, &mut tiled) };
                 assert_eq!(fused, tiled, "AVX2 {channels} {outputs} {side}");
                 if std::arch::is_x86_feature_detected!("avx512f") {
                     tiled.fill(0.0);
                     // SAFETY: the CPU has AVX-512F too.
                     unsafe {
-                        x86::convolve_avx512(&packed, channels, side, &padded, &runs, &mut tiled)
+                        x86::convolve_avx512(&packed, channels, side, padded, &runs, &mut tiled)
                     };
                     assert_eq!(fused, tiled, "AVX-512 {channels} {outputs} {side}");
                 }

@@ -69,17 +69,17 @@ pub(crate) fn dirty_runs(
     }
     // Each differing pixel dirties its 3x3 neighbourhood, grown to pool windows.
     const EVEN: u64 = 0x5555_5555_5555_5555;
-    let wide: Vec<u64> = rows
-        .iter()
-        .map(|&bits| {
-            let grown = (bits | bits << 1 | bits >> 1) & full;
-            (grown | (grown & EVEN) << 1 | (grown & !EVEN) >> 1) & full
-        })
-        .collect();
+    for bits in rows.iter_mut() {
+        let grown = (*bits | *bits << 1 | *bits >> 1) & full;
+        *bits = (grown | (grown & EVEN) << 1 | (grown & !EVEN) >> 1) & full;
+    }
+    // Then each row takes its neighbours' (as they were before this pass).
+    let mut above = 0;
     for y in 0..side {
-        let above = if y > 0 { wide[y - 1] } else { 0 };
-        let below = wide.get(y + 1).copied().unwrap_or(0);
-        rows[y] = above | wide[y] | below;
+        let here = rows[y];
+        let below = rows.get(y + 1).copied().unwrap_or(0);
+        rows[y] = above | here | below;
+        above = here;
     }
     for pair in rows.chunks_exact_mut(2) {
         let both = pair[0] | pair[1];
