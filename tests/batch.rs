@@ -36,7 +36,7 @@ fn the_batched_forward_pass_equals_one_input_at_a_time_on_real_observations() {
     let images: Vec<ModelInput> = rows
         .iter()
         .map(|row| ModelInput::Image {
-            image: rasterizer.render(row),
+            image: std::sync::Arc::new(rasterizer.render(row)),
             fingers: row.fingers,
         })
         .collect();
@@ -61,11 +61,13 @@ fn the_batched_forward_pass_equals_one_input_at_a_time_on_real_observations() {
     mixed.insert(
         1,
         ModelInput::Image {
-            image: Rasterizer {
-                size: 8,
-                spikes: false,
-            }
-            .render(rows[0]),
+            image: std::sync::Arc::new(
+                Rasterizer {
+                    size: 8,
+                    spikes: false,
+                }
+                .render(rows[0]),
+            ),
             fingers: 0.0,
         },
     );

@@ -75,10 +75,19 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
         model: "mlp".into(),
         batch: 3,
         sim_seconds: 0.1,
+        rounds: 3,
         all_cores: false,
         json: true,
     })
     .unwrap();
+    // The ratio is the middle one of the three rounds'.
+    let mut ratios: Vec<f64> = report.rounds.iter().map(|r| r.ratio).collect();
+    ratios.sort_by(f64::total_cmp);
+    assert_eq!((ratios.len(), ratios[1]), (3, report.ratio), "{report:?}");
+    assert_eq!(
+        report.one_thread.scene_steps_per_s / report.sim_steps_per_s,
+        report.ratio
+    );
     let one = &report.one_thread;
     assert_eq!((one.episodes, one.threads, one.batch), (4, 1, 3));
     assert!(one.scene_steps_per_s > 0.0 && report.sim_steps_per_s > 0.0);

@@ -141,7 +141,7 @@ fn shipped_models_drive_option_4_and_follow_the_spikes() {
     }
     .render(&row_before_step);
     assert_eq!(
-        observation.image, drawn,
+        *observation.image, drawn,
         "the observation is the rasterizer's picture"
     );
     // Once the scene is still, no new picture is drawn.

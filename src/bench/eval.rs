@@ -1,7 +1,7 @@
 //! `adof bench eval`: the batch runner of `adof eval` against the scene's own step rate
-//! (`adof bench sim` with as many scenes per app), both on one thread, so the share of the
-//! machine's limit the runner reaches is in one table; then, optionally, the same
-//! episodes on all cores for episodes per minute.
+//! (`adof bench sim` with as many scenes per app), both on one thread and in alternating
+//! rounds, so the share of the machine's limit the runner reaches is in one table; then,
+//! optionally, the same episodes on all cores for episodes per minute.
 
 use serde::Serialize;
 
@@ -35,6 +35,10 @@ pub struct EvalBenchOptions {
     /// Seconds of the step-rate baseline.
     #[arg(long, default_value_t = 3.0)]
     pub sim_seconds: f64,
+    /// Rounds of baseline then runner, one after the other; the ratio is their median (a
+    /// shared machine's speed drifts between two measurements).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..=20))]
+    pub rounds: u64,
     /// Also run the episodes on all cores (episodes per minute as `adof eval` gives them).
     #[arg(long)]
     pub all_cores: bool,
@@ -43,16 +47,30 @@ pub struct EvalBenchOptions {
     pub json: bool,
 }
 
+/// One round of the benchmark: the baseline, then the runner right after it.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct EvalBenchRound {
+    /// Scene steps per second of `bench sim`, one thread.
+    pub sim_steps_per_s: f64,
+    /// Scene steps per second of the runner, one thread.
+    pub runner_steps_per_s: f64,
+    /// The runner's over the baseline's.
+    pub ratio: f64,
+}
+
 /// The benchmark's figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalBenchReport {
-    /// The runner on one thread.
+    /// The runner on one thread, in the round of the median ratio.
     pub one_thread: Throughput,
     /// Scene steps per second of `bench sim` (plugins, random commands, one fixed step per
-    /// update, as many scenes per app), one thread.
+    /// update, as many scenes per app), one thread, in that round.
     pub sim_steps_per_s: f64,
-    /// The runner's scene steps per second over `sim_steps_per_s`.
+    /// The median over the rounds of the runner's scene steps per second over the
+    /// baseline's.
     pub ratio: f64,
+    /// Every round, in order.
+    pub rounds: Vec<EvalBenchRound>,
     /// The runner on all cores (with `--all-cores`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub all_cores: Option<Throughput>,
@@ -78,27 +96,40 @@ pub fn measure_eval(options: &EvalBenchOptions) -> AppResult<EvalBenchReport> {
     };
     let specs = episode_specs(&eval)?;
     let batch = options.batch as usize;
-    let sim = measure_sim(&SimBenchOptions {
-        scenes: batch,
-        steps_per_update: 1,
-        seconds: options.sim_seconds,
-        seed: 1,
-        json: true,
-    });
     let settings = |threads| RunSettings {
         threads,
         batch,
         record_frames: false,
     };
-    let one_thread = run_specs(&specs, settings(1), false)?.throughput();
+    let mut rounds = Vec::new();
+    for _ in 0..options.rounds.max(1) {
+        let sim = measure_sim(&SimBenchOptions {
+            scenes: batch,
+            steps_per_update: 1,
+            seconds: options.sim_seconds,
+            seed: 1,
+            json: true,
+        });
+        let runner = run_specs(&specs, settings(1), false)?.throughput();
+        let round = EvalBenchRound {
+            sim_steps_per_s: sim.steps_per_s,
+            runner_steps_per_s: runner.scene_steps_per_s,
+            ratio: runner.scene_steps_per_s / sim.steps_per_s,
+        };
+        rounds.push((round, runner));
+    }
+    let mut order: Vec<usize> = (0..rounds.len()).collect();
+    order.sort_by(|&a, &b| rounds[a].0.ratio.total_cmp(&rounds[b].0.ratio));
+    let (median, one_thread) = rounds[order[order.len() / 2]].clone();
     let all_cores = options
         .all_cores
         .then(|| run_specs(&specs, settings(0), false).map(|run| run.throughput()))
         .transpose()?;
     Ok(EvalBenchReport {
-        ratio: one_thread.scene_steps_per_s / sim.steps_per_s,
-        sim_steps_per_s: sim.steps_per_s,
+        ratio: median.ratio,
+        sim_steps_per_s: median.sim_steps_per_s,
         one_thread,
+        rounds: rounds.into_iter().map(|(round, _)| round).collect(),
         all_cores,
     })
 }
@@ -131,9 +162,18 @@ pub fn run_eval_bench(options: &EvalBenchOptions) -> AppResult<()> {
     if let Some(all) = &report.all_cores {
         row(&format!("eval runner ({} threads)", all.threads), all);
     }
+    for (number, round) in report.rounds.iter().enumerate() {
+        println!(
+            "round {}: bench sim {:.0}, runner {:.0} steps/s, ratio {:.3}",
+            number + 1,
+            round.sim_steps_per_s,
+            round.runner_steps_per_s,
+            round.ratio
+        );
+    }
     println!(
         "{:<34} {:>14.3}",
-        "ratio runner / sim (1 thread)", report.ratio
+        "ratio runner / sim (1 thread, median)", report.ratio
     );
     println!(
         "model loads {}, forward passes {}, {:.1} inputs per pass on average",

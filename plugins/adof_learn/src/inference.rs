@@ -2,6 +2,7 @@
 //! errors (missing, unreadable, mismatched), and prediction of checked covariances.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::ReferenceRow;
@@ -9,8 +10,9 @@ use adof_core::{CompleteDofSet, Covariance, DMatrix, FileError, SignRule};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compiled::CompiledNet;
+use crate::compiled::{CompiledNet, NetInput};
 use crate::data::InputEncoder;
+use crate::encoded_input::EncodedInput;
 use crate::error::ModelError;
 use crate::location::ModelLocation;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
@@ -94,8 +96,8 @@ pub enum ModelInput {
     /// A ready gripper-centric image (e.g. a camera's readback), for image models, with
     /// the fingers' closure (0 open, 1 closed) for models that read it.
     Image {
-        /// The picture.
-        image: Observation,
+        /// The picture (shared with whoever drew it).
+        image: Arc<Observation>,
         /// The fingers' closure.
         fingers: f64,
     },
@@ -281,7 +283,7 @@ impl TrainedModel {
     }
 
     /// Runs the network on `batch` flat input rows (`[batch, input_len]`) and checks each S
-    /// on its own: on the compiled network, or burn's where there is none.
+    /// on its own.
     fn forward_rows(
         &self,
         rows: &[f32],
@@ -294,13 +296,43 @@ impl TrainedModel {
                 rows.len()
             )));
         }
+        let main = self.spec.model.observation_len();
+        let inputs: Vec<NetInput> = rows
+            .chunks_exact(width.max(1))
+            .map(|row| {
+                let (main, extra) = row.split_at(main);
+                NetInput { main, extra }
+            })
+            .collect();
+        self.forward_inputs(&inputs)
+    }
+
+    /// Runs the network on `inputs` and checks each S on its own: on the compiled network,
+    /// which reads each input where it lies, or burn's where there is none.
+    fn forward_inputs(
+        &self,
+        inputs: &[NetInput],
+    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
+        let batch = inputs.len();
         // [batch, 4, 4]
         let values: Vec<f32> = match &self.compiled {
             Some(compiled) => compiled
-                .forward_rows(rows, batch)
+                .forward_inputs(inputs)
                 .map_err(|e| ModelError::BadInput(e.to_string()))?,
             None => {
-                let data = TensorData::new(rows.to_vec(), [batch, width]);
+                let width = self.spec.model.input_len();
+                let mut rows = Vec::with_capacity(batch * width);
+                for input in inputs {
+                    rows.extend_from_slice(input.main);
+                    rows.extend_from_slice(input.extra);
+                }
+                if rows.len() != batch * width {
+                    return Err(ModelError::BadInput(format!(
+                        "{} values for {batch} rows of {width}",
+                        rows.len()
+                    )));
+                }
+                let data = TensorData::new(rows, [batch, width]);
                 self.network
                     .forward(Tensor::from_data(data, &self.device))
                     .into_data()
@@ -353,31 +385,20 @@ impl TrainedModel {
     /// gives (the network has no operation across the batch in validation mode).
     pub fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
         let mut results: Vec<Option<Result<Covariance, ModelError>>> = Vec::new();
-        let mut rows: Vec<(usize, Vec<f32>)> = Vec::new();
+        let mut encoded: Vec<(usize, EncodedInput)> = Vec::new();
         for (index, input) in inputs.iter().enumerate() {
             match self.encode_input(input) {
                 Ok(values) => {
-                    rows.push((index, values));
+                    encoded.push((index, values));
                     results.push(None);
                 }
                 Err(e) => results.push(Some(Err(e))),
             }
         }
-        for chunk in rows.chunks(256) {
-            // One row as it is; several joined by block copies.
-            let joined: Vec<f32>;
-            let flat: &[f32] = match chunk {
-                [(_, row)] => row,
-                _ => {
-                    joined = chunk
-                        .iter()
-                        .map(|(_, row)| row.as_slice())
-                        .collect::<Vec<_>>()
-                        .concat();
-                    &joined
-                }
-            };
-            match self.forward_rows(flat, chunk.len()) {
+        let main = self.spec.model.observation_len();
+        for chunk in encoded.chunks(256) {
+            let parts: Vec<NetInput> = chunk.iter().map(|(_, e)| e.parts(main)).collect();
+            match self.forward_inputs(&parts) {
                 Ok(covariances) => {
                     for ((index, _), covariance) in chunk.iter().zip(covariances) {
                         results[*index] = Some(covariance);
@@ -396,11 +417,12 @@ impl TrainedModel {
             .collect()
     }
 
-    /// One input as the network's flat input row (`[input_len]`).
-    fn encode_input(&self, input: &ModelInput) -> Result<Vec<f32>, ModelError> {
+    /// One input as the network takes it: a state encoded into a flat row (`[input_len]`),
+    /// an image where it lies (no copy) with the fingers where the model reads them.
+    fn encode_input<'a>(&self, input: &'a ModelInput) -> Result<EncodedInput<'a>, ModelError> {
         let config = &self.spec.model;
         match input {
-            ModelInput::State(row) => Ok(self.encoder.encode(row)),
+            ModelInput::State(row) => Ok(EncodedInput::Row(self.encoder.encode(row))),
             ModelInput::Image { image, fingers } => {
                 if config.input != InputKind::Cnn {
                     return Err(ModelError::BadInput(
@@ -413,12 +435,11 @@ impl TrainedModel {
                         config.image_size, image.size
                     )));
                 }
-                let mut values = Vec::with_capacity(image.data.len() + 1);
-                values.extend_from_slice(&image.data);
-                if config.fingers {
-                    values.push(*fingers as f32);
-                }
-                Ok(values)
+                Ok(EncodedInput::Image {
+                    pixels: &image.data,
+                    fingers: [*fingers as f32],
+                    extras: usize::from(config.fingers),
+                })
             }
         }
     }

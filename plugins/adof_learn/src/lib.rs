@@ -5,6 +5,7 @@
 pub mod card;
 pub mod compiled;
 pub mod data;
+mod encoded_input;
 pub mod error;
 mod folder;
 pub mod inference;
@@ -16,7 +17,7 @@ pub mod scoring;
 pub mod training;
 
 pub use card::ModelCard;
-pub use compiled::CompiledNet;
+pub use compiled::{CompiledNet, NetInput};
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
 pub use error::{CardError, CompileError, ModelError, ScoreError, SpecError, TrainingError};
 pub use inference::{ModelInput, ModelSpec, TrainedModel, parse_spec};

@@ -3,6 +3,7 @@
 //! adof_vision) for grippers with an [`ObservationRequest`], and read by DoF sources that
 //! look at the scene. [`ObservationSettings`] says which producer draws.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use adof_core::observation::Observation;
@@ -33,8 +34,8 @@ impl ObservationSource {
 /// The latest observation of one gripper.
 #[derive(Component, Debug, Clone, PartialEq)]
 pub struct GripperObservation {
-    /// The image.
-    pub image: Observation,
+    /// The image, shared: a DoF source keeps it as its model's input without a copy.
+    pub image: Arc<Observation>,
     /// Grows by one with every new image (0: none yet).
     pub revision: u64,
     /// Who drew it.
@@ -46,7 +47,7 @@ pub struct GripperObservation {
 impl GripperObservation {
     /// A new image replacing this one: the revision grows, the time is now.
     pub fn replace(&mut self, image: Observation, source: ObservationSource) {
-        self.image = image;
+        self.image = Arc::new(image);
         self.revision += 1;
         self.source = source;
         self.captured = Instant::now();
@@ -56,7 +57,7 @@ impl GripperObservation {
 impl Default for GripperObservation {
     fn default() -> Self {
         Self {
-            image: Observation::blank(0),
+            image: Arc::new(Observation::blank(0)),
             revision: 0,
             source: ObservationSource::default(),
             captured: Instant::now(),

@@ -7,10 +7,14 @@ use super::values;
 use crate::error::CompileError;
 
 mod background;
+mod padded;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
-use background::{PixelRun, dirty_runs};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use background::{PixelRun, dirty_runs, pooled_bits};
+use padded::PaddedInput;
 
 /// Output channels (and pixels of a row) a kernel step holds in registers.
 const BLOCK: usize = 8;
@@ -31,6 +35,15 @@ pub(super) struct ConvLayer {
     background_in: Vec<f32>,
     /// `[out_channels, side / 2, side / 2]`: the layer's output for it.
     background_out: Vec<f32>,
+    /// Tells this layer's output buffers from other layers' (a new one for each background).
+    id: u64,
+}
+
+/// The next [`ConvLayer::id`].
+static NEXT_LAYER_ID: AtomicU64 = AtomicU64::new(1);
+
+fn next_layer_id() -> u64 {
+    NEXT_LAYER_ID.fetch_add(1, Ordering::Relaxed)
 }
 
 /// Scratch space of one conv layer, reused across inputs.
@@ -44,6 +57,25 @@ pub(super) struct ConvScratch {
     rows: Vec<u64>,
     /// The output pixels the kernel computes.
     runs: Vec<PixelRun>,
+    /// The output, kept from call to call: the background's except where `written` says.
+    output: Vec<f32>,
+    /// The [`ConvLayer::id`] whose background `output` holds.
+    owner: u64,
+    /// Per output row, a bit per pixel the last call wrote (elsewhere the output is the
+    /// background's): where the next layer's input may differ from its background.
+    written: Vec<u64>,
+}
+
+impl ConvScratch {
+    /// The last output, `[out_channels, side / 2, side / 2]`.
+    pub(super) fn output(&self) -> &[f32] {
+        &self.output
+    }
+
+    /// Per row of the last output, a bit per pixel that may differ from the background's.
+    pub(super) fn written(&self) -> &[u64] {
+        &self.written
+    }
 }
 
 impl ConvLayer {
@@ -91,10 +123,11 @@ impl ConvLayer {
         Ok(Self {
             in_channels,
             out_channels,
-            packed,
             bias,
             background_in: Vec::new(),
             background_out: Vec::new(),
+            id: next_layer_id(),
+            packed,
         })
     }
 
@@ -102,10 +135,14 @@ impl ConvLayer {
     /// gives it) as its background: its output for it is computed here, whole.
     pub(super) fn with_background(mut self, input: Vec<f32>, side: usize) -> Self {
         self.background_in.clear();
-        let mut output = Vec::new();
-        self.forward(&input, side, &mut ConvScratch::default(), &mut output);
+        self.background_out.clear();
+        self.id = next_layer_id();
+        let mut scratch = ConvScratch::default();
+        self.forward(&input, side, None, &mut scratch);
+        let output = std::mem::take(&mut scratch.output);
         self.background_in = input;
         self.background_out = output;
+        self.id = next_layer_id();
         self
     }
 
@@ -114,24 +151,36 @@ impl ConvLayer {
         &self.background_out
     }
 
-    /// `input[in_channels, side, side]` -> `output[out_channels, side / 2, side / 2]`:
-    /// conv, bias, ReLU, 2x2 max-pool; the kernel and the pool run only where the input is
-    /// not all background around a pool window, the rest is the background's output (the
-    /// same bits the kernel and pool would give).
+    /// `input[in_channels, side, side]` -> `[out_channels, side / 2, side / 2]`: conv,
+    /// bias, ReLU, 2x2 max-pool; the kernel and the pool run only where the input is not
+    /// all background around a pool window, the rest is the background's output (the same
+    /// bits the kernel and pool would give). `changed`: per input row, a bit per pixel
+    /// where the input may differ from the background (the previous layer's
+    /// [`ConvScratch::written`]); `None`: anywhere. The output stays in `scratch`
+    /// ([`ConvScratch::output`]).
     pub(super) fn forward(
         &self,
         input: &[f32],
         side: usize,
+        changed: Option<&[u64]>,
         scratch: &mut ConvScratch,
-        output: &mut Vec<f32>,
     ) {
         let ConvScratch {
             padded,
             sums,
             rows,
             runs,
+            output,
+            owner,
+            written,
         } = scratch;
-        let computed = dirty_runs(input, side, &self.background_in, rows, runs);
+        let half = side / 2;
+        self.restore_background(output, owner, written, half);
+        let computed = dirty_runs(input, side, &self.background_in, changed, rows, runs);
+        pooled_bits(rows, written);
+        if computed == 0 {
+            return;
+        }
         let padded = padded.fill_rows(input, self.in_channels, side, runs);
         let blocks = self.out_channels.div_ceil(BLOCK);
         // The kernel writes the sums of the runs, and only those are read.
@@ -141,18 +190,9 @@ impl ConvLayer {
         }
         let sums = &mut sums[..len];
         convolve(&self.packed, self.in_channels, side, padded, runs, sums);
-        // The background's output, then each run's pool windows: relu(max + bias) (ReLU
-        // and a common bias commute with the max, so pool first).
-        let (pixels, half) = (side * side, side / 2);
-        output.clear();
-        if self.background_out.len() == self.out_channels * half * half {
-            output.extend_from_slice(&self.background_out);
-        } else {
-            output.resize(self.out_channels * half * half, 0.0);
-        }
-        if computed == 0 {
-            return;
-        }
+        // Each run's pool windows: relu(max + bias) (ReLU and a common bias commute with
+        // the max, so pool first).
+        let pixels = side * side;
         let pooled = output.chunks_exact_mut(half * half);
         for ((plane, bias), target) in sums.chunks_exact(pixels).zip(&self.bias).zip(pooled) {
             // The runs come in pairs of rows: the upper row's runs cover both.
@@ -170,51 +210,43 @@ impl ConvLayer {
             }
         }
     }
-}
 
-/// A layer's input with a border of zeros, `[channels, side + 2, side + 2]` and `BLOCK`
-/// more zeros at the end (a kernel step reads a whole vector), kept from call to call: the
-/// border is written once per layout, and rows no run reads keep what they held (a read
-/// past a run's end lands only in lanes that are not stored).
-#[derive(Debug, Default)]
-pub(super) struct PaddedInput {
-    /// The `(channels, side)` the values are laid out for.
-    layout: (usize, usize),
-    values: Vec<f32>,
-}
-
-impl PaddedInput {
-    /// Copies the rows of `input[channels, side, side]` the kernel reads for `runs`
-    /// (sorted by row) in; starts from zeros when the layout is another one's.
-    fn fill_rows(
-        &mut self,
-        input: &[f32],
-        channels: usize,
-        side: usize,
-        runs: &[PixelRun],
-    ) -> &[f32] {
-        let wide = side + 2;
-        if self.layout != (channels, side) || self.values.is_empty() {
-            self.layout = (channels, side);
-            self.values.clear();
-            self.values.resize(channels * wide * wide + BLOCK, 0.0);
+    /// Makes `output` (`[out_channels, half, half]`) the background's output again: whole
+    /// when it holds another layer's (or none), else only the rows the last call wrote.
+    /// Without a known background every pixel is computed, so nothing needs restoring.
+    fn restore_background(
+        &self,
+        output: &mut Vec<f32>,
+        owner: &mut u64,
+        written: &[u64],
+        half: usize,
+    ) {
+        let len = self.out_channels * half * half;
+        if self.background_out.len() != len {
+            output.clear();
+            output.resize(len, 0.0);
+            *owner = 0;
+            return;
         }
-        let mut copied = 0;
-        for run in runs {
-            let rows = run.y.saturating_sub(1).max(copied)..(run.y + 2).min(side);
-            for y in rows.clone() {
-                for (plane, source) in self
-                    .values
-                    .chunks_exact_mut(wide * wide)
-                    .zip(input.chunks_exact(side * side))
-                {
-                    let at = (y + 1) * wide + 1;
-                    plane[at..at + side].copy_from_slice(&source[y * side..(y + 1) * side]);
+        if *owner != self.id || output.len() != len || written.len() != half {
+            output.clear();
+            output.extend_from_slice(&self.background_out);
+            *owner = self.id;
+            return;
+        }
+        for (plane, empty) in output
+            .chunks_exact_mut(half * half)
+            .zip(self.background_out.chunks_exact(half * half))
+        {
+            for (y, &bits) in written.iter().enumerate() {
+                if bits != 0 {
+                    let x0 = (bits.trailing_zeros() as usize).min(half);
+                    let x1 = (64 - bits.leading_zeros() as usize).min(half);
+                    let row = y * half;
+                    plane[row + x0..row + x1].copy_from_slice(&empty[row + x0..row + x1]);
                 }
             }
-            copied = copied.max(rows.end);
         }
-        &self.values
     }
 }
 

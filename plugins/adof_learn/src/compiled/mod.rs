@@ -47,6 +47,9 @@ struct DenseLayer {
     weights: Vec<f32>,
     /// `[outputs]`.
     bias: Vec<f32>,
+    /// Whether every weight is finite, so that a zero input adds nothing (`0 * w` is a
+    /// zero) and can be skipped.
+    finite: bool,
 }
 
 /// A tensor's values as `f32` in row-major order.
@@ -67,35 +70,49 @@ impl DenseLayer {
             Some(bias) => values(bias.val())?,
             None => vec![0.0; outputs],
         };
+        let weights = values(weight)?;
         Ok(Self {
-            weights: values(weight)?,
+            finite: weights.iter().all(|w| w.is_finite()),
+            weights,
             bias,
         })
     }
 
-    /// `output[outputs] = input[inputs] W + b`, then ReLU when `relu`.
-    fn forward(&self, input: &[f32], output: &mut Vec<f32>, relu: bool) {
-        output.clear();
-        output.extend_from_slice(&self.bias);
-        multiply_add(input, &self.weights, output);
+    /// `outputs[batch, outputs] = inputs[batch, inputs] W + b`, then ReLU when `relu`.
+    /// Each output is the sum its input alone gives, in the same order (the batch shares
+    /// each row of `W` as it is read, nothing else).
+    fn forward(&self, inputs: &[f32], batch: usize, outputs: &mut Vec<f32>, relu: bool) {
+        outputs.clear();
+        for _ in 0..batch {
+            outputs.extend_from_slice(&self.bias);
+        }
+        multiply_add(inputs, &self.weights, outputs, self.bias.len(), self.finite);
         if relu {
-            for value in output.iter_mut() {
+            for value in outputs.iter_mut() {
                 *value = value.max(0.0);
             }
         }
     }
 }
 
-/// `output += input W` for `W[input.len(), output.len()]` row-major, on the widest vector
-/// unit the CPU has.
-fn multiply_add(input: &[f32], weights: &[f32], output: &mut [f32]) {
+/// `outputs[b] += inputs[b] W` for each of the batch's rows, `W[inputs, width]` row-major,
+/// on the widest vector unit the CPU has. `skip_zeros`: a zero input's row of `W` is not
+/// added (only for finite weights, where it adds zeros: a sum that is not zero keeps its
+/// bits, a zero one at most its sign, which the next ReLU or sum erases).
+fn multiply_add(
+    inputs: &[f32],
+    weights: &[f32],
+    outputs: &mut [f32],
+    width: usize,
+    skip_zeros: bool,
+) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the CPU has the features the function is compiled for.
-        unsafe { multiply_add_avx2(input, weights, output) };
+        unsafe { multiply_add_avx2(inputs, weights, outputs, width, skip_zeros) };
         return;
     }
-    multiply_add_rows::<false>(input, weights, output);
+    multiply_add_rows::<false>(inputs, weights, outputs, width, skip_zeros);
 }
 
 /// Whether the CPU has AVX2 and FMA, which the `*_avx2` kernels are compiled for.
@@ -107,23 +124,45 @@ fn has_avx2_fma() -> bool {
 /// [`multiply_add_rows`] compiled for AVX2 with fused multiply-adds.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn multiply_add_avx2(input: &[f32], weights: &[f32], output: &mut [f32]) {
-    multiply_add_rows::<true>(input, weights, output);
+fn multiply_add_avx2(
+    inputs: &[f32],
+    weights: &[f32],
+    outputs: &mut [f32],
+    width: usize,
+    skip_zeros: bool,
+) {
+    multiply_add_rows::<true>(inputs, weights, outputs, width, skip_zeros);
 }
 
-/// `output += input W`, one row of `W` at a time (contiguous, so it vectorises). `FUSED`:
-/// multiply-adds with one rounding (only where the CPU has FMA).
+/// `outputs[b] += inputs[b] W`, one row of `W` at a time (contiguous, so it vectorises)
+/// for the whole batch. `FUSED`: multiply-adds with one rounding (only where the CPU has
+/// FMA).
 #[inline(always)]
-fn multiply_add_rows<const FUSED: bool>(input: &[f32], weights: &[f32], output: &mut [f32]) {
-    for (&x, row) in input.iter().zip(weights.chunks_exact(output.len())) {
-        for (out, &w) in output.iter_mut().zip(row) {
-            *out = if FUSED {
-                x.mul_add(w, *out)
-            } else {
-                *out + x * w
-            };
+fn multiply_add_rows<const FUSED: bool>(
+    inputs: &[f32],
+    weights: &[f32],
+    outputs: &mut [f32],
+    width: usize,
+    skip_zeros: bool,
+) {
+    let batch = outputs.len() / width.max(1);
+    let depth = weights.len() / width.max(1);
+    for (i, row) in weights.chunks_exact(width).enumerate() {
+        for (b, output) in outputs.chunks_exact_mut(width).enumerate() {
+            let x = inputs[b * depth + i];
+            if skip_zeros && x == 0.0 {
+                continue;
+            }
+            for (out, &w) in output.iter_mut().zip(row) {
+                *out = if FUSED {
+                    x.mul_add(w, *out)
+                } else {
+                    *out + x * w
+                };
+            }
         }
     }
+    debug_assert_eq!(inputs.len(), batch * depth);
 }
 
 thread_local! {
@@ -135,14 +174,24 @@ thread_local! {
 /// Scratch buffers of forward passes, reused across inputs and calls.
 #[derive(Default)]
 struct Scratch {
-    /// The current layer's input.
-    image: Vec<f32>,
-    /// The current layer's output.
-    next: Vec<f32>,
-    /// Each conv layer's own.
+    /// Each conv layer's own (its output among them).
     convs: Vec<ConvScratch>,
-    /// A member's output vectors.
-    vectors: Vec<f32>,
+    /// The batch's inputs of the current dense layer, `[batch, inputs]`.
+    features: Vec<f32>,
+    /// The batch's outputs of the current dense layer, `[batch, outputs]`.
+    hidden: Vec<f32>,
+    /// Each member's output vectors, `[members][batch, k * 4]`.
+    vectors: Vec<Vec<f32>>,
+}
+
+/// One input of [`CompiledNet::forward_inputs`]: its image (`[3, side, side]`) or
+/// features, and the extra inputs that follow them in a flat row (the fingers).
+#[derive(Debug, Clone, Copy)]
+pub struct NetInput<'a> {
+    /// The image or the features.
+    pub main: &'a [f32],
+    /// The extra inputs.
+    pub extra: &'a [f32],
 }
 
 impl CompiledNet {
@@ -189,6 +238,11 @@ impl CompiledNet {
         })
     }
 
+    /// Length of an input's main part (the image or the features).
+    pub fn main_len(&self) -> usize {
+        self.input_len - self.extra_inputs
+    }
+
     /// The covariances of `batch` flat input rows (`rows`: `[batch, input_len]`), as
     /// `[batch, 4, 4]` row-major values, each S of trace 1; an error when `rows` does not
     /// hold `batch` rows of the network's input length.
@@ -200,14 +254,42 @@ impl CompiledNet {
                 row_len: self.input_len,
             });
         }
-        let mut out = Vec::with_capacity(batch * DOFS * DOFS);
+        let inputs: Vec<NetInput> = rows
+            .chunks_exact(self.input_len.max(1))
+            .map(|row| {
+                let (main, extra) = row.split_at(self.main_len());
+                NetInput { main, extra }
+            })
+            .collect();
+        self.forward_inputs(&inputs)
+    }
+
+    /// The covariances of `inputs` as [`Self::forward_rows`] gives them, read where they
+    /// lie; an error when an input's parts have other lengths than the network's.
+    pub fn forward_inputs(&self, inputs: &[NetInput]) -> Result<Vec<f32>, CompileError> {
+        if let Some(wrong) = inputs
+            .iter()
+            .find(|i| i.main.len() != self.main_len() || i.extra.len() != self.extra_inputs)
+        {
+            return Err(CompileError::InputLength {
+                values: wrong.main.len() + wrong.extra.len(),
+                batch: 1,
+                row_len: self.input_len,
+            });
+        }
+        let mut out = Vec::with_capacity(inputs.len() * DOFS * DOFS);
         let mut vectors = Vec::with_capacity(self.members.len() * self.vectors * DOFS);
+        let width = self.vectors * DOFS;
         SCRATCH.with_borrow_mut(|scratch| {
-            for row in rows.chunks_exact(self.input_len.max(1)) {
+            scratch.vectors.resize_with(self.members.len(), Vec::new);
+            for (index, member) in self.members.iter().enumerate() {
+                self.member_vectors(member, inputs, scratch);
+                std::mem::swap(&mut scratch.vectors[index], &mut scratch.hidden);
+            }
+            for b in 0..inputs.len() {
                 vectors.clear();
-                for member in &self.members {
-                    self.member_vectors(member, row, scratch);
-                    vectors.extend_from_slice(&scratch.vectors);
+                for member in &scratch.vectors {
+                    vectors.extend_from_slice(&member[b * width..(b + 1) * width]);
                 }
                 out.extend(covariance_of(&vectors, self.eps));
             }
@@ -215,39 +297,45 @@ impl CompiledNet {
         Ok(out)
     }
 
-    /// One member's k vectors of one input row, left in `scratch.vectors` (`[k * 4]`).
-    fn member_vectors(&self, member: &CompiledMember, row: &[f32], scratch: &mut Scratch) {
-        let mut current = std::mem::take(&mut scratch.image);
-        current.clear();
-        match self.input {
-            InputKind::Cnn => {
-                let pixels = CHANNELS * self.image_size * self.image_size;
-                let mut side = self.image_size;
-                for (index, conv) in member.convs.iter().enumerate() {
-                    // The first conv reads the row's image where it lies.
-                    let input = if index == 0 { &row[..pixels] } else { &current };
-                    if scratch.convs.len() <= index {
-                        scratch.convs.resize_with(index + 1, ConvScratch::default);
+    /// One member's k vectors of each input, left in `scratch.hidden` (`[batch, k * 4]`):
+    /// the convs input by input, then the dense layers on the whole batch.
+    fn member_vectors(&self, member: &CompiledMember, inputs: &[NetInput], scratch: &mut Scratch) {
+        scratch.features.clear();
+        for input in inputs {
+            match self.input {
+                InputKind::Cnn if !member.convs.is_empty() => {
+                    if scratch.convs.len() < member.convs.len() {
+                        scratch
+                            .convs
+                            .resize_with(member.convs.len(), ConvScratch::default);
                     }
-                    let layer_scratch = &mut scratch.convs[index];
-                    conv.forward(input, side, layer_scratch, &mut scratch.next);
-                    std::mem::swap(&mut current, &mut scratch.next);
-                    side /= 2;
+                    let mut side = self.image_size;
+                    // The first conv reads the input's image where it lies, each next one
+                    // the last one's output, where it may differ from its background only
+                    // where the last one wrote.
+                    let (first, rest) = scratch.convs.split_at_mut(1);
+                    member.convs[0].forward(input.main, side, None, &mut first[0]);
+                    let mut last = &first[0];
+                    for (conv, layer_scratch) in member.convs[1..].iter().zip(rest) {
+                        side /= 2;
+                        conv.forward(last.output(), side, Some(last.written()), layer_scratch);
+                        last = layer_scratch;
+                    }
+                    // [c * side * side + extra], as burn's flatten then concatenation.
+                    scratch.features.extend_from_slice(last.output());
                 }
-                if member.convs.is_empty() {
-                    current.extend_from_slice(&row[..pixels]);
-                }
-                // [c * side * side + extra], as burn's flatten then concatenation.
-                current.extend_from_slice(&row[pixels..pixels + self.extra_inputs]);
+                InputKind::Cnn | InputKind::Mlp => scratch.features.extend_from_slice(input.main),
             }
-            InputKind::Mlp => current.extend_from_slice(row),
+            scratch.features.extend_from_slice(input.extra);
         }
+        let batch = inputs.len();
         for layer in &member.dense {
-            layer.forward(&current, &mut scratch.next, true);
-            std::mem::swap(&mut current, &mut scratch.next);
+            layer.forward(&scratch.features, batch, &mut scratch.hidden, true);
+            std::mem::swap(&mut scratch.features, &mut scratch.hidden);
         }
-        member.output.forward(&current, &mut scratch.vectors, false);
-        scratch.image = current;
+        member
+            .output
+            .forward(&scratch.features, batch, &mut scratch.hidden, false);
     }
 }
 

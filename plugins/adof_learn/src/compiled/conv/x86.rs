@@ -170,9 +170,12 @@ impl ConvTile<'_> {
                         _mm256_storeu_ps(sums.as_mut_ptr().add(plane + r * BLOCK), *lane);
                     }
                 } else {
-                    let mut spill = [0.0f32; BLOCK];
-                    _mm256_storeu_ps(spill.as_mut_ptr(), lanes[0]);
-                    sums[plane..plane + store].copy_from_slice(&spill[..store]);
+                    // The first `store` lanes only (a masked store, no copy through memory).
+                    let lanes_stored = _mm256_cmpgt_epi32(
+                        _mm256_set1_epi32(store as i32),
+                        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+                    );
+                    _mm256_maskstore_ps(sums.as_mut_ptr().add(plane), lanes_stored, lanes[0]);
                 }
             }
         }
