@@ -488,3 +488,40 @@ fn a_run_with_several_users_reports_each_user_beside_the_pool() {
     let json = serde_json::to_value(adof::eval::summarize(&alone)).unwrap();
     assert!(json.get("users").is_none(), "{json}");
 }
+
+#[test]
+fn failed_runs_are_counted_by_the_phase_they_ended_in() {
+    let row = |seed: u64, success: bool, final_phase: &str| adof_eval::EpisodeResult {
+        option: 2,
+        user: "expert".into(),
+        seed,
+        success,
+        time_s: if success { 50.0 } else { 300.0 },
+        first_delivery_s: None,
+        mode_switches: 0,
+        idle_share: 0.0,
+        button_presses: 0,
+        path_length_px: 0.0,
+        final_phase: final_phase.into(),
+        frames: Vec::new(),
+    };
+    let rows = [
+        row(1, false, "Approach(0)"),
+        row(2, false, "Approach(1)"),
+        row(3, false, "Carry(1)"),
+        row(4, true, "Done"),
+        row(5, true, "Done"),
+    ];
+    let summary = adof::eval::summarize(&rows);
+    let counts = &summary.options["2"].failed_final_phases;
+    assert_eq!(
+        counts
+            .iter()
+            .map(|(p, n)| (p.as_str(), *n))
+            .collect::<Vec<_>>(),
+        [("Approach", 2), ("Carry", 1)],
+        "successful runs are not counted, boxes are pooled"
+    );
+    let json = serde_json::to_value(&summary).unwrap();
+    assert_eq!(json["options"]["2"]["failed_final_phases"]["Approach"], 2);
+}

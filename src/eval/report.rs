@@ -145,6 +145,14 @@ fn print_options(
             s.mode_switches,
             100.0 * s.idle_share
         );
+        if !s.failed_final_phases.is_empty() {
+            let phases: Vec<String> = s
+                .failed_final_phases
+                .iter()
+                .map(|(phase, count)| format!("{phase} {count}"))
+                .collect();
+            println!("{indent}  failed runs ended in: {}", phases.join(", "));
+        }
     }
     for p in paired {
         println!(

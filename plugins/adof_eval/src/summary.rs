@@ -30,6 +30,14 @@ pub struct OptionSummary {
     pub button_presses: f64,
     /// Mean path length of the gripper, px.
     pub path_length_px: f64,
+    /// The failed runs counted by the task phase they ended in (the phase's name without
+    /// its box, e.g. `Approach`), so every failure has a cause to look at.
+    pub failed_final_phases: BTreeMap<String, usize>,
+}
+
+/// The name of a `final_phase` without its box: `Approach(1)` -> `Approach`.
+pub fn phase_name(final_phase: &str) -> &str {
+    final_phase.split('(').next().unwrap_or(final_phase)
 }
 
 /// One paired comparison (`a` against `b` on the same seeds and users).
@@ -121,6 +129,15 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
         idle_share: share(&|r| r.idle_share),
         button_presses: share(&|r| r.button_presses as f64),
         path_length_px: share(&|r| r.path_length_px),
+        failed_final_phases: rows.iter().filter(|r| !r.success).fold(
+            BTreeMap::new(),
+            |mut counts, r| {
+                *counts
+                    .entry(phase_name(&r.final_phase).to_string())
+                    .or_default() += 1;
+                counts
+            },
+        ),
     }
 }
 
