@@ -84,8 +84,13 @@ fn read_actions(
 ) {
     let mut toggle_hud = false;
     for (actions, mut requests, mut input) in &mut grippers {
-        requests.restart |= actions.just_pressed(&DemoAction::Restart);
-        requests.toggle_spikes |= actions.just_pressed(&DemoAction::ToggleSpikes);
+        // Written only when pressed: requests are not marked changed every frame.
+        if actions.just_pressed(&DemoAction::Restart) {
+            requests.restart = true;
+        }
+        if actions.just_pressed(&DemoAction::ToggleSpikes) {
+            requests.toggle_spikes = true;
+        }
         toggle_hud |= actions.just_pressed(&DemoAction::ToggleHud);
         for (action, option) in DemoAction::OPTIONS
             .into_iter()

@@ -9,6 +9,18 @@ use adof_control::{ControlAction, ControlOption, ControlSettings};
 use adof_core::{SignRule, UpdatePolicy};
 use bevy::prelude::*;
 
+/// Asserts that some error's text starts with each of `expected` (file, line and field).
+fn assert_reported(errors: &[impl ToString], expected: &[&str]) -> Vec<String> {
+    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    for expected in expected {
+        assert!(
+            described.iter().any(|d| d.starts_with(expected)),
+            "{expected} in {described:?}"
+        );
+    }
+    described
+}
+
 #[test]
 fn control_settings_round_trip_through_toml() {
     let mut settings = ControlSettings {
@@ -66,17 +78,14 @@ fn lines_come_from_tomls_spans_for_every_way_of_writing_a_table() {
     // A dotted key, an inline table and a table header: each error names its own line.
     let text = "spikes = true\ngamepad.snap = \"x\"\nkeys = { dof1_plus = [\"NotAKey\"] }\n\n[buttons]\n# a comment\nfly = [\"South\"]\n";
     let (_, errors) = Settings::parse(Path::new("ways.toml"), text);
-    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
-    for expected in [
-        "ways.toml:2, gamepad.snap:",
-        "ways.toml:3, keys.dof1_plus:",
-        "ways.toml:7, buttons.fly: unknown action",
-    ] {
-        assert!(
-            described.iter().any(|d| d.starts_with(expected)),
-            "{expected} in {described:?}"
-        );
-    }
+    assert_reported(
+        &errors,
+        &[
+            "ways.toml:2, gamepad.snap:",
+            "ways.toml:3, keys.dof1_plus:",
+            "ways.toml:7, buttons.fly: unknown action",
+        ],
+    );
 }
 
 #[test]
@@ -93,22 +102,16 @@ fn broken_settings_are_reported_and_defaults_stay() {
         settings.keys[&ControlAction::Dof2Plus],
         defaults.keys[&ControlAction::Dof2Plus]
     );
-    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    let described = assert_reported(
+        &errors,
+        &[
+            "my.toml:6, keys.fly: unknown action",
+            "my.toml:7, keys.dof2_plus:",
+        ],
+    );
     assert_eq!(errors.len(), 3, "{described:?}");
     assert!(
         described[0].starts_with("my.toml:2, idle_switch_s:"),
-        "{described:?}"
-    );
-    assert!(
-        described
-            .iter()
-            .any(|d| d.starts_with("my.toml:6, keys.fly: unknown action")),
-        "{described:?}"
-    );
-    assert!(
-        described
-            .iter()
-            .any(|d| d.starts_with("my.toml:7, keys.dof2_plus:")),
         "{described:?}"
     );
 
@@ -135,17 +138,14 @@ fn a_gamepad_table_may_set_one_value_and_bad_values_are_reported_at_their_line()
     let text = "[gamepad]\ndead_zone = 0.1\nsnap = \"high\"\ndrift = 3\n";
     let (settings, errors) = ControlSettings::parse(Path::new("pad.toml"), text);
     assert_eq!(settings.gamepad.dead_zone, 0.1, "the good value applies");
-    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
+    let described = assert_reported(
+        &errors,
+        &[
+            "pad.toml:4, gamepad.drift: unknown",
+            "pad.toml:3, gamepad.snap:",
+        ],
+    );
     assert_eq!(errors.len(), 2, "{described:?}");
-    for expected in [
-        "pad.toml:4, gamepad.drift: unknown",
-        "pad.toml:3, gamepad.snap:",
-    ] {
-        assert!(
-            described.iter().any(|d| d.starts_with(expected)),
-            "{described:?}"
-        );
-    }
 
     let (settings, errors) =
         ControlSettings::parse(Path::new("pad.toml"), "[gamepad]\ndead_zone = 1.5\n");
@@ -208,19 +208,16 @@ fn each_owner_reads_its_entries_and_the_rest_is_reported_once() {
         control, settings.control,
         "the control's own entries still apply"
     );
-    let described: Vec<String> = errors.iter().map(ToString::to_string).collect();
-    for expected in [
-        "app.toml:1, model: unknown setting",
-        "app.toml:3, spikes: unknown setting",
-        "app.toml:8, keys.restart: unknown action",
-        "app.toml:9, keys.fly: unknown action",
-        "app.toml:11, study: unknown setting",
-    ] {
-        assert!(
-            described.iter().any(|d| d.starts_with(expected)),
-            "{expected} in {described:?}"
-        );
-    }
+    assert_reported(
+        &errors,
+        &[
+            "app.toml:1, model: unknown setting",
+            "app.toml:3, spikes: unknown setting",
+            "app.toml:8, keys.restart: unknown action",
+            "app.toml:9, keys.fly: unknown action",
+            "app.toml:11, study: unknown setting",
+        ],
+    );
     let lines: Vec<usize> = errors.iter().map(|e| e.line).collect();
     assert!(lines.is_sorted(), "in the order of their lines: {lines:?}");
 }

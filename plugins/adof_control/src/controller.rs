@@ -229,7 +229,9 @@ pub(crate) fn handle_requests(
     mut grippers: Query<(&mut DeviceInput, &mut Controller, &mut DofControl)>,
 ) {
     for (mut input, mut controller, mut control) in &mut grippers {
-        if let Some(option) = input.select_option.take() {
+        // Taken only when there is one: the input is not marked changed every step.
+        if let Some(option) = input.select_option {
+            input.select_option = None;
             controller.set_option(option, &settings, &mut control);
         }
     }

@@ -36,7 +36,7 @@ pub struct OptionSummary {
 }
 
 /// The name of a `final_phase` without its box: `Approach(1)` -> `Approach`.
-pub fn phase_name(final_phase: &str) -> &str {
+fn phase_name(final_phase: &str) -> &str {
     final_phase.split('(').next().unwrap_or(final_phase)
 }
 

@@ -18,10 +18,7 @@ impl EncodedInput<'_> {
     /// The network's parts of it (`main` values of image or features, then the extras).
     pub(crate) fn parts(&self, main: usize) -> NetInput<'_> {
         match self {
-            Self::Row(row) => {
-                let (main, extra) = row.split_at(main.min(row.len()));
-                NetInput { main, extra }
-            }
+            Self::Row(row) => NetInput::of_row(row, main),
             Self::Image {
                 pixels,
                 fingers,

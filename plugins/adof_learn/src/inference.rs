@@ -299,10 +299,7 @@ impl TrainedModel {
         let main = self.spec.model.observation_len();
         let inputs: Vec<NetInput> = rows
             .chunks_exact(width.max(1))
-            .map(|row| {
-                let (main, extra) = row.split_at(main);
-                NetInput { main, extra }
-            })
+            .map(|row| NetInput::of_row(row, main))
             .collect();
         self.forward_inputs(&inputs)
     }

@@ -134,14 +134,15 @@ impl ConvLayer {
     /// The layer with `input` (`[in_channels, side, side]`, what an empty observation
     /// gives it) as its background: its output for it is computed here, whole.
     pub(super) fn with_background(mut self, input: Vec<f32>, side: usize) -> Self {
+        // Without a background every pixel is computed.
         self.background_in.clear();
         self.background_out.clear();
-        self.id = next_layer_id();
         let mut scratch = ConvScratch::default();
         self.forward(&input, side, None, &mut scratch);
         let output = std::mem::take(&mut scratch.output);
         self.background_in = input;
         self.background_out = output;
+        // A new background: buffers that hold the old one's output are not this layer's.
         self.id = next_layer_id();
         self
     }

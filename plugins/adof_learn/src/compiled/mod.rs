@@ -145,8 +145,8 @@ fn multiply_add_rows<const FUSED: bool>(
     width: usize,
     skip_zeros: bool,
 ) {
-    let batch = outputs.len() / width.max(1);
     let depth = weights.len() / width.max(1);
+    debug_assert_eq!(inputs.len(), outputs.len() / width.max(1) * depth);
     for (i, row) in weights.chunks_exact(width).enumerate() {
         for (b, output) in outputs.chunks_exact_mut(width).enumerate() {
             let x = inputs[b * depth + i];
@@ -162,7 +162,6 @@ fn multiply_add_rows<const FUSED: bool>(
             }
         }
     }
-    debug_assert_eq!(inputs.len(), batch * depth);
 }
 
 thread_local! {
@@ -192,6 +191,14 @@ pub struct NetInput<'a> {
     pub main: &'a [f32],
     /// The extra inputs.
     pub extra: &'a [f32],
+}
+
+impl<'a> NetInput<'a> {
+    /// A flat row's parts: its first `main` values, then the extras.
+    pub fn of_row(row: &'a [f32], main: usize) -> Self {
+        let (main, extra) = row.split_at(main.min(row.len()));
+        Self { main, extra }
+    }
 }
 
 impl CompiledNet {
@@ -256,10 +263,7 @@ impl CompiledNet {
         }
         let inputs: Vec<NetInput> = rows
             .chunks_exact(self.input_len.max(1))
-            .map(|row| {
-                let (main, extra) = row.split_at(self.main_len());
-                NetInput { main, extra }
-            })
+            .map(|row| NetInput::of_row(row, self.main_len()))
             .collect();
         self.forward_inputs(&inputs)
     }
