@@ -23,6 +23,7 @@ fn main() -> Result<(), rayon::ThreadPoolBuildError> {
                 time_limit_s: 300.0,
                 source: AdaptiveSource::Oracle,
                 completion: Completion::default(),
+                update_policy: adof_core::UpdatePolicy::default(),
             })
         })
         .collect();

@@ -4,8 +4,10 @@
 
 use adof_control::ControlOption;
 use adof_core::{DMatrix, DofMap};
+use adof_eval::field::FieldCache;
+use adof_eval::navigate::{Obstacle, to_gripper};
 use adof_eval::preview::{Goal, Preview};
-use adof_eval::reader::{Press, press_gain, read_arrows};
+use adof_eval::reader::{MIN_GAIN_PX, Press, press_gain, read_arrows};
 use adof_sim::frames::Pose2;
 use bevy::math::Vec2;
 use rand::SeedableRng;
@@ -167,4 +169,33 @@ fn arrow_user_episodes_do_not_depend_on_the_thread_count() {
         "{error:?}"
     );
     assert!(error.to_string().contains("arrow-expert"), "{error}");
+}
+
+#[test]
+fn between_two_boxes_it_finds_the_way_round_both() {
+    // A run's hollow (spikes, seed 84 before the route field): the gripper between the
+    // two boxes' clearances, its standoff beyond them. A route round only the first box
+    // in the way led into the second, and no press gained.
+    let gripper = Pose2::new(Vec2::new(-182.6, -29.9), -0.11);
+    let local = |x: f32, y: f32| to_gripper(gripper, Vec2::new(x, y));
+    let obstacle = |x: f32, y: f32, clearance: f32| Obstacle {
+        position: local(x, y),
+        clearance,
+    };
+    let mut goal = Goal::towards(Pose2::new(local(-272.2, 64.9), 0.04), gripper);
+    goal.obstacles = vec![
+        obstacle(-254.0, -42.0, 74.0),
+        obstacle(-276.0, -64.0, 69.0),
+        obstacle(-186.0, 52.0, 81.0),
+        obstacle(-150.0, 47.0, 69.0),
+    ];
+    goal.tolerance = (6.0, 0.12);
+    let goal = goal.with_route_field(&mut FieldCache::default());
+    let driving = offered(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
+    let press = read(ControlOption::CardinalPairs, &driving, &goal);
+    let found = press_gain(ControlOption::CardinalPairs, &driving, &goal, 0.0, &press);
+    assert!(
+        press.input.dof_buttons != [0.0, 0.0] && found.px >= MIN_GAIN_PX,
+        "{press:?} gains {found:?}"
+    );
 }

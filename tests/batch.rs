@@ -107,6 +107,7 @@ fn mixed_specs() -> Vec<EpisodeSpec> {
                 time_limit_s: 2.0 + seed as f64 * 0.7,
                 source: source.clone(),
                 completion: Completion::EachDelivered,
+                update_policy: adof_core::UpdatePolicy::default(),
             });
         }
     }
@@ -323,4 +324,43 @@ fn the_ambiguity_check_finds_two_unordered_writers() {
     app.update();
     let found = ambiguities_on(&app, FixedUpdate, &adof_data(&app));
     assert_eq!(found, ["adof_sim::components::GripperCommand"]);
+}
+
+#[test]
+fn the_update_policy_of_a_spec_reaches_its_episodes_controller() {
+    // The same adaptive-button episodes under the original's policy (new DoFs at zero
+    // input) and with new DoFs taken in at once: the oracle offers each new intention
+    // as the first DoF, so taking it in during input changes the presses and the path.
+    let specs = |update_policy: adof_core::UpdatePolicy| -> Vec<EpisodeSpec> {
+        (0..3u64)
+            .map(|seed| EpisodeSpec {
+                option: ControlOption::AdaptiveButtons,
+                user: UserProfile::expert(),
+                seed: 60 + seed,
+                spikes: false,
+                time_limit_s: 20.0,
+                source: AdaptiveSource::Oracle,
+                completion: Completion::EachDelivered,
+                update_policy,
+            })
+            .collect()
+    };
+    let run = |policy| {
+        let settings = RunSettings {
+            threads: 1,
+            ..RunSettings::default()
+        };
+        run_episodes(&specs(policy), settings, &ModelLibrary::default(), &|_| {})
+            .unwrap()
+            .0
+    };
+    let at_zero = run(adof_core::UpdatePolicy::ApplyAtZeroInput);
+    let at_once = run(adof_core::UpdatePolicy::TrackPermutation);
+    assert_eq!(at_zero, run(adof_core::UpdatePolicy::ApplyAtZeroInput));
+    let paths = |rows: &[adof_eval::EpisodeResult]| -> Vec<u64> {
+        rows.iter()
+            .map(|r| r.path_length_px.round() as u64)
+            .collect()
+    };
+    assert_ne!(paths(&at_zero), paths(&at_once), "{at_zero:?}");
 }

@@ -111,6 +111,7 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
         batch: 2,
         model: "cnn".into(),
         completion: "each-delivered".into(),
+        update_policy: "at-zero-input".into(),
         shard: None,
         out: Some(dir.clone()),
         record: None,

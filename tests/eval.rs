@@ -43,6 +43,7 @@ fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::Episode
         time_limit_s: 90.0,
         source: adof_eval::AdaptiveSource::from_setting(source, &crate::common::shipped_catalog()),
         completion: adof_sim::Completion::EachDelivered,
+        update_policy: adof_core::UpdatePolicy::default(),
     })
 }
 
@@ -282,6 +283,7 @@ pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
         batch: 64,
         model: "mlp".into(),
         completion: "each-delivered".into(),
+        update_policy: "at-zero-input".into(),
         shard: None,
         out: None,
         record: None,
@@ -339,6 +341,10 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let rule =
         adof::cli::Cli::try_parse_from(["adof", "eval", "--completion", "never"]).unwrap_err();
     assert!(rule.to_string().contains("both-at-once"), "{rule}");
+    let policy = adof::cli::Cli::try_parse_from(["adof", "eval", "--update-policy", "later"])
+        .unwrap_err()
+        .to_string();
+    assert!(policy.contains("track-permutation"), "{policy}");
     let user = adof::cli::Cli::try_parse_from(["adof", "eval", "--users", "expert,robot"])
         .unwrap_err()
         .to_string();
@@ -390,6 +396,7 @@ fn shards_merge_into_the_report_of_the_whole_run() {
         batch: 64,
         model: "oracle".into(),
         completion: "each-delivered".into(),
+        update_policy: "at-zero-input".into(),
         shard: None,
         out: None,
         record: None,

@@ -20,6 +20,7 @@ mod learn;
 #[cfg(feature = "window")]
 mod model_assets;
 mod motion;
+mod policy;
 mod recording;
 mod reference_data;
 mod replay;

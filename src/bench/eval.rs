@@ -89,6 +89,7 @@ pub fn measure_eval(options: &EvalBenchOptions) -> AppResult<EvalBenchReport> {
         batch: options.batch,
         model: options.model.clone(),
         completion: "each-delivered".into(),
+        update_policy: "at-zero-input".into(),
         shard: None,
         out: None,
         record: None,

@@ -15,6 +15,7 @@ mod report;
 use std::path::{Path, PathBuf};
 
 use adof_control::ControlOption;
+use adof_core::UpdatePolicy;
 use adof_eval::{
     AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics, ModelLibrary, RunSettings,
     UserProfile, run_episodes,
@@ -104,6 +105,11 @@ pub struct EvalOptions {
     /// `both-at-once` (both boxes on the goal together).
     #[arg(long, default_value = "each-delivered", value_parser = clap::builder::PossibleValuesParser::new(COMPLETIONS))]
     pub completion: String,
+    /// How the adaptive options take in new DoFs: `at-zero-input` (the original's
+    /// default: new DoFs only while no input is given), `track-permutation` or
+    /// `keep-index` (at once, during input too).
+    #[arg(long, default_value = "at-zero-input", value_parser = clap::builder::PossibleValuesParser::new(UpdatePolicy::NAMES))]
+    pub update_policy: String,
     /// Run only the episodes `I`, `I + N`, `I + 2N`, ... of the full list (`I/N`, I from 0),
     /// for runs spread over several machines; join the folders with `adof eval-merge`.
     #[arg(long, value_parser = parse_shard)]
@@ -171,6 +177,10 @@ pub struct RunInfo {
     pub model: String,
     /// What completes a run.
     pub completion: String,
+    /// How the adaptive options take in new DoFs (absent in folders written before
+    /// the setting existed: the default).
+    #[serde(default = "default_update_policy")]
+    pub update_policy: String,
     /// The slice this folder holds (`None`: the whole run).
     pub shard: Option<Shard>,
     /// The hash of the scene's model files ([`adof_learn::ModelLocation::content_hash`]; none for the
@@ -191,10 +201,15 @@ impl RunInfo {
             time_limit_s: options.time_limit,
             model: options.model.clone(),
             completion: options.completion.clone(),
+            update_policy: options.update_policy.clone(),
             shard: options.shard,
             model_hash: scene_model(options).map(|location| location.content_hash()),
         }
     }
+}
+
+fn default_update_policy() -> String {
+    UpdatePolicy::default().name().to_string()
 }
 
 /// Where the model of `options`' scene is read from (none for the oracle).
@@ -215,6 +230,13 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
             options.completion
         ))
     })?;
+    let update_policy = UpdatePolicy::from_name(&options.update_policy).ok_or_else(|| {
+        AppError::Arguments(format!(
+            "unknown update policy `{}` ({})",
+            options.update_policy,
+            UpdatePolicy::NAMES.join(", ")
+        ))
+    })?;
     let source = AdaptiveSource::from_setting(&options.model, &crate::models::catalog());
     let mut specs = Vec::new();
     for &number in &options.options {
@@ -231,6 +253,7 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
                     time_limit_s: options.time_limit,
                     source: source.clone(),
                     completion,
+                    update_policy,
                 });
             }
         }

@@ -25,6 +25,30 @@ pub enum UpdatePolicy {
     KeepIndex,
 }
 
+impl UpdatePolicy {
+    /// The policies' names as the command line takes them, in declaration order.
+    pub const NAMES: [&'static str; 3] = ["at-zero-input", "track-permutation", "keep-index"];
+
+    /// The policy by its command-line name (one of [`UpdatePolicy::NAMES`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "at-zero-input" => Some(Self::ApplyAtZeroInput),
+            "track-permutation" => Some(Self::TrackPermutation),
+            "keep-index" => Some(Self::KeepIndex),
+            _ => None,
+        }
+    }
+
+    /// The policy's command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ApplyAtZeroInput => Self::NAMES[0],
+            Self::TrackPermutation => Self::NAMES[1],
+            Self::KeepIndex => Self::NAMES[2],
+        }
+    }
+}
+
 /// Settings of a [`DofSelector`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SelectorConfig {
@@ -254,5 +278,17 @@ mod tests {
         assert_eq!(advance(&[3], 4), [0]);
         assert_eq!(advance(&[0, 1, 2], 7), [3, 4, 5]);
         assert_eq!(advance(&[0, 1, 2, 3], 4), [0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn each_update_policy_is_found_by_its_name() {
+        for policy in [
+            UpdatePolicy::ApplyAtZeroInput,
+            UpdatePolicy::TrackPermutation,
+            UpdatePolicy::KeepIndex,
+        ] {
+            assert_eq!(UpdatePolicy::from_name(policy.name()), Some(policy));
+        }
+        assert_eq!(UpdatePolicy::from_name("at zero input"), None);
     }
 }

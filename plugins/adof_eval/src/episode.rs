@@ -2,6 +2,7 @@
 //! and how a run of many spreads its work ([`RunSettings`]).
 
 use adof_control::ControlOption;
+use adof_core::UpdatePolicy;
 #[cfg(feature = "models")]
 use adof_infer::SceneModelLocations;
 use adof_sim::Completion;
@@ -27,6 +28,8 @@ pub struct EpisodeSpec {
     pub source: AdaptiveSource,
     /// What completes the run.
     pub completion: Completion,
+    /// How the adaptive options take in new DoFs.
+    pub update_policy: UpdatePolicy,
 }
 
 /// The DoF source of the adaptive options (4, 5) in an episode.

@@ -24,6 +24,7 @@ impl TaskPolicy {
             fingers,
             tolerance,
             gripper: view.gripper,
+            route_field: None,
         };
         let line_up = (c.line_up_px, c.line_up_rad);
         let exact = (0.0, 0.0);
@@ -68,6 +69,7 @@ impl TaskPolicy {
                     fingers: Some((state.fingers, 1.0)),
                     tolerance: (c.release_px, c.line_up_rad),
                     gripper: view.gripper,
+                    route_field: None,
                 }
             }
             Phase::Release(_) if self.steps_in_phase <= SETTLE_STEPS => {

@@ -13,8 +13,10 @@
 //! oracle.
 #![warn(missing_docs)]
 
+mod choice;
 pub mod device;
 mod episode;
+pub mod field;
 mod frames;
 mod goal;
 mod library;

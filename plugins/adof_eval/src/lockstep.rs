@@ -8,6 +8,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl};
+use adof_core::UpdatePolicy;
 use adof_sim::headless::headless_app;
 use adof_sim::{Completion, Layout, SceneEntities, SimPlugin, SimScene};
 use adof_sim::{Spikes, TaskProgress};
@@ -28,6 +29,8 @@ pub struct AppKey {
     pub completion: Completion,
     /// The adaptive options' DoF source.
     pub source: AdaptiveSource,
+    /// How new DoFs are taken in.
+    pub update_policy: UpdatePolicy,
 }
 
 impl AppKey {
@@ -37,6 +40,7 @@ impl AppKey {
             option: spec.option,
             completion: spec.completion,
             source: spec.source.clone(),
+            update_policy: spec.update_policy,
         }
     }
 }
@@ -152,6 +156,7 @@ impl EpisodeTracker {
 fn lockstep_app(key: &AppKey, models: &ModelLibrary) -> App {
     let settings = ControlSettings {
         option: key.option,
+        policy: key.update_policy,
         ..default()
     };
     let scene_plugins = (

@@ -1,9 +1,11 @@
-//! The task a simulated user knows: take the nearest undelivered box, approach it from a
-//! graspable side (the spike pointing away from the gripper when spikes are on), close
-//! the fingers, carry it so that it sits on the goal, open, back off, next box. Each step
-//! [`TaskPolicy::intend`] turns what the user sees (the gripper-relative poses and which
-//! box is held or delivered) into the intended motion: a 4-D gripper command (forward,
-//! sideways, rotation, grasp) in [-1, 1], in the data's gripper frame.
+//! The task a simulated user knows: take the undelivered box cheapest to line up behind
+//! (`choice.rs`; the nearest one for users without [`PolicyConfig::attentive`]),
+//! approach it from a graspable side (the spike pointing away from the gripper when
+//! spikes are on), move in (attentive users line up again if the box goes off ahead),
+//! close the fingers, carry it so that it sits on the goal, open, back off, next box.
+//! Each step [`TaskPolicy::intend`] turns what the user sees (the gripper-relative poses
+//! and which box is held or delivered) into the intended motion: a 4-D gripper command
+//! (forward, sideways, rotation, grasp) in [-1, 1], in the data's gripper frame.
 
 use std::f32::consts::PI;
 
@@ -16,8 +18,7 @@ use bevy::math::Vec2;
 use serde::{Deserialize, Serialize};
 
 use crate::navigate::{
-    FINE_TURN_RAD, approach_cost, box_obstacles, escape, grasp_headings, grasp_pose,
-    obstacles_from, route,
+    FINE_TURN_RAD, box_obstacles, escape, grasp_pose, obstacles_from, route, to_world,
 };
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
@@ -25,6 +26,14 @@ pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
 /// How far beyond its drop point the second box is brought before it moves in, px.
 const BEYOND_PX: f32 = 70.0;
+
+/// How far the box being entered may move before the user sees it pushed away, px.
+const PUSHED_PX: f32 = 20.0;
+
+/// Steps a user tries to move in before settling: then the fingers close if the box
+/// lies between them well enough (within 1.5 line-up tolerances of the grasp), else
+/// the gripper lines up again (the DoFs on offer may not reach the last pixels).
+const ENTER_PATIENCE_STEPS: u32 = 450;
 
 /// Steps the gripper holds still over the goal before the fingers open.
 pub(crate) const SETTLE_STEPS: u32 = 8;
@@ -34,7 +43,9 @@ pub(crate) const SETTLE_STEPS: u32 = 8;
 pub enum Phase {
     /// Lining up behind box `0` at a standoff, fingers opening.
     Approach(usize),
-    /// Moving in until the box is between the fingers.
+    /// Moving in until the box is between the fingers (an attentive user lines up
+    /// again when the box goes off ahead, and after 15 s closes the fingers if the box
+    /// lies near enough the grasp, else lines up again).
     Enter(usize),
     /// Closing the fingers until the box is held.
     Grasp(usize),
@@ -70,6 +81,12 @@ pub struct PolicyConfig {
     pub line_up_rad: f32,
     /// Box-to-goal distance at which the box is let go, px.
     pub release_px: f32,
+    /// Attention to the boxes, as the arrow readers have it (`expert` and `novice` keep
+    /// the original policy without it): take the box cheapest to line up behind rather
+    /// than the nearest, line up again when the box being entered goes off ahead, and
+    /// settle after a while of moving in (see `choice.rs` and [`Phase::Enter`]).
+    #[serde(default)]
+    pub attentive: bool,
 }
 
 impl Default for PolicyConfig {
@@ -81,6 +98,7 @@ impl Default for PolicyConfig {
             line_up_px: 6.0,
             line_up_rad: 0.12,
             release_px: 4.0,
+            attentive: false,
         }
     }
 }
@@ -107,12 +125,16 @@ impl PolicyConfig {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskPolicy {
     pub(crate) config: PolicyConfig,
-    phase: Phase,
+    pub(crate) phase: Phase,
     /// Steps spent in the current phase.
     pub(crate) steps_in_phase: u32,
     /// The box being approached and the side chosen for it (an index into
     /// [`grasp_headings`]), kept while it stays good enough.
-    side: Option<(usize, usize)>,
+    pub(crate) side: Option<(usize, usize)>,
+    /// Where (world) the box being entered lay when the gripper began to move in.
+    entered_at: Option<Vec2>,
+    /// The box last pushed away on the way in (until a box is held).
+    pub(crate) pushed: Option<usize>,
 }
 
 /// What the user sees besides the poses.
@@ -144,50 +166,14 @@ impl TaskPolicy {
             phase: Phase::Done,
             steps_in_phase: 0,
             side: None,
+            entered_at: None,
+            pushed: None,
         }
     }
 
     /// The current phase.
     pub fn phase(&self) -> Phase {
         self.phase
-    }
-
-    /// The box the user wants next: the nearest undelivered one.
-    fn next_box(state: &GripperState, view: &TaskView) -> Option<usize> {
-        (0..2).filter(|&b| !view.delivered[b]).min_by(|&a, &b| {
-            let d = |i: usize| state.boxes[i].position.length();
-            d(a).total_cmp(&d(b))
-        })
-    }
-
-    /// The heading (relative) to grasp box `b` from: the cheapest of its graspable sides,
-    /// keeping the side chosen before unless another is clearly cheaper.
-    fn choose_side(&mut self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
-        let headings = grasp_headings(state, b, view.spikes);
-        let standoff = self.config.standoff_px;
-        let costs: Vec<f32> = headings
-            .iter()
-            .map(|&h| approach_cost(state, b, h, standoff, view.gripper))
-            .collect();
-        let best = (0..costs.len())
-            .min_by(|&i, &j| costs[i].total_cmp(&costs[j]))
-            .unwrap_or(0);
-        let keep = match self.side {
-            Some((sb, k)) if sb == b && k < costs.len() && costs[k] <= costs[best] + 40.0 => k,
-            _ => best,
-        };
-        self.side = Some((b, keep));
-        headings[keep]
-    }
-
-    /// The heading of the side chosen for box `b` (its first side if none was chosen).
-    pub(crate) fn side_heading(&self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
-        let k = match self.side {
-            Some((sb, k)) if sb == b => k,
-            _ => 0,
-        };
-        let headings = grasp_headings(state, b, view.spikes);
-        headings[k.min(headings.len() - 1)]
     }
 
     /// Where box `b` goes: both boxes must lie within the delivery radius of the goal at
@@ -267,9 +253,13 @@ impl TaskPolicy {
     pub fn intend(&mut self, state: &GripperState, view: &TaskView) -> [f32; 4] {
         self.steps_in_phase += 1;
         let c = self.config;
-        // While nothing is held, the user goes for the nearest undelivered box (it may
-        // change as boxes are pushed); with both delivered it rests.
-        let next = Self::next_box(state, view);
+        // A held box ends the memory of a push. While nothing is held, the user goes for
+        // the undelivered box cheapest to take (it may change as boxes are pushed); with
+        // both delivered it rests.
+        if view.held.contains(&true) {
+            self.pushed = None;
+        }
+        let next = self.next_box(state, view);
         match self.phase {
             Phase::Approach(b) | Phase::Enter(b) | Phase::Grasp(b)
                 if next != Some(b) && !view.held.contains(&true) =>
@@ -303,6 +293,7 @@ impl TaskPolicy {
                 }
                 if standoff.position.length() < c.line_up_px && standoff.angle.abs() < c.line_up_rad
                 {
+                    self.entered_at = Some(to_world(view.gripper, state.boxes[b].position));
                     self.enter(Phase::Enter(b));
                 }
                 let waypoint = route(standoff.position, &obstacles, view.gripper);
@@ -311,8 +302,23 @@ impl TaskPolicy {
             Phase::Enter(b) => {
                 let open = Self::open_command(view);
                 let target = grasp_pose(state, b, self.side_heading(state, view, b), 0.0);
-                if target.position.length() < c.line_up_px / 2.0 {
+                let error = target.position.length();
+                let waited = c.attentive && self.steps_in_phase > ENTER_PATIENCE_STEPS;
+                let at = to_world(view.gripper, state.boxes[b].position);
+                let pushed =
+                    c.attentive && self.entered_at.is_some_and(|p| p.distance(at) > PUSHED_PX);
+                if pushed {
+                    // The box moves off ahead of the gripper (pushed, or the other box
+                    // in the way pushes it): stop, line up again, perhaps on the other.
+                    self.pushed = Some(b);
+                    self.enter(Phase::Approach(b));
+                    return [0.0, 0.0, 0.0, open];
+                }
+                if error < c.line_up_px / 2.0 || (waited && error < c.line_up_px * 1.5) {
                     self.enter(Phase::Grasp(b));
+                } else if waited {
+                    // Not getting in: back out and line up again.
+                    self.enter(Phase::Approach(b));
                 } else if target.position.y.abs() > FINGER_SIZE[1] || target.angle.abs() > 0.3 {
                     // Knocked off the line: line up again.
                     self.enter(Phase::Approach(b));
@@ -384,7 +390,7 @@ impl TaskPolicy {
             Phase::BackOff(b) => {
                 let clear = state.boxes[b].position.length() > GRIPPER_SIZE[1];
                 if clear || self.steps_in_phase > 60 {
-                    match Self::next_box(state, view) {
+                    match self.next_box(state, view) {
                         Some(n) => self.enter(Phase::Approach(n)),
                         None => self.enter(Phase::Done),
                     }

@@ -12,6 +12,9 @@ use adof_sim::frames::{Pose2, wrap_angle};
 use adof_sim::{ARENA_LIMIT, GripperCommand};
 use bevy::math::Vec2;
 
+use std::sync::Arc;
+
+use crate::field::RouteField;
 use crate::navigate::{Obstacle, obstacles_from, route, to_gripper, to_world};
 
 /// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
@@ -25,7 +28,21 @@ const CLOSURE_PER_S: f32 = FINGER_SPEED / (FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
 
 /// Depth inside the clearances past which moving deeper pushes a box (the clearance holds
 /// the open fingers' reach; a shallow entry only costs, as [`Goal::cost`] counts it).
-const PUSHING_PX: f32 = 30.0;
+pub const PUSHING_PX: f32 = 30.0;
+
+/// Cost of a pixel of depth inside the clearances, px of route.
+pub const INTRUSION_COST: f32 = 2.0;
+
+/// How far inside the phase's tolerance a person aims, px and rad: an error at the
+/// tolerance's edge still costs this much, so the press that ends the phase gains enough
+/// to be worth making (aimed at the edge, the last fraction of a pixel gains too little,
+/// and the phase never moves on).
+const AIM_INSIDE: (f32, f32) = (1.0, 0.02);
+
+/// Depth inside a clearance at which turning still sweeps nothing, px: the clearance
+/// holds a box's half diagonal and the open fingers' reach, so only a corner pointing
+/// straight at the gripper comes that close.
+pub const TURN_FREE_PX: f32 = 5.0;
 
 /// Cost of a radian of heading error, in pixels of route.
 pub const HEADING_PX_PER_RAD: f32 = 60.0;
@@ -53,6 +70,9 @@ pub struct Goal {
     pub tolerance: (f32, f32),
     /// The gripper's world pose now (for the arena's walls).
     pub gripper: Pose2,
+    /// The route lengths around all the obstacles at once ([`Goal::with_route_field`]);
+    /// without it the route goes round the first obstacle in the way only.
+    pub route_field: Option<Arc<RouteField>>,
 }
 
 /// A pose the gripper would reach, relative to where it is now, with its fingers.
@@ -102,6 +122,7 @@ impl Goal {
             fingers: None,
             tolerance: (0.0, 0.0),
             gripper,
+            route_field: None,
         }
     }
 
@@ -195,10 +216,17 @@ impl Goal {
     pub fn cost(&self, preview: &Preview, start_inside: bool) -> f32 {
         let point = self.point(preview);
         let here = Pose2::new(to_world(self.gripper, point), self.gripper.angle);
-        let goal = self.target.position - point;
-        let waypoint = route(goal, &obstacles_from(&self.obstacles, point), here);
-        let (within_px, within_rad) = self.tolerance;
-        let length = (waypoint.length() + (goal - waypoint).length() - within_px).max(0.0);
+        let within_px = (self.tolerance.0 - AIM_INSIDE.0).max(0.0);
+        let within_rad = (self.tolerance.1 - AIM_INSIDE.1).max(0.0);
+        let route_px = match &self.route_field {
+            Some(field) => field.length(here.position),
+            None => {
+                let goal = self.target.position - point;
+                let waypoint = route(goal, &obstacles_from(&self.obstacles, point), here);
+                waypoint.length() + (goal - waypoint).length()
+            }
+        };
+        let length = (route_px - within_px).max(0.0);
         let mut heading = wrap_angle(self.target.angle - preview.pose.angle).abs();
         if start_inside {
             heading = heading.max(wrap_angle(self.target.angle).abs());
@@ -210,13 +238,19 @@ impl Goal {
         length
             + heading * self.heading_px_per_rad
             + fingers * FINGER_PX
-            + 2.0 * self.intrusion(preview)
+            + INTRUSION_COST * self.intrusion(preview)
+    }
+
+    /// Whether the gripper at `now` lies so deep inside a clearance that turning would
+    /// sweep a box (past [`TURN_FREE_PX`]).
+    fn starts_inside(&self, now: &Preview) -> bool {
+        self.intrusion(now) > TURN_FREE_PX
     }
 
     /// The cost-to-go where the gripper is now, with its fingers at `fingers`.
     pub fn cost_now(&self, fingers: f32) -> f32 {
         let now = Preview::now(fingers);
-        self.cost(&now, self.intrusion(&now) > 0.0)
+        self.cost(&now, self.starts_inside(&now))
     }
 }
 
@@ -247,7 +281,7 @@ const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
 /// box there); the walls stop the gripper as the scene's do. No gain (`px` 0) when no point of the preview is better than now.
 pub fn gain(goal: &Goal, fingers: f32, command: [f32; 4]) -> Gain {
     let now = Preview::now(fingers);
-    let start_inside = goal.intrusion(&now) > 0.0;
+    let start_inside = goal.starts_inside(&now);
     let start_cost = goal.cost(&now, start_inside);
     let mut best = Gain {
         px: 0.0,

@@ -211,9 +211,21 @@ pub fn read_arrows(
         let judged = rate * (1.0 + rng.random_range(-1.0..=1.0) * noise) + squeeze;
         // Worth a press: a real gain, or most of what is left.
         let worth = found.px >= MIN_GAIN_PX.min(0.5 * (found.px + found.left_px));
+        // However slow, a press that gets there is worth it (the last fraction of a
+        // pixel before the tolerance gains little per second, yet ends the phase).
+        let arrives = found.px > 0.0 && found.left_px <= 0.0;
         let blocked = futile.iter().any(|f| f.same_input(&candidate.values));
-        let better = judged > best.map_or(MIN_PROGRESS_PX_PER_S, |(_, b)| b);
-        if worth && !blocked && rate >= MIN_PROGRESS_PX_PER_S && better && !adds_nothing(i) {
+        let better = judged
+            > best.map_or(
+                if arrives { 0.0 } else { MIN_PROGRESS_PX_PER_S },
+                |(_, b)| b,
+            );
+        if worth
+            && !blocked
+            && (rate >= MIN_PROGRESS_PX_PER_S || arrives)
+            && better
+            && !adds_nothing(i)
+        {
             best = Some((i, judged));
         }
     }

@@ -20,6 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::device::{Tapping, operate};
+use crate::field::FieldCache;
 use crate::oracle::SharedIntention;
 use crate::policy::{LOOP_GAIN, PolicyConfig, TaskPolicy, TaskView};
 use crate::reader::{Press, read_arrows};
@@ -95,11 +96,16 @@ impl UserProfile {
         }
     }
 
-    /// This profile's person reading the arrows, named `arrow-<name>`.
+    /// This profile's person reading the arrows, named `arrow-<name>`, with the
+    /// attention to the boxes that goes with it ([`PolicyConfig::attentive`]).
     pub fn reading_arrows(self) -> Self {
         Self {
             name: format!("arrow-{}", self.name),
             reads_arrows: true,
+            policy: PolicyConfig {
+                attentive: true,
+                ..self.policy
+            },
             ..self
         }
     }
@@ -155,6 +161,8 @@ pub struct SimulatedUser {
     shared: SharedIntention,
     /// What the arrow reader's hands have pressed since when, and whether it works.
     watch: PressWatch,
+    /// The route field of the arrow reader's last goal.
+    fields: FieldCache,
 }
 
 impl SimulatedUser {
@@ -169,6 +177,7 @@ impl SimulatedUser {
             next_decision: 0,
             shared: SharedIntention::default(),
             watch: PressWatch::default(),
+            fields: FieldCache::default(),
         }
     }
 
@@ -208,7 +217,9 @@ impl SimulatedUser {
                 .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
             let press =
                 (self.profile.reads_arrows && option != ControlOption::Gamepad).then(|| {
-                    self.policy.goal(state, view).map_or(Press::rest(), |goal| {
+                    let goal = self.policy.goal(state, view);
+                    let goal = goal.map(|g| g.with_route_field(&mut self.fields));
+                    goal.map_or(Press::rest(), |goal| {
                         let settle_s = self.profile.settle_s();
                         let free = self.watch.look(
                             self.acting.press.unwrap_or_default().input,
