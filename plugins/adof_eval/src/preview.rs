@@ -37,7 +37,7 @@ pub const INTRUSION_COST: f32 = 2.0;
 /// tolerance's edge still costs this much, so the press that ends the phase gains enough
 /// to be worth making (aimed at the edge, the last fraction of a pixel gains too little,
 /// and the phase never moves on).
-const AIM_INSIDE: (f32, f32) = (1.0, 0.02);
+pub const AIM_INSIDE: (f32, f32) = (1.0, 0.02);
 
 /// Depth inside a clearance at which turning still sweeps nothing, px: the clearance
 /// holds a box's half diagonal and the open fingers' reach, so only a corner pointing
@@ -66,7 +66,8 @@ pub struct Goal {
     /// it cares.
     pub fingers: Option<(f32, f32)>,
     /// Distance and heading error that count as there (the phase moves on within them):
-    /// nobody works on an error that does not matter.
+    /// nobody works on an error that does not matter (the cost aims a little inside
+    /// them, [`AIM_INSIDE`], so that the press that ends the phase is worth making).
     pub tolerance: (f32, f32),
     /// The gripper's world pose now (for the arena's walls).
     pub gripper: Pose2,
