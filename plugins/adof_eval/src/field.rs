@@ -141,34 +141,53 @@ impl RouteField {
     /// Fills the nodes' lengths: exact where the way is clear, spread from those nodes
     /// elsewhere.
     fn spread(&mut self) {
-        let depths: Vec<f32> = (0..self.rows)
+        let nodes: Vec<Vec2> = (0..self.rows)
             .flat_map(|r| (0..self.columns).map(move |c| (c, r)))
-            .map(|(c, r)| self.depth(self.node(c, r)))
+            .map(|(c, r)| self.node(c, r))
             .collect();
-        let mut queue = BinaryHeap::new();
-        for r in 0..self.rows {
-            for c in 0..self.columns {
-                let at = self.node(c, r);
-                if self.inside(at) && self.clear_way(at) {
-                    let index = r * self.columns + c;
-                    self.lengths[index] = at.distance(self.target);
-                    queue.push(Queued(self.lengths[index], index));
-                }
+        let inside: Vec<bool> = nodes.iter().map(|&at| self.inside(at)).collect();
+        // Depths only where the way may go (a node outside is never reached).
+        let depths: Vec<f32> = nodes
+            .iter()
+            .zip(&inside)
+            .map(|(&at, &inside)| if inside { self.depth(at) } else { 0.0 })
+            .collect();
+        // The exact nodes wait in a sorted list beside the queue of spread ones: the pops
+        // come in the same order as from one queue (smallest length, then index), at a
+        // fraction of the cost.
+        let mut seeds: Vec<Queued> = Vec::new();
+        for (index, &at) in nodes.iter().enumerate() {
+            if inside[index] && self.clear_way(at) {
+                self.lengths[index] = at.distance(self.target);
+                seeds.push(Queued(self.lengths[index], index));
             }
         }
-        while let Some(Queued(length, index)) = queue.pop() {
+        seeds.sort_unstable();
+        let step_px = STEPS.map(|(dc, dr)| ((dc * dc + dr * dr) as f32).sqrt() * SPACING_PX);
+        let mut queue = BinaryHeap::new();
+        loop {
+            // `Queued` orders the smallest length last, so the next pop is the greater.
+            let from_seeds = match (seeds.last(), queue.peek()) {
+                (Some(seed), Some(spread)) => seed > spread,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            let next_pop = if from_seeds { seeds.pop() } else { queue.pop() };
+            let Some(Queued(length, index)) = next_pop else {
+                break;
+            };
             if length > self.lengths[index] {
                 continue;
             }
             let (c, r) = ((index % self.columns) as i32, (index / self.columns) as i32);
-            for (dc, dr) in STEPS {
+            for (&(dc, dr), &step) in STEPS.iter().zip(&step_px) {
                 let (nc, nr) = (c + dc, r + dr);
                 if nc < 0 || nr < 0 || nc >= self.columns as i32 || nr >= self.rows as i32 {
                     continue;
                 }
-                let (nc, nr) = (nc as usize, nr as usize);
-                let next = nr * self.columns + nc;
-                if !self.inside(self.node(nc, nr)) {
+                let next = nr as usize * self.columns + nc as usize;
+                if !inside[next] {
                     continue;
                 }
                 // The way goes from `next` to `index`: going deeper costs as the goal's
@@ -177,7 +196,6 @@ impl RouteField {
                 if deeper > 0.0 && depths[index] > PUSHING_PX {
                     continue;
                 }
-                let step = ((dc * dc + dr * dr) as f32).sqrt() * SPACING_PX;
                 let cost = step * (1.0 + DEPTH_COST * (depths[index] + depths[next]) / 2.0)
                     + INTRUSION_COST * deeper.max(0.0);
                 if length + cost < self.lengths[next] {
