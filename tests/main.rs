@@ -24,9 +24,11 @@ mod policy;
 mod recording;
 mod reference_data;
 mod replay;
+mod report;
 mod scene;
 mod settings;
 mod shipped_models;
+mod stats;
 mod study;
 mod tables;
 #[cfg(feature = "window")]

@@ -1,0 +1,157 @@
+//! `adof eval`'s report: shards merge into the report of the whole run, several users are
+//! reported each beside the pool, and failed runs are counted by the phase they ended in.
+
+use adof::error::AppError;
+use adof::table::TableError;
+
+use crate::eval::run_on;
+
+#[test]
+fn shards_merge_into_the_report_of_the_whole_run() {
+    let options = adof::eval::EvalOptions {
+        scene: adof::eval::SceneChoice::Square,
+        options: vec![2, 4],
+        users: vec!["expert".into()],
+        episodes: 3,
+        seed: 11,
+        time_limit: 6.0,
+        threads: 1,
+        batch: 64,
+        model: "oracle".into(),
+        completion: "each-delivered".into(),
+        update_policy: "at-zero-input".into(),
+        shard: None,
+        out: None,
+        record: None,
+        json: true,
+    };
+    let root = crate::common::scratch_dir("eval");
+    let run = |shard: Option<adof::eval::Shard>, name: &str| {
+        let options = adof::eval::EvalOptions {
+            shard,
+            ..options.clone()
+        };
+        let results = run_on(&adof::eval::episode_specs(&options).unwrap(), 1, 64);
+        let dir = root.join(name);
+        let summary = adof::eval::summarize(&results);
+        adof::eval::write_outputs(&dir, &adof::eval::RunInfo::of(&options), &results, &summary)
+            .unwrap();
+        (dir, results)
+    };
+    let (_, whole) = run(None, "whole");
+    let shards: Vec<_> = (0..4)
+        .map(|index| {
+            run(
+                Some(adof::eval::Shard { index, count: 4 }),
+                &format!("s{index}"),
+            )
+        })
+        .collect();
+    assert_eq!(
+        shards.iter().map(|(_, r)| r.len()).sum::<usize>(),
+        whole.len()
+    );
+    let dirs: Vec<_> = shards.iter().map(|(d, _)| d.clone()).collect();
+    let (info, merged) = adof::eval::merge_dirs(&dirs).unwrap();
+    assert_eq!(merged, whole, "read back exactly, in the unsharded order");
+    assert_eq!(info.shard, None);
+    assert!(root.join("s0/times.png").exists());
+    // A missing or doubled shard is an error that names it.
+    let error = adof::eval::merge_dirs(&dirs[..3]).unwrap_err();
+    assert!(matches!(error, AppError::Input(_)), "{error:?}");
+    assert!(error.to_string().contains("3/4"), "{error}");
+    let error = adof::eval::merge_dirs(&[dirs[0].clone(), dirs[0].clone()]).unwrap_err();
+    assert!(error.to_string().contains("twice"), "{error}");
+    assert!(adof::eval::parse_shard("4/4").is_err());
+    assert!(adof::eval::parse_shard("1-4").is_err());
+    // A damaged row names file, line and column.
+    let csv = root.join("s1/episodes.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let damaged = text.replacen(",expert,", ",expert,x", 1);
+    std::fs::write(&csv, damaged).unwrap();
+    let error = adof::eval::merge_dirs(&dirs).unwrap_err();
+    assert!(
+        matches!(&error, AppError::Table(TableError::Field { line: 2, column, .. }) if column == "seed"),
+        "{error:?}"
+    );
+    assert!(
+        error.to_string().contains("episodes.csv:2: column seed"),
+        "{error}"
+    );
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn a_run_with_several_users_reports_each_user_beside_the_pool() {
+    let row = |option: u8, user: &str, seed: u64, time_s: f64| adof_eval::EpisodeResult {
+        option,
+        user: user.into(),
+        seed,
+        success: true,
+        time_s,
+        first_delivery_s: None,
+        mode_switches: 0,
+        idle_share: 0.0,
+        button_presses: 0,
+        path_length_px: 0.0,
+        final_phase: "Done".into(),
+        frames: Vec::new(),
+    };
+    let mut rows = Vec::new();
+    for seed in 1..=4 {
+        let base = 100.0 + seed as f64;
+        rows.push(row(2, "quick", seed, base));
+        rows.push(row(4, "quick", seed, base / 2.0 + seed as f64));
+        rows.push(row(2, "slow", seed, base));
+        rows.push(row(4, "slow", seed, base + seed as f64));
+    }
+    let summary = adof::eval::summarize(&rows);
+    assert_eq!(summary.options["4"].episodes, 8, "the pool has both users");
+    let ratio = |paired: &[adof::eval::PairedComparison]| paired[0].time_ratio;
+    let (quick, slow) = (&summary.users["quick"], &summary.users["slow"]);
+    assert_eq!(quick.options["4"].episodes, 4);
+    assert!(ratio(&quick.paired) < 0.6 && ratio(&slow.paired) > 1.0);
+    let pooled = ratio(&summary.paired);
+    assert!(ratio(&quick.paired) < pooled && pooled < ratio(&slow.paired));
+    // One user: no per-user part.
+    let alone: Vec<_> = rows.iter().filter(|r| r.user == "quick").cloned().collect();
+    let json = serde_json::to_value(adof::eval::summarize(&alone)).unwrap();
+    assert!(json.get("users").is_none(), "{json}");
+}
+
+#[test]
+fn failed_runs_are_counted_by_the_phase_they_ended_in() {
+    let row = |seed: u64, success: bool, final_phase: &str| adof_eval::EpisodeResult {
+        option: 2,
+        user: "expert".into(),
+        seed,
+        success,
+        time_s: if success { 50.0 } else { 300.0 },
+        first_delivery_s: None,
+        mode_switches: 0,
+        idle_share: 0.0,
+        button_presses: 0,
+        path_length_px: 0.0,
+        final_phase: final_phase.into(),
+        frames: Vec::new(),
+    };
+    let rows = [
+        row(1, false, "Approach(0)"),
+        row(2, false, "Approach(1)"),
+        row(3, false, "Carry(1)"),
+        row(4, true, "Done"),
+        row(5, true, "Done"),
+    ];
+    let summary = adof::eval::summarize(&rows);
+    let counts = &summary.options["2"].failed_final_phases;
+    assert_eq!(
+        counts
+            .iter()
+            .map(|(p, n)| (p.as_str(), *n))
+            .collect::<Vec<_>>(),
+        [("Approach", 2), ("Carry", 1)],
+        "successful runs are not counted, boxes are pooled"
+    );
+    let json = serde_json::to_value(&summary).unwrap();
+    assert_eq!(json["options"]["2"]["failed_final_phases"]["Approach"], 2);
+}
