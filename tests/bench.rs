@@ -110,12 +110,9 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
         threads: 2,
         batch: 2,
         model: "cnn".into(),
-        completion: "each-delivered".into(),
-        update_policy: "at-zero-input".into(),
-        shard: None,
         out: Some(dir.clone()),
-        record: None,
         json: true,
+        ..adof::eval::EvalOptions::default()
     })
     .unwrap();
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();

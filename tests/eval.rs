@@ -188,14 +188,9 @@ pub fn short_eval(options: &[u8], users: &[&str]) -> adof::eval::EvalOptions {
         seed: 5,
         time_limit: 8.0,
         threads: 1,
-        batch: 64,
         model: "mlp".into(),
-        completion: "each-delivered".into(),
-        update_policy: "at-zero-input".into(),
-        shard: None,
-        out: None,
-        record: None,
         json: true,
+        ..adof::eval::EvalOptions::default()
     }
 }
 
@@ -289,4 +284,15 @@ fn eval_results_do_not_depend_on_the_thread_count() {
             ..
         }))
     ));
+    // `EvalOptions::default()` is a bare `adof eval`.
+    let bare = adof::cli::Cli::try_parse_from(["adof", "eval"]).unwrap();
+    let Some(adof::cli::Command::Eval(bare)) = bare.command else {
+        panic!("adof eval parses as eval");
+    };
+    let default = adof::eval::EvalOptions::default();
+    assert_eq!(format!("{bare:?}"), format!("{default:?}"));
+    assert_eq!(
+        (default.batch, default.update_policy.as_str()),
+        (64, "at-zero-input")
+    );
 }

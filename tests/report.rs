@@ -16,14 +16,9 @@ fn shards_merge_into_the_report_of_the_whole_run() {
         seed: 11,
         time_limit: 6.0,
         threads: 1,
-        batch: 64,
         model: "oracle".into(),
-        completion: "each-delivered".into(),
-        update_policy: "at-zero-input".into(),
-        shard: None,
-        out: None,
-        record: None,
         json: true,
+        ..adof::eval::EvalOptions::default()
     };
     let root = crate::common::scratch_dir("eval");
     let run = |shard: Option<adof::eval::Shard>, name: &str| {

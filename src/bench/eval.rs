@@ -88,12 +88,8 @@ pub fn measure_eval(options: &EvalBenchOptions) -> AppResult<EvalBenchReport> {
         threads: 1,
         batch: options.batch,
         model: options.model.clone(),
-        completion: "each-delivered".into(),
-        update_policy: "at-zero-input".into(),
-        shard: None,
-        out: None,
-        record: None,
         json: true,
+        ..EvalOptions::default()
     };
     let specs = episode_specs(&eval)?;
     let batch = options.batch as usize;

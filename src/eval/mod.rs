@@ -127,6 +127,15 @@ pub struct EvalOptions {
     pub json: bool,
 }
 
+impl Default for EvalOptions {
+    /// The options of a bare `adof eval`: the command line's own defaults.
+    fn default() -> Self {
+        use clap::{Args, FromArgMatches};
+        let matches = Self::augment_args(clap::Command::new("eval")).get_matches_from(["eval"]);
+        Self::from_arg_matches(&matches).expect("the defaults parse")
+    }
+}
+
 /// One slice of a run: the episodes whose index modulo `count` is `index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {

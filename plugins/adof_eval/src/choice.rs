@@ -27,22 +27,21 @@ impl TaskPolicy {
             let distance = |b: usize| state.boxes[b].position.length();
             return open.min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
         }
-        let cost = |b: usize| {
+        let cost = [0, 1].map(|b| {
             let pushed = if self.pushed == Some(b) {
                 PUSHED_COST
             } else {
                 0.0
             };
-            grasp_headings(state, b, view.spikes)
-                .iter()
-                .map(|&h| approach_cost(state, b, h, self.config.standoff_px, view.gripper))
+            self.side_costs(state, view, b)
+                .into_iter()
                 .fold(f32::INFINITY, f32::min)
                 + pushed
-        };
-        let best = open.min_by(|&a, &b| cost(a).total_cmp(&cost(b)))?;
+        });
+        let best = open.min_by(|&a, &b| cost[a].total_cmp(&cost[b]))?;
         match self.phase {
             Phase::Approach(b) | Phase::Enter(b) | Phase::Grasp(b)
-                if !view.delivered[b] && cost(b) <= cost(best) + SWITCH_BOX_PX =>
+                if !view.delivered[b] && cost[b] <= cost[best] + SWITCH_BOX_PX =>
             {
                 Some(b)
             }
@@ -54,11 +53,7 @@ impl TaskPolicy {
     /// keeping the side chosen before unless another is clearly cheaper.
     pub(crate) fn choose_side(&mut self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
         let headings = grasp_headings(state, b, view.spikes);
-        let standoff = self.config.standoff_px;
-        let costs: Vec<f32> = headings
-            .iter()
-            .map(|&h| approach_cost(state, b, h, standoff, view.gripper))
-            .collect();
+        let costs = self.side_costs(state, view, b);
         let best = (0..costs.len())
             .min_by(|&i, &j| costs[i].total_cmp(&costs[j]))
             .unwrap_or(0);
@@ -68,6 +63,15 @@ impl TaskPolicy {
         };
         self.side = Some((b, keep));
         headings[keep]
+    }
+
+    /// The [`approach_cost`] of each graspable side of box `b`, in the order of
+    /// [`grasp_headings`].
+    fn side_costs(&self, state: &GripperState, view: &TaskView, b: usize) -> Vec<f32> {
+        grasp_headings(state, b, view.spikes)
+            .into_iter()
+            .map(|h| approach_cost(state, b, h, self.config.standoff_px, view.gripper))
+            .collect()
     }
 
     /// The heading of the side chosen for box `b` (its first side if none was chosen).

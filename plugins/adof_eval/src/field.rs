@@ -17,7 +17,7 @@ use bevy::math::Vec2;
 
 use adof_sim::ARENA_LIMIT;
 
-use crate::navigate::{Obstacle, to_world};
+use crate::navigate::{Obstacle, distance_to_segment, to_world};
 use crate::preview::{Goal, INTRUSION_COST, PUSHING_PX};
 
 /// Half the larger box's side, px: how close a held box comes to a wall.
@@ -120,20 +120,14 @@ impl RouteField {
 
     /// How deep `point` lies inside the clearances, px (summed).
     fn depth(&self, point: Vec2) -> f32 {
-        self.obstacles
-            .iter()
-            .map(|o| (o.clearance - o.position.distance(point)).max(0.0))
-            .sum()
+        self.obstacles.iter().map(|o| o.depth_at(point)).sum()
     }
 
     /// Whether the straight way from `point` to the target goes no deeper into any
     /// clearance than `point` already is.
     fn clear_way(&self, point: Vec2) -> bool {
-        let way = self.target - point;
         self.obstacles.iter().all(|o| {
-            let along =
-                ((o.position - point).dot(way) / way.length_squared().max(1e-6)).clamp(0.0, 1.0);
-            let closest = o.position.distance(point + way * along);
+            let closest = distance_to_segment(o.position, point, self.target);
             closest + 1e-3 >= o.clearance.min(o.position.distance(point))
         })
     }

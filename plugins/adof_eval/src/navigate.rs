@@ -26,6 +26,20 @@ pub struct Obstacle {
     pub clearance: f32,
 }
 
+impl Obstacle {
+    /// How deep `point` lies inside the clearance, px (0 outside).
+    pub fn depth_at(&self, point: Vec2) -> f32 {
+        (self.clearance - self.position.distance(point)).max(0.0)
+    }
+}
+
+/// The distance from `point` to the segment from `start` to `end`.
+pub fn distance_to_segment(point: Vec2, start: Vec2, end: Vec2) -> f32 {
+    let way = end - start;
+    let along = ((point - start).dot(way) / way.length_squared().max(1e-6)).clamp(0.0, 1.0);
+    point.distance(start + way * along)
+}
+
 /// Box `b` as obstacles (the box, and its spike's tip when spikes are on), each with the
 /// gripper's reach added to its own radius.
 pub fn box_obstacles(state: &GripperState, b: usize, spikes: bool) -> Vec<Obstacle> {
@@ -152,9 +166,7 @@ pub fn approach_cost(
     }
     let other = state.boxes[1 - b].position;
     let grasp = grasp_pose(state, b, heading, 0.0).position;
-    let to_grasp = grasp - start.position;
-    let t = ((other - start.position).dot(to_grasp) / to_grasp.length_squared()).clamp(0.0, 1.0);
-    if (start.position + to_grasp * t).distance(other) < GRIPPER_SIZE[1] / 2.0 + BOX_SIZES[1] {
+    if distance_to_segment(other, start.position, grasp) < GRIPPER_SIZE[1] / 2.0 + BOX_SIZES[1] {
         cost += 300.0;
     }
     cost

@@ -15,7 +15,7 @@ use bevy::math::Vec2;
 use std::sync::Arc;
 
 use crate::field::RouteField;
-use crate::navigate::{Obstacle, obstacles_from, route, to_gripper, to_world};
+use crate::navigate::{Obstacle, distance_to_segment, obstacles_from, route, to_gripper, to_world};
 
 /// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
 pub const HORIZON_S: f32 = 2.0;
@@ -193,18 +193,16 @@ impl Goal {
         let point = self.point(preview);
         let start = self.point(&Preview::now(preview.fingers));
         let target = self.target.position;
-        let way = target - start;
         self.obstacles
             .iter()
             .map(|o| {
                 let clearance = if o.position.distance(target) < o.clearance {
-                    let along = ((o.position - start).dot(way) / way.length_squared().max(1e-6))
-                        .clamp(0.0, 1.0);
-                    o.clearance.min(o.position.distance(start + way * along))
+                    o.clearance
+                        .min(distance_to_segment(o.position, start, target))
                 } else {
                     o.clearance
                 };
-                (clearance - o.position.distance(point)).max(0.0)
+                Obstacle { clearance, ..*o }.depth_at(point)
             })
             .sum()
     }

@@ -214,18 +214,10 @@ pub fn read_arrows(
         // However slow, a press that gets there is worth it (the last fraction of a
         // pixel before the tolerance gains little per second, yet ends the phase).
         let arrives = found.px > 0.0 && found.left_px <= 0.0;
+        let floor = if arrives { 0.0 } else { MIN_PROGRESS_PX_PER_S };
         let blocked = futile.iter().any(|f| f.same_input(&candidate.values));
-        let better = judged
-            > best.map_or(
-                if arrives { 0.0 } else { MIN_PROGRESS_PX_PER_S },
-                |(_, b)| b,
-            );
-        if worth
-            && !blocked
-            && (rate >= MIN_PROGRESS_PX_PER_S || arrives)
-            && better
-            && !adds_nothing(i)
-        {
+        let better = judged > best.map_or(floor, |(_, b)| b);
+        if worth && !blocked && rate >= floor && better && !adds_nothing(i) {
             best = Some((i, judged));
         }
     }
