@@ -153,6 +153,11 @@ fn an_episode_gives_the_same_row_in_any_batch_on_any_thread_count() {
     // The episodes ran: the users moved and the adaptive options used the model.
     assert!(single.iter().all(|r| r.path_length_px > 0.0), "{single:?}");
     assert!(single_stats.inference.inputs > 0);
+    // Some pictures came again unchanged (the fingers moved), so their encodings were kept.
+    assert!(
+        single_stats.inference.reused_encodings > 0,
+        "{single_stats:?}"
+    );
 }
 
 #[test]

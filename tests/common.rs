@@ -36,6 +36,19 @@ pub fn fixture_rows(relative: &str) -> Vec<adof_core::reference_data::ReferenceR
         .collect()
 }
 
+/// Every `step`-th row of the fixture `relative` as `model`'s flat input row.
+pub fn encoded_fixture_rows(
+    model: &adof_learn::TrainedModel,
+    relative: &str,
+    step: usize,
+) -> Vec<Vec<f32>> {
+    fixture_rows(relative)
+        .iter()
+        .step_by(step)
+        .map(|r| model.encoder().encode(r))
+        .collect()
+}
+
 /// A headless app with `plugins`, one fixed step per `app.update()`, after its first
 /// update (scenes spawned and populated).
 pub fn app<M>(plugins: impl Plugins<M>) -> App {

@@ -10,6 +10,7 @@ mod crossval;
 #[cfg(feature = "window")]
 mod demo;
 mod devices;
+mod encodings;
 mod eval;
 mod fuzz;
 mod host;

@@ -289,12 +289,7 @@ fn the_compiled_forward_pass_equals_burns_on_real_observations() {
         weighting: adof_core::dataset::LabelWeighting::ORIGINAL,
     };
     let model = TrainedModel::new(spec, network);
-    let all = fixture_rows("square");
-    let rows: Vec<Vec<f32>> = all
-        .iter()
-        .step_by(97)
-        .map(|r| model.encoder().encode(r))
-        .collect();
+    let rows = crate::common::encoded_fixture_rows(&model, "square", 97);
     let difference = compiled_against_burn(&model, &rows);
     assert!(difference <= 1e-5, "ensemble: {difference}");
 }

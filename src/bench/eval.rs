@@ -173,10 +173,11 @@ pub fn run_eval_bench(options: &EvalBenchOptions) -> AppResult<()> {
         "ratio runner / sim (1 thread, median)", report.ratio
     );
     println!(
-        "model loads {}, forward passes {}, {:.1} inputs per pass on average",
+        "model loads {}, forward passes {}, {:.1} inputs per pass on average, {:.0} % of them on a kept encoding",
         report.one_thread.model_loads,
         report.one_thread.forward_passes,
-        report.one_thread.mean_forward_batch
+        report.one_thread.mean_forward_batch,
+        report.one_thread.reused_encoding_share * 100.0
     );
     Ok(())
 }

@@ -306,12 +306,21 @@ impl EpisodeRun {
             scene_steps_per_s: self.stats.scene_steps as f64 / self.wall_s.max(1e-9),
             model_loads: self.model_loads,
             forward_passes: self.stats.inference.batches,
-            mean_forward_batch: if self.stats.inference.batches > 0 {
-                self.stats.inference.inputs as f64 / self.stats.inference.batches as f64
-            } else {
-                0.0
-            },
+            mean_forward_batch: share(self.stats.inference.inputs, self.stats.inference.batches),
+            reused_encoding_share: share(
+                self.stats.inference.reused_encodings,
+                self.stats.inference.inputs,
+            ),
         }
+    }
+}
+
+/// `part / whole`, 0 when `whole` is 0.
+fn share(part: u64, whole: u64) -> f64 {
+    if whole > 0 {
+        part as f64 / whole as f64
+    } else {
+        0.0
     }
 }
 

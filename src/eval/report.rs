@@ -113,7 +113,7 @@ pub fn print_summary(summary: &EvalSummary) {
     }
     if let Some(t) = &summary.throughput {
         println!(
-            "{} episodes in {:.1} s: {:.0} episodes per minute on {} threads (up to {} per app, {:.0} scene steps/s, {} model loads, {} forward passes of {:.1} inputs on average)",
+            "{} episodes in {:.1} s: {:.0} episodes per minute on {} threads (up to {} per app, {:.0} scene steps/s, {} model loads, {} forward passes of {:.1} inputs on average, {:.0} % of them on a kept encoding)",
             t.episodes,
             t.wall_s,
             t.episodes_per_minute,
@@ -122,7 +122,8 @@ pub fn print_summary(summary: &EvalSummary) {
             t.scene_steps_per_s,
             t.model_loads,
             t.forward_passes,
-            t.mean_forward_batch
+            t.mean_forward_batch,
+            t.reused_encoding_share * 100.0
         );
     }
 }

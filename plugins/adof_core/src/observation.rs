@@ -36,6 +36,20 @@ impl Observation {
         self.data[(c * self.size + row) * self.size + col]
     }
 
+    /// Whether `other` shows the same picture: the same size and every value equal (as
+    /// `==` compares them, so the same answer as `PartialEq`), compared a block at a time
+    /// so that it vectorises.
+    pub fn same_picture(&self, other: &Self) -> bool {
+        const BLOCK: usize = 64;
+        if self.size != other.size || self.data.len() != other.data.len() {
+            return false;
+        }
+        let blocks = self.data.chunks(BLOCK).zip(other.data.chunks(BLOCK));
+        blocks
+            .into_iter()
+            .all(|(a, b)| a.iter().zip(b).fold(true, |same, (x, y)| same & (x == y)))
+    }
+
     /// Number of lit pixels in channel `c`.
     pub fn lit(&self, c: usize) -> usize {
         let plane = self.size * self.size;

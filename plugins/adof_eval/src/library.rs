@@ -80,6 +80,8 @@ pub struct InferenceStatistics {
     pub inputs: u64,
     /// The largest batch.
     pub largest_batch: usize,
+    /// Inputs whose image's kept encoding stood in for the convs.
+    pub reused_encodings: u64,
 }
 
 impl InferenceStatistics {
@@ -93,6 +95,7 @@ impl InferenceStatistics {
                 batches: stats.batches,
                 inputs: stats.inputs,
                 largest_batch: stats.largest_batch,
+                reused_encodings: stats.reused_encodings,
             };
         }
         Self::default()
@@ -104,6 +107,7 @@ impl InferenceStatistics {
             batches: self.batches + other.batches,
             inputs: self.inputs + other.inputs,
             largest_batch: self.largest_batch.max(other.largest_batch),
+            reused_encodings: self.reused_encodings + other.reused_encodings,
         }
     }
 }

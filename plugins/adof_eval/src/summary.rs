@@ -89,6 +89,9 @@ pub struct Throughput {
     pub forward_passes: u64,
     /// Inputs per forward pass, on average.
     pub mean_forward_batch: f64,
+    /// Share of the inputs whose image's kept encoding stood in for the convs (the picture
+    /// unchanged since the scene's last request, only the fingers moved).
+    pub reused_encoding_share: f64,
 }
 
 /// The figures of one user preset (a run with several users pools them above).

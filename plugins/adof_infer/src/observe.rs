@@ -5,7 +5,8 @@
 //! taken in (a due image waits for such a step; at the default rate, one image a step,
 //! the model sees the same pictures as if every step were drawn). A picture is drawn only
 //! when what it shows changed: a still scene keeps its image and revision, so the model's
-//! source sees no new input without comparing pixels.
+//! source sees no new input without comparing pixels; a new revision that looks the same
+//! (poses moved less than a pixel, the fingers moved) keeps the image's `Arc`.
 
 use std::time::Duration;
 
@@ -75,7 +76,15 @@ pub(crate) fn rasterize_observations(
         if observation.revision > 0 && unchanged {
             continue;
         }
-        observation.replace(rasterizer.render(&row), ObservationSource::Rasterizer);
+        let image = rasterizer.render(&row);
+        if observation.revision > 0 && observation.image.same_picture(&image) {
+            // The same picture from other poses (or other fingers): the image it had, so
+            // a DoF source sees it is unchanged without comparing pixels again.
+            let kept = observation.image.clone();
+            observation.replace_shared(kept, ObservationSource::Rasterizer);
+        } else {
+            observation.replace(image, ObservationSource::Rasterizer);
+        }
         clock.drawn_from = Some((rasterizer, row));
     }
 }

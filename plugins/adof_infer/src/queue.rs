@@ -6,7 +6,7 @@
 use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
-use adof_learn::ModelInput;
+use adof_learn::{ModelInput, encoding_statistics};
 use bevy::prelude::*;
 
 use crate::error::PredictionError;
@@ -46,6 +46,9 @@ pub struct QueueStatistics {
     pub inputs: u64,
     /// The largest batch.
     pub largest_batch: usize,
+    /// Images whose kept encoding stood in for the convs (sent again unchanged, see
+    /// [`adof_learn::encoding_cache`]).
+    pub reused_encodings: u64,
 }
 
 #[derive(Default)]
@@ -104,7 +107,9 @@ impl InferenceQueue {
         let predictor = batch[0].predictor.clone();
         let (inputs, tickets): (Vec<ModelInput>, Vec<Ticket>) =
             batch.into_iter().map(|r| (r.input, r.ticket)).unzip();
+        let before = encoding_statistics();
         let run = std::panic::catch_unwind(AssertUnwindSafe(|| predictor.predict_batch(&inputs)));
+        let reused = encoding_statistics().since(before).reused;
         let results: Vec<Result<_, PredictionError>> = match run {
             Ok(results) if results.len() == inputs.len() => results
                 .into_iter()
@@ -124,6 +129,7 @@ impl InferenceQueue {
             state.stats.batches += 1;
             state.stats.inputs += inputs.len() as u64;
             state.stats.largest_batch = state.stats.largest_batch.max(inputs.len());
+            state.stats.reused_encodings += reused;
         }
         for (ticket, result) in tickets.into_iter().zip(results) {
             ticket.answer(Prediction { result });

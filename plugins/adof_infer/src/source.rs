@@ -190,10 +190,26 @@ impl ModelSource {
                     });
                 }
                 self.last_revision = observation.revision;
-                ModelInput::Image {
-                    image: observation.image.clone(),
-                    fingers: f64::from(input.state.fingers),
-                }
+                let fingers = f64::from(input.state.fingers);
+                // An unchanged picture goes again as the one before (the same `Arc`), so
+                // the model reuses its encoding when only the fingers moved.
+                return Ok(match &self.last_input {
+                    Some(ModelInput::Image {
+                        image,
+                        fingers: last,
+                    }) if Arc::ptr_eq(image, &observation.image)
+                        || image.same_picture(&observation.image) =>
+                    {
+                        (*last != fingers).then(|| ModelInput::Image {
+                            image: image.clone(),
+                            fingers,
+                        })
+                    }
+                    _ => Some(ModelInput::Image {
+                        image: observation.image.clone(),
+                        fingers,
+                    }),
+                });
             }
             None => {
                 // The command does not enter the features: a state differs by its poses.

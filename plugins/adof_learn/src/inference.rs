@@ -1,18 +1,17 @@
 //! A trained model on disk and in use: the files of a model folder, loading with clear
-//! errors (missing, unreadable, mismatched), and prediction of checked covariances.
+//! errors (missing, unreadable, mismatched); its predictions are in [`crate::prediction`].
 
 use std::path::Path;
 use std::sync::Arc;
 
+use adof_core::FileError;
 use adof_core::dataset::LabelWeighting;
 use adof_core::reference_data::ReferenceRow;
-use adof_core::{CompleteDofSet, Covariance, DMatrix, FileError, SignRule};
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compiled::{CompiledNet, NetInput};
+use crate::compiled::CompiledNet;
 use crate::data::InputEncoder;
-use crate::encoded_input::EncodedInput;
 use crate::error::ModelError;
 use crate::location::ModelLocation;
 use crate::model::{CovarianceNet, DOFS, InputKind, ModelConfig};
@@ -106,14 +105,14 @@ pub enum ModelInput {
 /// A loaded model: network on the CPU device, its input encoder and label space.
 #[derive(Debug, Clone)]
 pub struct TrainedModel {
-    spec: ModelSpec,
-    network: CovarianceNet,
+    pub(crate) spec: ModelSpec,
+    pub(crate) network: CovarianceNet,
     /// The network compiled for inference, which every prediction of an image model runs
     /// on; `None` for the MLPs (burn's forward pass is faster there) and where the
     /// architecture does not compile (then burn's forward pass runs).
-    compiled: Option<CompiledNet>,
-    encoder: InputEncoder,
-    device: Device,
+    pub(crate) compiled: Option<CompiledNet>,
+    pub(crate) encoder: InputEncoder,
+    pub(crate) device: Device,
 }
 
 impl TrainedModel {
@@ -250,194 +249,5 @@ impl TrainedModel {
     /// The input encoder of this model.
     pub fn encoder(&self) -> &InputEncoder {
         &self.encoder
-    }
-
-    /// Predicted covariances of `rows`' states in the model's label space, in batches.
-    pub fn covariances(&self, rows: &[ReferenceRow]) -> Result<Vec<Covariance>, ModelError> {
-        let mut out = Vec::with_capacity(rows.len());
-        for chunk in rows.chunks(256) {
-            let refs: Vec<&ReferenceRow> = chunk.iter().collect();
-            let inputs = self.encoder.encode_batch(&refs, &self.device);
-            out.extend(self.forward(inputs)?);
-        }
-        Ok(out)
-    }
-
-    /// Runs the network on encoded `inputs` (`[batch, input_len]`) and checks each S.
-    pub fn forward(&self, inputs: Tensor<2>) -> Result<Vec<Covariance>, ModelError> {
-        self.forward_each(inputs)?.into_iter().collect()
-    }
-
-    /// Runs the network on encoded `inputs` (`[batch, input_len]`); each row's S checked on
-    /// its own (a non-finite row does not spoil the others).
-    pub fn forward_each(
-        &self,
-        inputs: Tensor<2>,
-    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
-        let [batch, _] = inputs.dims();
-        let rows: Vec<f32> = inputs
-            .into_data()
-            .try_to_vec()
-            .map_err(|e| ModelError::BadInput(format!("{e:?}")))?;
-        self.forward_rows(&rows, batch)
-    }
-
-    /// Runs the network on `batch` flat input rows (`[batch, input_len]`) and checks each S
-    /// on its own.
-    fn forward_rows(
-        &self,
-        rows: &[f32],
-        batch: usize,
-    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
-        let width = self.spec.model.input_len();
-        if rows.len() != batch * width {
-            return Err(ModelError::BadInput(format!(
-                "{} values for {batch} rows of {width}",
-                rows.len()
-            )));
-        }
-        let main = self.spec.model.observation_len();
-        let inputs: Vec<NetInput> = rows
-            .chunks_exact(width.max(1))
-            .map(|row| NetInput::of_row(row, main))
-            .collect();
-        self.forward_inputs(&inputs)
-    }
-
-    /// Runs the network on `inputs` and checks each S on its own: on the compiled network,
-    /// which reads each input where it lies, or burn's where there is none.
-    fn forward_inputs(
-        &self,
-        inputs: &[NetInput],
-    ) -> Result<Vec<Result<Covariance, ModelError>>, ModelError> {
-        let batch = inputs.len();
-        // [batch, 4, 4]
-        let values: Vec<f32> = match &self.compiled {
-            Some(compiled) => compiled
-                .forward_inputs(inputs)
-                .map_err(|e| ModelError::BadInput(e.to_string()))?,
-            None => {
-                let width = self.spec.model.input_len();
-                let mut rows = Vec::with_capacity(batch * width);
-                for input in inputs {
-                    rows.extend_from_slice(input.main);
-                    rows.extend_from_slice(input.extra);
-                }
-                if rows.len() != batch * width {
-                    return Err(ModelError::BadInput(format!(
-                        "{} values for {batch} rows of {width}",
-                        rows.len()
-                    )));
-                }
-                let data = TensorData::new(rows, [batch, width]);
-                self.network
-                    .forward(Tensor::from_data(data, &self.device))
-                    .into_data()
-                    .try_to_vec()
-                    .map_err(|e| ModelError::BadOutput(format!("{e:?}")))?
-            }
-        };
-        Ok((0..batch)
-            .map(|b| {
-                let at = |i: usize, j: usize| f64::from(values[(b * DOFS + i) * DOFS + j]);
-                Covariance::new(DMatrix::from_fn(DOFS, DOFS, at))
-                    .map_err(|e| ModelError::BadOutput(e.to_string()))
-            })
-            .collect())
-    }
-
-    /// The DoFs of one input as gripper commands, largest weight first (what a DoF source
-    /// offers): the eigenvectors of [`Self::predict`]'s label-space covariance, taken as
-    /// commands unchanged, as the original drove its gripper. Labels are unit directions,
-    /// so no linear change of the covariance gives command-space directions: under the
-    /// original weighting ([`LabelWeighting::convert`] to unit weights) the grasp, weighted
-    /// 5000, would always come last, whatever the model predicts. Taken as they are, the
-    /// forward and sideways parts are exact, the rotation part is 50/70 of the label's.
-    pub fn predict_dofs(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
-        Ok(self.predict(input)?.dof_set(SignRule::default(), None))
-    }
-
-    /// [`Self::predict_dofs`] of many inputs, in one forward pass per 256.
-    pub fn predict_dofs_batch(
-        &self,
-        inputs: &[ModelInput],
-    ) -> Vec<Result<CompleteDofSet, ModelError>> {
-        self.predict_batch(inputs)
-            .into_iter()
-            .map(|s| s.map(|s| s.dof_set(SignRule::default(), None)))
-            .collect()
-    }
-
-    /// The covariance of one input in the model's label space. An image must come with an
-    /// image model of its size.
-    pub fn predict(&self, input: &ModelInput) -> Result<Covariance, ModelError> {
-        self.predict_batch(std::slice::from_ref(input))
-            .pop()
-            .ok_or_else(|| ModelError::BadOutput("no output".into()))?
-    }
-
-    /// The covariances of many inputs, one result per input in order: the inputs that fit
-    /// the model run together, `[batch <= 256, input_len]` a forward pass; one that does
-    /// not fit gets its own error. Each row's result is the same as that input alone
-    /// gives (the network has no operation across the batch in validation mode).
-    pub fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
-        let mut results: Vec<Option<Result<Covariance, ModelError>>> = Vec::new();
-        let mut encoded: Vec<(usize, EncodedInput)> = Vec::new();
-        for (index, input) in inputs.iter().enumerate() {
-            match self.encode_input(input) {
-                Ok(values) => {
-                    encoded.push((index, values));
-                    results.push(None);
-                }
-                Err(e) => results.push(Some(Err(e))),
-            }
-        }
-        let main = self.spec.model.observation_len();
-        for chunk in encoded.chunks(256) {
-            let parts: Vec<NetInput> = chunk.iter().map(|(_, e)| e.parts(main)).collect();
-            match self.forward_inputs(&parts) {
-                Ok(covariances) => {
-                    for ((index, _), covariance) in chunk.iter().zip(covariances) {
-                        results[*index] = Some(covariance);
-                    }
-                }
-                Err(e) => {
-                    for (index, _) in chunk {
-                        results[*index] = Some(Err(e.clone()));
-                    }
-                }
-            }
-        }
-        results
-            .into_iter()
-            .map(|r| r.unwrap_or_else(|| Err(ModelError::BadOutput("no output".into()))))
-            .collect()
-    }
-
-    /// One input as the network takes it: a state encoded into a flat row (`[input_len]`),
-    /// an image where it lies (no copy) with the fingers where the model reads them.
-    fn encode_input<'a>(&self, input: &'a ModelInput) -> Result<EncodedInput<'a>, ModelError> {
-        let config = &self.spec.model;
-        match input {
-            ModelInput::State(row) => Ok(EncodedInput::Row(self.encoder.encode(row))),
-            ModelInput::Image { image, fingers } => {
-                if config.input != InputKind::Cnn {
-                    return Err(ModelError::BadInput(
-                        "an MLP model reads the state, not an image".into(),
-                    ));
-                }
-                if image.size != config.image_size || image.data.len() != config.observation_len() {
-                    return Err(ModelError::BadInput(format!(
-                        "the model takes {0} x {0} images, the observation is {1} x {1}",
-                        config.image_size, image.size
-                    )));
-                }
-                Ok(EncodedInput::Image {
-                    pixels: &image.data,
-                    fingers: [*fingers as f32],
-                    extras: usize::from(config.fingers),
-                })
-            }
-        }
     }
 }

@@ -47,7 +47,13 @@ pub struct GripperObservation {
 impl GripperObservation {
     /// A new image replacing this one: the revision grows, the time is now.
     pub fn replace(&mut self, image: Observation, source: ObservationSource) {
-        self.image = Arc::new(image);
+        self.replace_shared(Arc::new(image), source);
+    }
+
+    /// [`Self::replace`] with an image already shared (an unchanged picture keeps its
+    /// `Arc`, which tells its readers it is the same without comparing pixels).
+    pub fn replace_shared(&mut self, image: Arc<Observation>, source: ObservationSource) {
+        self.image = image;
         self.revision += 1;
         self.source = source;
         self.captured = Instant::now();

@@ -5,7 +5,10 @@
 //! computes only the pixels whose input differs from what an empty observation gives it
 //! (an observation is mostly empty); the others keep the empty observation's output, the
 //! same bits. Each input runs on its own with buffers reused across the batch (and kept
-//! per thread), so a row's result does not depend on the batch it is in.
+//! per thread), so a row's result does not depend on the batch it is in. An input may
+//! come with its image's *encoding* from an earlier pass (the first dense layer's sums over
+//! the convs' output, [`CompiledNet::forward_encoded`]): it then skips the convs and those
+//! sums, with the same bits, which pays when only the fingers changed.
 //! Same values as [`CovarianceNet::forward`] to about 1e-6 (summation order and the
 //! folding round differently).
 
@@ -13,8 +16,12 @@ use crate::error::CompileError;
 use burn::prelude::*;
 
 mod conv;
+mod dense;
 
 use conv::{ConvLayer, ConvScratch};
+use dense::DenseLayer;
+#[cfg(target_arch = "x86_64")]
+use dense::has_avx2_fma;
 
 use crate::model::{CovarianceNet, DOFS, InputKind, POLAR_FEATURES};
 use crate::observation::CHANNELS;
@@ -25,31 +32,27 @@ pub struct CompiledNet {
     members: Vec<CompiledMember>,
     /// Length of one flat input row.
     input_len: usize,
-    input: InputKind,
     image_size: usize,
     extra_inputs: usize,
     vectors: usize,
     eps: f64,
+    /// This compilation's number in the process (clones share it): what cached encodings
+    /// of its inputs are kept under.
+    id: u64,
 }
+
+/// Numbers the compiled networks of the process.
+static COMPILED_NETS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// One member: conv blocks (images only), dense ReLU layers, the output layer.
 #[derive(Debug, Clone)]
 struct CompiledMember {
     convs: Vec<ConvLayer>,
+    /// Width of the first dense layer, the member's part of an input's encoding (0
+    /// without convs): the layer's sums over the convs' output.
+    encoding_len: usize,
     dense: Vec<DenseLayer>,
     output: DenseLayer,
-}
-
-/// A dense layer `y = x W + b`.
-#[derive(Debug, Clone)]
-struct DenseLayer {
-    /// `[inputs, outputs]`, row-major (burn's `Linear` layout).
-    weights: Vec<f32>,
-    /// `[outputs]`.
-    bias: Vec<f32>,
-    /// Whether every weight is finite, so that a zero input adds nothing (`0 * w` is a
-    /// zero) and can be skipped.
-    finite: bool,
 }
 
 /// A tensor's values as `f32` in row-major order.
@@ -59,109 +62,6 @@ pub(crate) fn values<const D: usize>(tensor: Tensor<D>) -> Result<Vec<f32>, Comp
         .convert::<f32>()
         .try_into_vec::<f32>()
         .map_err(|e| CompileError::Values(format!("{e:?}")))
-}
-
-impl DenseLayer {
-    /// Reads a burn `Linear` (weight `[d_input, d_output]`, optional bias).
-    fn from_linear(linear: &burn::nn::Linear) -> Result<Self, CompileError> {
-        let weight = linear.weight.val();
-        let [_, outputs] = weight.dims();
-        let bias = match &linear.bias {
-            Some(bias) => values(bias.val())?,
-            None => vec![0.0; outputs],
-        };
-        let weights = values(weight)?;
-        Ok(Self {
-            finite: weights.iter().all(|w| w.is_finite()),
-            weights,
-            bias,
-        })
-    }
-
-    /// `outputs[batch, outputs] = inputs[batch, inputs] W + b`, then ReLU when `relu`.
-    /// Each output is the sum its input alone gives, in the same order (the batch shares
-    /// each row of `W` as it is read, nothing else).
-    fn forward(&self, inputs: &[f32], batch: usize, outputs: &mut Vec<f32>, relu: bool) {
-        outputs.clear();
-        for _ in 0..batch {
-            outputs.extend_from_slice(&self.bias);
-        }
-        multiply_add(inputs, &self.weights, outputs, self.bias.len(), self.finite);
-        if relu {
-            for value in outputs.iter_mut() {
-                *value = value.max(0.0);
-            }
-        }
-    }
-}
-
-/// `outputs[b] += inputs[b] W` for each of the batch's rows, `W[inputs, width]` row-major,
-/// on the widest vector unit the CPU has. `skip_zeros`: a zero input's row of `W` is not
-/// added (only for finite weights, where it adds zeros: a sum that is not zero keeps its
-/// bits, a zero one at most its sign, which the next ReLU or sum erases).
-fn multiply_add(
-    inputs: &[f32],
-    weights: &[f32],
-    outputs: &mut [f32],
-    width: usize,
-    skip_zeros: bool,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2_fma() {
-        // SAFETY: the CPU has the features the function is compiled for.
-        unsafe { multiply_add_avx2(inputs, weights, outputs, width, skip_zeros) };
-        return;
-    }
-    multiply_add_rows::<false>(inputs, weights, outputs, width, skip_zeros);
-}
-
-/// Whether the CPU has AVX2 and FMA, which the `*_avx2` kernels are compiled for.
-#[cfg(target_arch = "x86_64")]
-fn has_avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
-
-/// [`multiply_add_rows`] compiled for AVX2 with fused multiply-adds.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn multiply_add_avx2(
-    inputs: &[f32],
-    weights: &[f32],
-    outputs: &mut [f32],
-    width: usize,
-    skip_zeros: bool,
-) {
-    multiply_add_rows::<true>(inputs, weights, outputs, width, skip_zeros);
-}
-
-/// `outputs[b] += inputs[b] W`, one row of `W` at a time (contiguous, so it vectorises)
-/// for the whole batch. `FUSED`: multiply-adds with one rounding (only where the CPU has
-/// FMA).
-#[inline(always)]
-fn multiply_add_rows<const FUSED: bool>(
-    inputs: &[f32],
-    weights: &[f32],
-    outputs: &mut [f32],
-    width: usize,
-    skip_zeros: bool,
-) {
-    let depth = weights.len() / width.max(1);
-    debug_assert_eq!(inputs.len(), outputs.len() / width.max(1) * depth);
-    for (i, row) in weights.chunks_exact(width).enumerate() {
-        for (b, output) in outputs.chunks_exact_mut(width).enumerate() {
-            let x = inputs[b * depth + i];
-            if skip_zeros && x == 0.0 {
-                continue;
-            }
-            for (out, &w) in output.iter_mut().zip(row) {
-                *out = if FUSED {
-                    x.mul_add(w, *out)
-                } else {
-                    *out + x * w
-                };
-            }
-        }
-    }
 }
 
 thread_local! {
@@ -179,6 +79,8 @@ struct Scratch {
     features: Vec<f32>,
     /// The batch's outputs of the current dense layer, `[batch, outputs]`.
     hidden: Vec<f32>,
+    /// The batch's extra inputs, `[batch, extras]`.
+    extras: Vec<f32>,
     /// Each member's output vectors, `[members][batch, k * 4]`.
     vectors: Vec<Vec<f32>>,
 }
@@ -191,13 +93,22 @@ pub struct NetInput<'a> {
     pub main: &'a [f32],
     /// The extra inputs.
     pub extra: &'a [f32],
+    /// This image's encoding from an earlier pass of the same network
+    /// ([`CompiledNet::encoding_len`] values, as [`CompiledNet::forward_encoded`] gives
+    /// them), which then stands in for the convs and most of the first dense layer;
+    /// `None`: run them.
+    pub encoding: Option<&'a [f32]>,
 }
 
 impl<'a> NetInput<'a> {
     /// A flat row's parts: its first `main` values, then the extras.
     pub fn of_row(row: &'a [f32], main: usize) -> Self {
         let (main, extra) = row.split_at(main.min(row.len()));
-        Self { main, extra }
+        Self {
+            main,
+            extra,
+            encoding: None,
+        }
     }
 }
 
@@ -219,14 +130,19 @@ impl CompiledNet {
                     side /= 2;
                     convs.push(layer);
                 }
+                let dense: Vec<DenseLayer> = member
+                    .dense
+                    .iter()
+                    .map(DenseLayer::from_linear)
+                    .collect::<Result<_, CompileError>>()?;
+                let output = DenseLayer::from_linear(&member.output)?;
+                let first = dense.first().unwrap_or(&output);
+                let cnn = network.input == InputKind::Cnn && !convs.is_empty();
                 Ok(CompiledMember {
+                    encoding_len: if cnn { first.width() } else { 0 },
                     convs,
-                    dense: member
-                        .dense
-                        .iter()
-                        .map(DenseLayer::from_linear)
-                        .collect::<Result<_, CompileError>>()?,
-                    output: DenseLayer::from_linear(&member.output)?,
+                    dense,
+                    output,
                 })
             })
             .collect::<Result<Vec<_>, CompileError>>()?;
@@ -237,12 +153,23 @@ impl CompiledNet {
         Ok(Self {
             members,
             input_len,
-            input: network.input,
             image_size: network.image_size,
             extra_inputs: network.extra_inputs,
             vectors: network.vectors,
             eps: network.eps,
+            id: COMPILED_NETS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
+    }
+
+    /// This compilation's number in the process (clones share it, nothing else does).
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// Length of an input's encoding: each member's first dense layer's sums over its
+    /// convs' output, in turn, what that layer adds the extras to (0 without convs).
+    pub fn encoding_len(&self) -> usize {
+        self.members.iter().map(|m| m.encoding_len).sum()
     }
 
     /// Length of an input's main part (the image or the features).
@@ -271,10 +198,23 @@ impl CompiledNet {
     /// The covariances of `inputs` as [`Self::forward_rows`] gives them, read where they
     /// lie; an error when an input's parts have other lengths than the network's.
     pub fn forward_inputs(&self, inputs: &[NetInput]) -> Result<Vec<f32>, CompileError> {
-        if let Some(wrong) = inputs
-            .iter()
-            .find(|i| i.main.len() != self.main_len() || i.extra.len() != self.extra_inputs)
-        {
+        self.forward_encoded(inputs, &mut Vec::new())
+    }
+
+    /// [`Self::forward_inputs`], leaving each input's encoding in `encodings` (`[batch,
+    /// encoding_len]`): an input given with its encoding skips the convs and the first
+    /// layer's sums over their output, with the same bits as run through them.
+    pub fn forward_encoded(
+        &self,
+        inputs: &[NetInput],
+        encodings: &mut Vec<f32>,
+    ) -> Result<Vec<f32>, CompileError> {
+        let encoding_len = self.encoding_len();
+        if let Some(wrong) = inputs.iter().find(|i| {
+            i.main.len() != self.main_len()
+                || i.extra.len() != self.extra_inputs
+                || i.encoding.is_some_and(|e| e.len() != encoding_len)
+        }) {
             return Err(CompileError::InputLength {
                 values: wrong.main.len() + wrong.extra.len(),
                 batch: 1,
@@ -284,10 +224,19 @@ impl CompiledNet {
         let mut out = Vec::with_capacity(inputs.len() * DOFS * DOFS);
         let mut vectors = Vec::with_capacity(self.members.len() * self.vectors * DOFS);
         let width = self.vectors * DOFS;
+        encodings.clear();
+        encodings.resize(inputs.len() * encoding_len, 0.0);
         SCRATCH.with_borrow_mut(|scratch| {
             scratch.vectors.resize_with(self.members.len(), Vec::new);
+            let mut offset = 0;
             for (index, member) in self.members.iter().enumerate() {
-                self.member_vectors(member, inputs, scratch);
+                let part = Encodings {
+                    values: encodings,
+                    width: encoding_len,
+                    offset,
+                };
+                self.member_vectors(member, inputs, part, scratch);
+                offset += member.encoding_len;
                 std::mem::swap(&mut scratch.vectors[index], &mut scratch.hidden);
             }
             for b in 0..inputs.len() {
@@ -302,44 +251,119 @@ impl CompiledNet {
     }
 
     /// One member's k vectors of each input, left in `scratch.hidden` (`[batch, k * 4]`):
-    /// the convs input by input, then the dense layers on the whole batch.
-    fn member_vectors(&self, member: &CompiledMember, inputs: &[NetInput], scratch: &mut Scratch) {
-        scratch.features.clear();
-        for input in inputs {
-            match self.input {
-                InputKind::Cnn if !member.convs.is_empty() => {
-                    if scratch.convs.len() < member.convs.len() {
-                        scratch
-                            .convs
-                            .resize_with(member.convs.len(), ConvScratch::default);
-                    }
-                    let mut side = self.image_size;
-                    // The first conv reads the input's image where it lies, each next one
-                    // the last one's output, where it may differ from its background only
-                    // where the last one wrote.
-                    let (first, rest) = scratch.convs.split_at_mut(1);
-                    member.convs[0].forward(input.main, side, None, &mut first[0]);
-                    let mut last = &first[0];
-                    for (conv, layer_scratch) in member.convs[1..].iter().zip(rest) {
-                        side /= 2;
-                        conv.forward(last.output(), side, Some(last.written()), layer_scratch);
-                        last = layer_scratch;
-                    }
-                    // [c * side * side + extra], as burn's flatten then concatenation.
-                    scratch.features.extend_from_slice(last.output());
-                }
-                InputKind::Cnn | InputKind::Mlp => scratch.features.extend_from_slice(input.main),
-            }
-            scratch.features.extend_from_slice(input.extra);
-        }
+    /// the dense layers on the whole batch, after the convs of each image (see
+    /// [`Self::encoded_first_layer`]).
+    fn member_vectors(
+        &self,
+        member: &CompiledMember,
+        inputs: &[NetInput],
+        encodings: Encodings,
+        scratch: &mut Scratch,
+    ) {
         let batch = inputs.len();
-        for layer in &member.dense {
-            layer.forward(&scratch.features, batch, &mut scratch.hidden, true);
+        let rest = if member.encoding_len > 0 {
+            self.encoded_first_layer(member, inputs, encodings, scratch);
+            1
+        } else {
+            scratch.features.clear();
+            for input in inputs {
+                scratch.features.extend_from_slice(input.main);
+                scratch.features.extend_from_slice(input.extra);
+            }
+            0
+        };
+        let layers = member.dense.iter().map(|l| (l, true));
+        let mut layers = layers
+            .chain([(&member.output, false)])
+            .skip(rest)
+            .peekable();
+        if layers.peek().is_none() {
             std::mem::swap(&mut scratch.features, &mut scratch.hidden);
         }
-        member
-            .output
-            .forward(&scratch.features, batch, &mut scratch.hidden, false);
+        while let Some((layer, relu)) = layers.next() {
+            layer.forward(&scratch.features, batch, &mut scratch.hidden, relu);
+            if layers.peek().is_some() {
+                std::mem::swap(&mut scratch.features, &mut scratch.hidden);
+            }
+        }
+    }
+
+    /// The member's first layer on every image input, left in `scratch.features` (`[batch,
+    /// width]`): its sums over the convs' output (`[c * side * side]`, as burn's flatten,
+    /// then the extras) are the input's encoding. An input given with its encoding skips
+    /// the convs and those sums; the others' are computed and copied to `encodings`. The
+    /// extras' terms then follow in the same order, so either way each sum has the bits of
+    /// one pass over the whole row.
+    fn encoded_first_layer(
+        &self,
+        member: &CompiledMember,
+        inputs: &[NetInput],
+        encodings: Encodings,
+        scratch: &mut Scratch,
+    ) {
+        if scratch.convs.len() < member.convs.len() {
+            scratch
+                .convs
+                .resize_with(member.convs.len(), ConvScratch::default);
+        }
+        let first = member.dense.first().unwrap_or(&member.output);
+        let features_len = member.convs.last().map_or(0, |l| l.background_out().len());
+        scratch.features.clear();
+        let mut computed = 0;
+        for input in inputs.iter().filter(|i| i.encoding.is_none()) {
+            let mut side = self.image_size;
+            // The first conv reads the input's image where it lies, each next one the last
+            // one's output, where it may differ from its background only where the last
+            // one wrote.
+            let (first_scratch, rest) = scratch.convs.split_at_mut(1);
+            member.convs[0].forward(input.main, side, None, &mut first_scratch[0]);
+            let mut last = &first_scratch[0];
+            for (conv, layer_scratch) in member.convs[1..].iter().zip(rest) {
+                side /= 2;
+                conv.forward(last.output(), side, Some(last.written()), layer_scratch);
+                last = layer_scratch;
+            }
+            scratch.features.extend_from_slice(last.output());
+            computed += 1;
+        }
+        first.start(computed, &mut scratch.hidden);
+        if computed > 0 {
+            first.add(&scratch.features, 0..features_len, &mut scratch.hidden);
+        }
+        let width = first.width();
+        let part = encodings.part(member.encoding_len);
+        scratch.features.clear();
+        scratch.extras.clear();
+        let mut computed_rows = scratch.hidden.chunks_exact(width.max(1));
+        for (b, input) in inputs.iter().enumerate() {
+            let sums = match input.encoding {
+                Some(encoding) => &encoding[part.clone()],
+                None => computed_rows.next().unwrap_or_default(),
+            };
+            scratch.features.extend_from_slice(sums);
+            encodings.values[b * encodings.width..][part.clone()].copy_from_slice(sums);
+            scratch.extras.extend_from_slice(input.extra);
+        }
+        let extras = features_len..features_len + self.extra_inputs;
+        first.add(&scratch.extras, extras, &mut scratch.features);
+        if !member.dense.is_empty() {
+            dense::relu_in_place(&mut scratch.features);
+        }
+    }
+}
+
+/// Where [`CompiledNet::member_vectors`] leaves one member's part of the encodings:
+/// `values[b * width + offset..][..member's length]` for input `b`.
+struct Encodings<'a> {
+    values: &'a mut [f32],
+    width: usize,
+    offset: usize,
+}
+
+impl Encodings<'_> {
+    /// The member's range within an encoding.
+    fn part(&self, len: usize) -> std::ops::Range<usize> {
+        self.offset..self.offset + len
     }
 }
 
