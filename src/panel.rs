@@ -145,7 +145,8 @@ pub fn step(row: PanelRow, settings: &Settings, camera: bool) -> Settings {
             next_control.policy = match settings.policy {
                 UpdatePolicy::ApplyAtZeroInput => UpdatePolicy::TrackPermutation,
                 UpdatePolicy::TrackPermutation => UpdatePolicy::KeepIndex,
-                UpdatePolicy::KeepIndex => UpdatePolicy::ApplyAtZeroInput,
+                UpdatePolicy::KeepIndex => UpdatePolicy::Threshold,
+                UpdatePolicy::Threshold => UpdatePolicy::ApplyAtZeroInput,
             };
         }
         PanelRow::SignRule => {
@@ -185,6 +186,7 @@ pub fn row_text(row: PanelRow, settings: &Settings, state: &PanelState) -> Strin
         UpdatePolicy::ApplyAtZeroInput => "at zero input",
         UpdatePolicy::TrackPermutation => "at once, follow each DoF",
         UpdatePolicy::KeepIndex => "at once, same indices",
+        UpdatePolicy::Threshold => "at zero input, or at once past 30 deg",
     };
     let sign = match settings.sign_rule {
         SignRule::LargestComponentPositive => "largest component positive",

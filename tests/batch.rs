@@ -254,6 +254,7 @@ fn inference_waits_for_zero_input_under_the_default_policy_only() {
             UpdatePolicy::ApplyAtZeroInput,
             UpdatePolicy::TrackPermutation,
             UpdatePolicy::KeepIndex,
+            UpdatePolicy::Threshold,
         ] {
             let (mut app, gripper, predictor, stats) = counting_app(policy, mode);
             let requests = || stats.lock().unwrap().requests;

@@ -213,7 +213,7 @@ fn panel_rows_step_through_every_value_and_come_back() {
     for (row, cycle) in [
         (PanelRow::Option, 5),
         (PanelRow::AdaptiveDofs, 2),
-        (PanelRow::Policy, 3),
+        (PanelRow::Policy, 4),
         (PanelRow::SignRule, 2),
         (PanelRow::AutoSwitch, 2),
         (PanelRow::Model, adof::panel::MODEL_CHOICES.len()),

@@ -36,7 +36,7 @@ pub use covariance::{Covariance, SYMMETRY_TOLERANCE};
 pub use dof_map::DofMap;
 pub use dof_set::{CompleteDofSet, ModeSet};
 pub use error::{CovarianceError, DimensionError, FileError, JsonError};
-pub use selector::{DofSelector, SelectorConfig, UpdatePolicy};
+pub use selector::{DofSelector, SelectorConfig, UPDATE_THRESHOLD_DEG, UpdatePolicy};
 pub use tracking::{SignRule, apply_sign_rule, best_matching_permutation, track_dofs};
 
 /// Re-export of the linear algebra types used in the public API.

@@ -23,11 +23,25 @@ pub enum UpdatePolicy {
     /// Apply at once at the same indices.
     #[serde(alias = "KeepIndex")]
     KeepIndex,
+    /// AdaptiX's threshold policy: as [`Self::ApplyAtZeroInput`], and during input too
+    /// when a chosen DoF of the new set, matched as [`Self::TrackPermutation`] matches it,
+    /// lies more than [`UPDATE_THRESHOLD_DEG`] from the current one (the next zero-input
+    /// step then brings the set in its own order).
+    #[serde(alias = "Threshold")]
+    Threshold,
 }
+
+/// The angle past which [`UpdatePolicy::Threshold`] takes a new set during input.
+pub const UPDATE_THRESHOLD_DEG: f64 = 30.0;
 
 impl UpdatePolicy {
     /// The policies' names as the command line takes them, in declaration order.
-    pub const NAMES: [&'static str; 3] = ["at-zero-input", "track-permutation", "keep-index"];
+    pub const NAMES: [&'static str; 4] = [
+        "at-zero-input",
+        "track-permutation",
+        "keep-index",
+        "threshold",
+    ];
 
     /// The policy by its command-line name (one of [`UpdatePolicy::NAMES`]).
     pub fn from_name(name: &str) -> Option<Self> {
@@ -35,6 +49,7 @@ impl UpdatePolicy {
             "at-zero-input" => Some(Self::ApplyAtZeroInput),
             "track-permutation" => Some(Self::TrackPermutation),
             "keep-index" => Some(Self::KeepIndex),
+            "threshold" => Some(Self::Threshold),
             _ => None,
         }
     }
@@ -45,6 +60,7 @@ impl UpdatePolicy {
             Self::ApplyAtZeroInput => Self::NAMES[0],
             Self::TrackPermutation => Self::NAMES[1],
             Self::KeepIndex => Self::NAMES[2],
+            Self::Threshold => Self::NAMES[3],
         }
     }
 }
@@ -167,7 +183,27 @@ impl DofSelector {
             UpdatePolicy::ApplyAtZeroInput => self.pending = Some(oriented),
             UpdatePolicy::TrackPermutation => self.set = track_dofs(&self.set, &oriented),
             UpdatePolicy::KeepIndex => self.set = oriented,
+            UpdatePolicy::Threshold => {
+                let tracked = track_dofs(&self.set, &oriented);
+                if self.largest_turn_deg(&tracked) > UPDATE_THRESHOLD_DEG {
+                    self.set = tracked;
+                }
+                self.pending = Some(oriented);
+            }
         }
+    }
+
+    /// The largest angle in degrees between a chosen DoF and the same index of `new`
+    /// (either sign).
+    fn largest_turn_deg(&self, new: &CompleteDofSet) -> f64 {
+        self.chosen
+            .iter()
+            .map(|&i| {
+                let (a, b) = (self.set.matrix().column(i), new.matrix().column(i));
+                let cos = a.dot(&b).abs() / (a.norm() * b.norm()).max(1e-12);
+                cos.clamp(0.0, 1.0).acos().to_degrees()
+            })
+            .fold(0.0, f64::max)
     }
 
     /// Advances the chosen DoFs now (the E key).
@@ -209,9 +245,9 @@ impl DofSelector {
     }
 
     /// Whether a set proposed now would be taken in by a step with input `u`: at once
-    /// under [`UpdatePolicy::TrackPermutation`] and [`UpdatePolicy::KeepIndex`], only at
-    /// zero input under [`UpdatePolicy::ApplyAtZeroInput`] (else a later set replaces it
-    /// before it is used).
+    /// under [`UpdatePolicy::TrackPermutation`], [`UpdatePolicy::KeepIndex`] and
+    /// [`UpdatePolicy::Threshold`] (where it may be), only at zero input under
+    /// [`UpdatePolicy::ApplyAtZeroInput`] (else a later set replaces it before it is used).
     pub fn takes_new_set_at(&self, u: &[f64]) -> bool {
         self.config.policy != UpdatePolicy::ApplyAtZeroInput || self.read_input(u).all(|v| v == 0.0)
     }
@@ -286,9 +322,49 @@ mod tests {
             UpdatePolicy::ApplyAtZeroInput,
             UpdatePolicy::TrackPermutation,
             UpdatePolicy::KeepIndex,
+            UpdatePolicy::Threshold,
         ] {
             assert_eq!(UpdatePolicy::from_name(policy.name()), Some(policy));
         }
         assert_eq!(UpdatePolicy::from_name("at zero input"), None);
+    }
+
+    /// The cardinal set with DoFs 0 and 1 turned by `degrees` in their plane.
+    fn turned(degrees: f64) -> CompleteDofSet {
+        let (sin, cos) = degrees.to_radians().sin_cos();
+        let mut m = nalgebra::DMatrix::identity(4, 4);
+        m[(0, 0)] = cos;
+        m[(1, 0)] = sin;
+        m[(0, 1)] = -sin;
+        m[(1, 1)] = cos;
+        CompleteDofSet::from_columns(m, nalgebra::DVector::from_vec(vec![4.0, 3.0, 2.0, 1.0]))
+            .unwrap()
+    }
+
+    #[test]
+    fn the_threshold_policy_takes_a_set_during_input_only_past_its_angle() {
+        let config = SelectorConfig {
+            policy: UpdatePolicy::Threshold,
+            sign_rule: SignRule::MatchPrevious,
+            ..SelectorConfig::default()
+        };
+        let mut selector = DofSelector::new(turned(0.0), config);
+        let pressing = [1.0, 0.0];
+        selector.step(&pressing, 0.1);
+        // A small turn waits for zero input.
+        selector.propose(turned(UPDATE_THRESHOLD_DEG - 10.0));
+        let motion = selector.step(&pressing, 0.1);
+        assert!((motion[0] - 1.0).abs() < 1e-12 && motion[1].abs() < 1e-12);
+        selector.step(&[0.0, 0.0], 0.1);
+        assert!((selector.dof_set().matrix()[(1, 0)] - 20f64.to_radians().sin()).abs() < 1e-9);
+        // A large one is taken while pressing.
+        selector.step(&pressing, 0.1);
+        selector.propose(turned(UPDATE_THRESHOLD_DEG + 30.0));
+        let motion = selector.step(&pressing, 0.1);
+        assert!(
+            (motion[1] - 60f64.to_radians().sin()).abs() < 1e-9,
+            "{motion}"
+        );
+        assert!(selector.takes_new_set_at(&pressing));
     }
 }
