@@ -180,8 +180,10 @@ fn a_source_sends_an_unchanged_picture_as_the_image_before() {
     observation.replace(picture(5), ObservationSource::Camera);
     let first = observation.image.clone();
     poll(&observation, 0.0);
-    // The same picture drawn again (a new `Arc`) with the fingers moved: sent as the first.
+    // The same picture drawn again keeps its `Arc`; with the fingers moved it is sent again.
     observation.replace(picture(5), ObservationSource::Camera);
+    assert!(Arc::ptr_eq(&observation.image, &first));
+    assert_eq!(observation.revision, 2);
     poll(&observation, 0.5);
     // Nothing changed but the revision: nothing is sent.
     observation.replace(picture(5), ObservationSource::Camera);

@@ -6,7 +6,8 @@
 //! the model sees the same pictures as if every step were drawn). A picture is drawn only
 //! when what it shows changed: a still scene keeps its image and revision, so the model's
 //! source sees no new input without comparing pixels; a new revision that looks the same
-//! (poses moved less than a pixel, the fingers moved) keeps the image's `Arc`.
+//! (poses moved less than a pixel, the fingers moved) keeps the image's `Arc`
+//! ([`GripperObservation::replace`]).
 
 use std::time::Duration;
 
@@ -76,15 +77,7 @@ pub(crate) fn rasterize_observations(
         if observation.revision > 0 && unchanged {
             continue;
         }
-        let image = rasterizer.render(&row);
-        if observation.revision > 0 && observation.image.same_picture(&image) {
-            // The same picture from other poses (or other fingers): the image it had, so
-            // a DoF source sees it is unchanged without comparing pixels again.
-            let kept = observation.image.clone();
-            observation.replace_shared(kept, ObservationSource::Rasterizer);
-        } else {
-            observation.replace(image, ObservationSource::Rasterizer);
-        }
+        observation.replace(rasterizer.render(&row), ObservationSource::Rasterizer);
         clock.drawn_from = Some((rasterizer, row));
     }
 }

@@ -191,24 +191,18 @@ impl ModelSource {
                 }
                 self.last_revision = observation.revision;
                 let fingers = f64::from(input.state.fingers);
-                // An unchanged picture goes again as the one before (the same `Arc`), so
-                // the model reuses its encoding when only the fingers moved.
+                // An unchanged picture keeps its `Arc` (`GripperObservation::replace`), which
+                // goes to the model again, so it reuses its encoding when only the fingers
+                // moved.
+                let image = observation.image.clone();
                 return Ok(match &self.last_input {
                     Some(ModelInput::Image {
-                        image,
+                        image: last_image,
                         fingers: last,
-                    }) if Arc::ptr_eq(image, &observation.image)
-                        || image.same_picture(&observation.image) =>
-                    {
-                        (*last != fingers).then(|| ModelInput::Image {
-                            image: image.clone(),
-                            fingers,
-                        })
+                    }) if Arc::ptr_eq(last_image, &image) => {
+                        (*last != fingers).then_some(ModelInput::Image { image, fingers })
                     }
-                    _ => Some(ModelInput::Image {
-                        image: observation.image.clone(),
-                        fingers,
-                    }),
+                    _ => Some(ModelInput::Image { image, fingers }),
                 });
             }
             None => {

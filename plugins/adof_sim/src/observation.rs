@@ -45,15 +45,13 @@ pub struct GripperObservation {
 }
 
 impl GripperObservation {
-    /// A new image replacing this one: the revision grows, the time is now.
+    /// A new image replacing this one: the revision grows, the time is now. The same
+    /// picture as before keeps its `Arc`, so a reader tells an unchanged picture by
+    /// [`Arc::ptr_eq`] without comparing pixels (a new `Arc` is a new picture).
     pub fn replace(&mut self, image: Observation, source: ObservationSource) {
-        self.replace_shared(Arc::new(image), source);
-    }
-
-    /// [`Self::replace`] with an image already shared (an unchanged picture keeps its
-    /// `Arc`, which tells its readers it is the same without comparing pixels).
-    pub fn replace_shared(&mut self, image: Arc<Observation>, source: ObservationSource) {
-        self.image = image;
+        if !self.image.same_picture(&image) {
+            self.image = Arc::new(image);
+        }
         self.revision += 1;
         self.source = source;
         self.captured = Instant::now();

@@ -273,19 +273,12 @@ impl CompiledNet {
             0
         };
         let layers = member.dense.iter().map(|l| (l, true));
-        let mut layers = layers
-            .chain([(&member.output, false)])
-            .skip(rest)
-            .peekable();
-        if layers.peek().is_none() {
+        for (layer, relu) in layers.chain([(&member.output, false)]).skip(rest) {
+            layer.forward(&scratch.features, batch, &mut scratch.hidden, relu);
             std::mem::swap(&mut scratch.features, &mut scratch.hidden);
         }
-        while let Some((layer, relu)) = layers.next() {
-            layer.forward(&scratch.features, batch, &mut scratch.hidden, relu);
-            if layers.peek().is_some() {
-                std::mem::swap(&mut scratch.features, &mut scratch.hidden);
-            }
-        }
+        // The last layer's output, in `hidden` as the caller takes it.
+        std::mem::swap(&mut scratch.features, &mut scratch.hidden);
     }
 
     /// The member's first layer on every image input, left in `scratch.features` (`[batch,
