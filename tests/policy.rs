@@ -1,7 +1,9 @@
 //! The task policy's choices of box: an attentive user (the arrow readers) gives up a
 //! box pushed away on the way in for the other (nobody shoves a box into a wall chasing
 //! it); the original policy (`expert`, `novice`) chases it; a box that stays put is
-//! entered and grasped.
+//! entered and grasped; an attentive user backs out of a box dragged between the fingers,
+//! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
+//! a wall as close as the wall allows.
 
 use adof_eval::{Phase, PolicyConfig, TaskPolicy, TaskView};
 use adof_sim::GripperState;
@@ -71,4 +73,99 @@ fn a_box_that_stays_put_is_entered_and_grasped() {
     let grasp = adof_core::scene::FINGER_OFFSET_X + 1.0;
     policy.intend(&state(grasp), &view_at(LINED_UP - grasp));
     assert_eq!(policy.phase(), Phase::Grasp(0));
+}
+
+/// Box 0 far ahead, box 1 between the open fingers.
+fn box_between_the_fingers() -> GripperState {
+    GripperState {
+        boxes: [
+            Pose2::new(Vec2::new(300.0, 100.0), 0.0),
+            Pose2::new(Vec2::new(25.0, 0.0), 0.0),
+        ],
+        ..state(0.0)
+    }
+}
+
+/// The gripper `y` px up the arena from its middle, facing right.
+fn view_up(y: f32) -> TaskView {
+    TaskView {
+        gripper: Pose2::new(Vec2::new(0.0, y), 0.0),
+        ..view()
+    }
+}
+
+#[test]
+fn a_box_dragged_between_the_fingers_is_backed_out_of() {
+    let mut policy = TaskPolicy::new(attentive());
+    // The gripper moves sideways and box 1 stays between its fingers: dragged along.
+    policy.intend(&box_between_the_fingers(), &view_up(0.0));
+    assert!(matches!(policy.phase(), Phase::Approach(_)));
+    policy.intend(&box_between_the_fingers(), &view_up(6.0));
+    assert!(
+        matches!(policy.phase(), Phase::Approach(_)),
+        "6 px is not yet seen"
+    );
+    policy.intend(&box_between_the_fingers(), &view_up(12.0));
+    assert_eq!(policy.phase(), Phase::BackOff(1));
+    // Backing out, the box stays behind in the world: the line-up goes on.
+    let mut left = box_between_the_fingers();
+    left.boxes[1].position.x = 100.0;
+    policy.intend(&left, &view_up(12.0));
+    assert!(matches!(policy.phase(), Phase::Approach(_)));
+}
+
+#[test]
+fn a_box_between_the_fingers_that_stays_put_or_a_plain_user_is_not_backed_out_of() {
+    // The gripper keeps its place: the box between its fingers is not dragged.
+    let mut still = TaskPolicy::new(attentive());
+    for _ in 0..20 {
+        still.intend(&box_between_the_fingers(), &view());
+    }
+    assert!(matches!(still.phase(), Phase::Approach(_)));
+    // The original policy (`expert`, `novice`) does not notice a dragged box.
+    let mut plain = TaskPolicy::new(PolicyConfig::default());
+    for y in [0.0, 10.0, 20.0, 30.0] {
+        plain.intend(&box_between_the_fingers(), &view_up(y));
+    }
+    assert!(matches!(plain.phase(), Phase::Approach(_)));
+}
+
+#[test]
+fn a_gripper_kept_in_place_backs_away_from_the_nearest_box_and_looks_again() {
+    // Box 0 80 px ahead: 7.5 px short of its standoff, within reach of the fingers.
+    let short_of_lined_up = state(80.0);
+    let mut policy = TaskPolicy::new(attentive());
+    for _ in 0..450 {
+        policy.intend(&short_of_lined_up, &view());
+    }
+    assert_eq!(policy.phase(), Phase::Approach(0), "15 s in place");
+    policy.intend(&short_of_lined_up, &view());
+    assert_eq!(policy.phase(), Phase::BackOff(0));
+    // The plain policy keeps trying.
+    let mut plain = TaskPolicy::new(PolicyConfig::default());
+    for _ in 0..500 {
+        plain.intend(&short_of_lined_up, &view());
+    }
+    assert_eq!(plain.phase(), Phase::Approach(0));
+}
+
+#[test]
+fn a_box_whose_graspable_side_faces_a_near_wall_is_lined_up_behind_as_the_wall_allows() {
+    // The gripper against the left wall, facing right; the spiked box 0 points right
+    // (graspable from the wall's side) 50 px of standoff ahead of it, box 1 delivered.
+    let wall = -adof_sim::ARENA_LIMIT.x + 1.0;
+    let view = TaskView {
+        spikes: true,
+        delivered: [false, true],
+        ..view_at(wall)
+    };
+    let at_short_standoff = state(adof_core::scene::FINGER_OFFSET_X + 50.0);
+    let mut policy = TaskPolicy::new(attentive());
+    policy.intend(&at_short_standoff, &view);
+    assert_eq!(policy.phase(), Phase::Enter(0), "the wall leaves 50 px");
+    // The original policy waits for its full 65 px, which lie inside the wall.
+    let mut plain = TaskPolicy::new(PolicyConfig::default());
+    plain.intend(&at_short_standoff, &view);
+    plain.intend(&at_short_standoff, &view);
+    assert_eq!(plain.phase(), Phase::Approach(0));
 }

@@ -35,7 +35,7 @@ impl TaskPolicy {
                 let mut obstacles = box_obstacles(state, 1 - b, view.spikes);
                 obstacles.extend(box_obstacles(state, b, view.spikes));
                 gripper_goal(
-                    grasp_pose(state, b, heading, c.standoff_px),
+                    grasp_pose(state, b, heading, self.standoff_px(state, view, b, heading)),
                     obstacles,
                     Some((0.0, 0.0)),
                     line_up,

@@ -13,6 +13,7 @@
 //! oracle.
 #![warn(missing_docs)]
 
+mod attention;
 mod choice;
 pub mod device;
 mod episode;

@@ -6,7 +6,7 @@
 
 use std::f32::consts::FRAC_PI_2;
 
-use adof_core::scene::{BOX_SIZES, FINGER_OFFSET_X, GRIPPER_SIZE, SPIKE_SIZE};
+use adof_core::scene::{BOX_SIZES, FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE, SPIKE_SIZE};
 use adof_sim::frames::{Pose2, wrap_angle};
 use adof_sim::{ARENA_LIMIT, GripperState};
 use bevy::math::Vec2;
@@ -127,6 +127,16 @@ pub fn to_gripper(gripper: Pose2, world: Vec2) -> Vec2 {
 /// Whether a world point lies at least `margin` inside where the gripper's centre may go.
 pub fn inside_arena(world: Vec2, margin: f32) -> bool {
     world.abs().cmple(ARENA_LIMIT - Vec2::splat(margin)).all()
+}
+
+/// Whether box `b` lies between the fingers, `gap_px` apart (their centres): its centre
+/// within their length and inside their inner faces. The gripper drags such a box along
+/// when it moves sideways or turns; only backing straight out leaves it behind.
+pub fn between_fingers(state: &GripperState, b: usize, gap_px: f32) -> bool {
+    let at = state.boxes[b].position;
+    let body = GRIPPER_SIZE[0] / 2.0;
+    let inner = gap_px / 2.0 - FINGER_SIZE[1] / 2.0;
+    at.x > body && at.x < body + FINGER_SIZE[0] + BOX_SIZES[b] / 2.0 && at.y.abs() < inner
 }
 
 /// A side box `b` can be grasped from: the gripper heading (relative) that holds it and

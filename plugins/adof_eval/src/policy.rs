@@ -56,7 +56,8 @@ pub enum Phase {
     PlaceIn(usize),
     /// Opening the fingers over the goal.
     Release(usize),
-    /// Backing away from the delivered box.
+    /// Backing straight away from box `0`: the delivered box, or (attentive users) a box
+    /// caught between the fingers on the way to another, or before lining up again.
     BackOff(usize),
     /// Both boxes delivered.
     Done,
@@ -135,6 +136,12 @@ pub struct TaskPolicy {
     entered_at: Option<Vec2>,
     /// The box last pushed away on the way in (until a box is held).
     pub(crate) pushed: Option<usize>,
+    /// Where (world) each box lay when it was first seen between the fingers while
+    /// lining up or moving in (attentive users).
+    pub(crate) caught_at: [Option<Vec2>; 2],
+    /// The gripper's world pose when it last moved away and the steps it has kept in place since
+    /// (attentive users).
+    pub(crate) still: (Pose2, u32),
 }
 
 /// What the user sees besides the poses.
@@ -168,6 +175,8 @@ impl TaskPolicy {
             side: None,
             entered_at: None,
             pushed: None,
+            caught_at: [None; 2],
+            still: (Pose2::default(), 0),
         }
     }
 
@@ -242,7 +251,7 @@ impl TaskPolicy {
         }
     }
 
-    fn enter(&mut self, phase: Phase) {
+    pub(crate) fn enter(&mut self, phase: Phase) {
         if phase != self.phase {
             self.phase = phase;
             self.steps_in_phase = 0;
@@ -276,11 +285,16 @@ impl TaskPolicy {
             }
             _ => {}
         }
+        if c.attentive {
+            self.leave_a_dragged_box(state, view);
+            self.back_away_when_stuck(state, view);
+        }
         match self.phase {
             Phase::Approach(b) => {
                 let open = Self::open_command(view);
                 let heading = self.choose_side(state, view, b);
-                let standoff = grasp_pose(state, b, heading, c.standoff_px);
+                let standoff =
+                    grasp_pose(state, b, heading, self.standoff_px(state, view, b, heading));
                 // The standoff keeps every box's clearance, so the gripper may turn there
                 // and the final stretch is a straight move in.
                 let mut obstacles = box_obstacles(state, 1 - b, view.spikes);
