@@ -54,6 +54,16 @@ fn an_expert_completes_the_task_on_the_gamepad_and_on_eight_buttons() {
         let results: Vec<_> = (0..6).map(|seed| episode(option, seed, "cnn")).collect();
         let complete = results.iter().filter(|r| r.success).count();
         assert!(complete >= 5, "{option:?}: {results:?}");
+        // Every step but those after the task was done falls in one phase.
+        for r in &results {
+            let phases: f64 = r.phase_times_s().iter().sum();
+            assert!(
+                phases <= r.time_s + 1e-6 && phases > r.time_s - 0.1,
+                "{phases} s of phases in {} s",
+                r.time_s
+            );
+            assert!(r.approach_s > 0.0 && r.enter_s > 0.0, "{r:?}");
+        }
     }
 }
 

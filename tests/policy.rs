@@ -3,7 +3,7 @@
 //! it); the original policy (`expert`, `novice`) chases it; a box that stays put is
 //! entered and grasped; an attentive user backs out of a box dragged between the fingers,
 //! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
-//! a wall as close as the wall allows.
+//! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp.
 
 use adof_eval::{Phase, PolicyConfig, TaskPolicy, TaskView};
 use adof_sim::GripperState;
@@ -168,4 +168,24 @@ fn a_box_whose_graspable_side_faces_a_near_wall_is_lined_up_behind_as_the_wall_a
     plain.intend(&at_short_standoff, &view);
     plain.intend(&at_short_standoff, &view);
     assert_eq!(plain.phase(), Phase::Approach(0));
+}
+
+#[test]
+fn an_attentive_user_closes_the_fingers_once_the_box_lies_well_between_them() {
+    // 5 px short of the grasp: within the line-up tolerance (6 px), not within half of it.
+    let short = adof_core::scene::FINGER_OFFSET_X + 5.0;
+    let moved_in = view_at(LINED_UP - short);
+    let mut attentive_user = TaskPolicy::new(attentive());
+    let mut plain = TaskPolicy::new(PolicyConfig::default());
+    for policy in [&mut attentive_user, &mut plain] {
+        policy.intend(&state(LINED_UP), &view());
+        assert_eq!(policy.phase(), Phase::Enter(0));
+        policy.intend(&state(short), &moved_in);
+    }
+    assert_eq!(attentive_user.phase(), Phase::Grasp(0));
+    assert_eq!(
+        plain.phase(),
+        Phase::Enter(0),
+        "the original policy moves in to 3 px"
+    );
 }

@@ -1,5 +1,6 @@
 //! `adof eval`'s report: shards merge into the report of the whole run, several users are
-//! reported each beside the pool, and failed runs are counted by the phase they ended in.
+//! reported each beside the pool, failed runs are counted by the phase they ended in, and
+//! each option's time is split by phase.
 
 use adof::error::AppError;
 use adof::table::TableError;
@@ -90,6 +91,12 @@ fn a_run_with_several_users_reports_each_user_beside_the_pool() {
         button_presses: 0,
         path_length_px: 0.0,
         final_phase: "Done".into(),
+        approach_s: 0.0,
+        enter_s: 0.0,
+        grasp_s: 0.0,
+        carry_s: 0.0,
+        release_s: 0.0,
+        back_off_s: 0.0,
         frames: Vec::new(),
     };
     let mut rows = Vec::new();
@@ -128,6 +135,13 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
         button_presses: 0,
         path_length_px: 0.0,
         final_phase: final_phase.into(),
+        // A failed run spends its time lining up, a successful one carrying too.
+        approach_s: if success { 30.0 } else { 300.0 },
+        enter_s: 0.0,
+        grasp_s: 0.0,
+        carry_s: if success { 20.0 } else { 0.0 },
+        release_s: 0.0,
+        back_off_s: 0.0,
         frames: Vec::new(),
     };
     let rows = [
@@ -147,6 +161,12 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
         [("Approach", 2), ("Carry", 1)],
         "successful runs are not counted, boxes are pooled"
     );
+    // Where the time went: the mean seconds per run in each phase, over all runs.
+    let phases = &summary.options["2"].phase_time_s;
+    assert_eq!(phases["Approach"], (3.0 * 300.0 + 2.0 * 30.0) / 5.0);
+    assert_eq!(phases["Carry"], 2.0 * 20.0 / 5.0);
+    assert_eq!(phases["Enter"], 0.0);
+    assert_eq!(phases.len(), adof_eval::TIMED_PHASES.len());
     let json = serde_json::to_value(&summary).unwrap();
     assert_eq!(json["options"]["2"]["failed_final_phases"]["Approach"], 2);
 }

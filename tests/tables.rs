@@ -17,6 +17,12 @@ fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
         button_presses: 9,
         path_length_px: 1e-7,
         final_phase: final_phase.into(),
+        approach_s: 1.5,
+        enter_s: 0.25,
+        grasp_s: 0.1 + 0.2,
+        carry_s: 7.0,
+        release_s: 0.0,
+        back_off_s: 1e-9,
         frames: Vec::new(),
     }
 }
@@ -64,6 +70,11 @@ fn bad_rows_name_file_line_and_column() {
     );
     let error = read_with(&row.replacen("30.0", "NaN", 1)).to_string();
     assert!(error.contains(":2: column time_s: not finite"), "{error}");
+    let error = read_with(&row.replacen(",1.5,", ",NaN,", 1)).to_string();
+    assert!(
+        error.contains(":2: column approach_s: not finite"),
+        "{error}"
+    );
     let error = read_with("4,expert,7\n");
     assert!(
         matches!(
@@ -71,14 +82,14 @@ fn bad_rows_name_file_line_and_column() {
             TableError::FieldCount {
                 line: 2,
                 found: 3,
-                expected: 11,
+                expected: 17,
                 ..
             }
         ),
         "{error:?}"
     );
     assert!(
-        error.to_string().contains(":2: 3 fields, expected 11"),
+        error.to_string().contains(":2: 3 fields, expected 17"),
         "{error}"
     );
     std::fs::write(&path, "option,seed\n").unwrap();

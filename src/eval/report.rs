@@ -17,7 +17,7 @@ use plotters::style::RGBColor;
 use crate::plot::{LinePlot, Series};
 
 /// The header of `episodes.csv`.
-pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase";
+pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase,approach_s,enter_s,grasp_s,carry_s,release_s,back_off_s";
 
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
@@ -46,6 +46,12 @@ pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableEr
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;
+        let phase_columns = episode_columns()
+            .into_iter()
+            .skip_while(|c| *c != "approach_s");
+        for (column, seconds) in phase_columns.zip(row.phase_times_s()) {
+            finite(column, seconds)?;
+        }
         finite("path_length_px", row.path_length_px)
     })
 }
@@ -153,6 +159,15 @@ fn print_options(
                 .map(|(phase, count)| format!("{phase} {count}"))
                 .collect();
             println!("{indent}  failed runs ended in: {}", phases.join(", "));
+        }
+        let phases: Vec<String> = adof_eval::TIMED_PHASES
+            .iter()
+            .filter_map(|phase| Some((phase, *s.phase_time_s.get(*phase)?)))
+            .filter(|(_, seconds)| *seconds > 0.0)
+            .map(|(phase, seconds)| format!("{phase} {seconds:.1} s"))
+            .collect();
+        if !phases.is_empty() {
+            println!("{indent}  time per run by phase: {}", phases.join(", "));
         }
     }
     for p in paired {

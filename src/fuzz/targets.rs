@@ -274,6 +274,12 @@ fn sample_episodes() -> Vec<EpisodeResult> {
         button_presses: 106,
         path_length_px: 793.3358823060989,
         final_phase: "Release(1)".into(),
+        approach_s: 20.5,
+        enter_s: 4.25,
+        grasp_s: 1.0,
+        carry_s: 30.0,
+        release_s: 0.6,
+        back_off_s: 0.0,
         frames: Vec::new(),
     };
     vec![

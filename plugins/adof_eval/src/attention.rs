@@ -1,6 +1,7 @@
 //! What an attentive user (the arrow readers' task policy) notices besides the task's
 //! steps: a box dragged along between the fingers, a gripper that has stayed in place with
-//! no input helping, and a standoff the walls leave too little room for.
+//! no input helping, a standoff the walls leave too little room for, and a box between the
+//! fingers well enough to close them on.
 
 use adof_sim::GripperState;
 use adof_sim::frames::wrap_angle;
@@ -27,6 +28,18 @@ const STUCK_STEPS: u32 = 450;
 const SHORTEST_STANDOFF_PX: f32 = 35.0;
 
 impl TaskPolicy {
+    /// How close to the grasp pose the gripper moves in before the fingers close, px: for
+    /// an attentive user the line-up tolerance (6 px; the box then lies well between the
+    /// fingers, which centre it as they close: 15-20 px of room each side), for the
+    /// original policy half of it.
+    pub(crate) fn grasp_tolerance_px(&self) -> f32 {
+        if self.config.attentive {
+            self.config.line_up_px
+        } else {
+            self.config.line_up_px / 2.0
+        }
+    }
+
     /// A box between the fingers that moves along with the gripper while it lines up (any
     /// box) or moves in (the other box) is being dragged: the user backs straight out of
     /// it first. A box the gripper only passes by, which stays where it is, is left alone.

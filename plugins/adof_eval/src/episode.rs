@@ -53,6 +53,38 @@ impl AdaptiveSource {
     }
 }
 
+/// The task phases [`EpisodeResult`] gives the time of, as `adof eval` names them (its
+/// columns are `approach_s`, ...); `Carry` holds `PlaceIn` too.
+pub const TIMED_PHASES: [&str; 6] = ["Approach", "Enter", "Grasp", "Carry", "Release", "BackOff"];
+
+/// The index in [`TIMED_PHASES`] of `phase` (`None` for `Done`).
+pub(crate) fn timed_phase(phase: crate::Phase) -> Option<usize> {
+    use crate::Phase;
+    match phase {
+        Phase::Approach(_) => Some(0),
+        Phase::Enter(_) => Some(1),
+        Phase::Grasp(_) => Some(2),
+        Phase::Carry(_) | Phase::PlaceIn(_) => Some(3),
+        Phase::Release(_) => Some(4),
+        Phase::BackOff(_) => Some(5),
+        Phase::Done => None,
+    }
+}
+
+impl EpisodeResult {
+    /// The seconds spent in each of [`TIMED_PHASES`].
+    pub fn phase_times_s(&self) -> [f64; 6] {
+        [
+            self.approach_s,
+            self.enter_s,
+            self.grasp_s,
+            self.carry_s,
+            self.release_s,
+            self.back_off_s,
+        ]
+    }
+}
+
 /// What one episode gave (a CSV row).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeResult {
@@ -78,6 +110,18 @@ pub struct EpisodeResult {
     pub path_length_px: f64,
     /// The user's phase when the episode ended (for a failure: where it got stuck).
     pub final_phase: String,
+    /// Scene seconds the user spent lining up ([`crate::Phase::Approach`]).
+    pub approach_s: f64,
+    /// Seconds moving in ([`crate::Phase::Enter`]).
+    pub enter_s: f64,
+    /// Seconds closing the fingers ([`crate::Phase::Grasp`]).
+    pub grasp_s: f64,
+    /// Seconds carrying a box ([`crate::Phase::Carry`] and [`crate::Phase::PlaceIn`]).
+    pub carry_s: f64,
+    /// Seconds letting go ([`crate::Phase::Release`]).
+    pub release_s: f64,
+    /// Seconds backing away ([`crate::Phase::BackOff`]).
+    pub back_off_s: f64,
     /// The episode's frames as reference CSV rows (the poses each step began from and
     /// the command it applied, from the second step on), when [`RunSettings`] records
     /// them; empty otherwise. Not a column of the results table.

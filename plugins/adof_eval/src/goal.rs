@@ -45,7 +45,7 @@ impl TaskPolicy {
                 grasp_pose(state, b, self.side_heading(state, view, b), 0.0),
                 box_obstacles(state, 1 - b, view.spikes),
                 Some((0.0, 0.0)),
-                (c.line_up_px / 2.0, c.line_up_rad),
+                (self.grasp_tolerance_px(), c.line_up_rad),
             ),
             Phase::Grasp(_) => gripper_goal(stay, Vec::new(), Some((1.0, 1.0)), exact),
             Phase::Carry(b) | Phase::PlaceIn(b) => {

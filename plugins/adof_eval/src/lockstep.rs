@@ -15,7 +15,7 @@ use adof_sim::{Spikes, TaskProgress};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings};
+use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, timed_phase};
 use crate::frames::FrameRecorder;
 use crate::library::{InferenceStatistics, ModelLibrary};
 use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin};
@@ -90,6 +90,8 @@ struct EpisodeTracker {
     success: bool,
     /// The episode's reference rows, when recording.
     frames: Option<FrameRecorder>,
+    /// Steps the user spent in each of [`crate::TIMED_PHASES`] (the phase it acted in).
+    phase_steps: [u64; 6],
 }
 
 impl EpisodeTracker {
@@ -108,6 +110,10 @@ impl EpisodeTracker {
         }
         if let Some(frames) = &mut self.frames {
             frames.after_step(world, parts);
+        }
+        let phase = world.get::<SimulatedUser>(parts.gripper);
+        if let Some(k) = phase.and_then(|u| timed_phase(u.policy().phase())) {
+            self.phase_steps[k] += 1;
         }
         if let Some(transform) = world.get::<Transform>(parts.gripper) {
             let at = transform.translation.truncate();
@@ -131,6 +137,7 @@ impl EpisodeTracker {
         let step_s = world.resource::<Time<Fixed>>().timestep().as_secs_f64();
         let control = world.get::<DofControl>(gripper);
         let (idle_s, total_s) = control.map_or((0.0, 0.0), DofControl::idle_and_total_s);
+        let phase_s = self.phase_steps.map(|steps| steps as f64 * step_s);
         EpisodeResult {
             option: spec.option.number(),
             user: spec.user.name.clone(),
@@ -146,6 +153,12 @@ impl EpisodeTracker {
             final_phase: world
                 .get::<SimulatedUser>(gripper)
                 .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
+            approach_s: phase_s[0],
+            enter_s: phase_s[1],
+            grasp_s: phase_s[2],
+            carry_s: phase_s[3],
+            release_s: phase_s[4],
+            back_off_s: phase_s[5],
         }
     }
 }

@@ -328,7 +328,7 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, open];
                 }
-                if error < c.line_up_px / 2.0 || (waited && error < c.line_up_px * 1.5) {
+                if error < self.grasp_tolerance_px() || (waited && error < c.line_up_px * 1.5) {
                     self.enter(Phase::Grasp(b));
                 } else if waited {
                     // Not getting in: back out and line up again.

@@ -33,6 +33,9 @@ pub struct OptionSummary {
     /// The failed runs counted by the task phase they ended in (the phase's name without
     /// its box, e.g. `Approach`), so every failure has a cause to look at.
     pub failed_final_phases: BTreeMap<String, usize>,
+    /// Mean seconds per episode in each task phase ([`crate::TIMED_PHASES`]): where an
+    /// option's time goes.
+    pub phase_time_s: BTreeMap<String, f64>,
 }
 
 /// The name of a `final_phase` without its box: `Approach(1)` -> `Approach`.
@@ -141,6 +144,11 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
                 counts
             },
         ),
+        phase_time_s: crate::TIMED_PHASES
+            .iter()
+            .enumerate()
+            .map(|(k, name)| (name.to_string(), share(&|r| r.phase_times_s()[k])))
+            .collect(),
     }
 }
 
