@@ -3,8 +3,7 @@
 //! it); the original policy (`expert`, `novice`) chases it; a box that stays put is
 //! entered and grasped; an attentive user backs out of a box dragged between the fingers,
 //! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
-//! a wall as close as the wall allows or, facing it, where it is along the line, and closes
-//! the fingers within 6 px of the grasp.
+//! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp.
 
 use adof_eval::{Phase, PolicyConfig, TaskPolicy, TaskView};
 use adof_sim::GripperState;
@@ -133,9 +132,8 @@ fn a_box_between_the_fingers_that_stays_put_or_a_plain_user_is_not_backed_out_of
 
 #[test]
 fn a_gripper_kept_in_place_backs_away_from_the_nearest_box_and_looks_again() {
-    // Box 0 80 px ahead and 10 px to the side: not lined up, within reach of the fingers.
-    let mut short_of_lined_up = state(80.0);
-    short_of_lined_up.boxes[0].position.y = 10.0;
+    // Box 0 80 px ahead: 7.5 px short of its standoff, within reach of the fingers.
+    let short_of_lined_up = state(80.0);
     let mut policy = TaskPolicy::new(attentive());
     for _ in 0..450 {
         policy.intend(&short_of_lined_up, &view());
@@ -190,26 +188,4 @@ fn an_attentive_user_closes_the_fingers_once_the_box_lies_well_between_them() {
         Phase::Enter(0),
         "the original policy moves in to 3 px"
     );
-}
-
-#[test]
-fn a_gripper_facing_the_box_lines_up_where_it_is_along_the_line() {
-    // Facing box 0, 50 px behind its grasp (15 px short of the standoff) and 2 px to the
-    // side: lined up for an attentive user, still short for the original policy.
-    let mut beside = state(adof_core::scene::FINGER_OFFSET_X + 50.0);
-    beside.boxes[0].position.y = 2.0;
-    let mut attentive_user = TaskPolicy::new(attentive());
-    attentive_user.intend(&beside, &view());
-    assert_eq!(attentive_user.phase(), Phase::Enter(0));
-    let mut plain = TaskPolicy::new(PolicyConfig::default());
-    plain.intend(&beside, &view());
-    plain.intend(&beside, &view());
-    assert_eq!(plain.phase(), Phase::Approach(0));
-    // Turned away by 0.3 rad the attentive user goes back to the full standoff.
-    let mut turned = beside;
-    turned.boxes[0].angle = 0.3;
-    let mut policy = TaskPolicy::new(attentive());
-    policy.intend(&turned, &view());
-    policy.intend(&turned, &view());
-    assert_eq!(policy.phase(), Phase::Approach(0));
 }

@@ -1,12 +1,10 @@
 //! What an attentive user (the arrow readers' task policy) notices besides the task's
 //! steps: a box dragged along between the fingers, a gripper that has stayed in place with
-//! no input helping, a standoff the walls leave too little room for (or that a gripper
-//! already facing the box need not back up to), and a box between the fingers well enough
-//! to close them on.
+//! no input helping, a standoff the walls leave too little room for, and a box between the
+//! fingers well enough to close them on.
 
 use adof_sim::GripperState;
 use adof_sim::frames::wrap_angle;
-use bevy::math::Vec2;
 
 use crate::navigate::{between_fingers, grasp_pose, inside_arena, to_world};
 use crate::policy::{Phase, TaskPolicy, TaskView};
@@ -89,10 +87,7 @@ impl TaskPolicy {
     /// How far behind the grasp of box `b` at `heading` the gripper lines up: the
     /// configured standoff, or for an attentive user whose standoff lies outside the
     /// arena the longest that fits, down to [`SHORTEST_STANDOFF_PX`] (a box near a wall
-    /// whose graspable side faces it is lined up behind, not given up); and an attentive
-    /// user whose gripper already faces the box within the line-up tolerance lines up
-    /// where it is along the line, between that shortest standoff and the full one (a
-    /// person lines up behind a box, not at one distance from it).
+    /// whose graspable side faces it is lined up behind, not given up).
     pub(crate) fn standoff_px(
         &self,
         state: &GripperState,
@@ -108,17 +103,10 @@ impl TaskPolicy {
             let at = grasp_pose(state, b, heading, behind).position;
             inside_arena(to_world(view.gripper, at), 0.0)
         };
-        let walls = (0..)
+        (0..)
             .map(|k| full - 5.0 * k as f32)
             .take_while(|&behind| behind >= SHORTEST_STANDOFF_PX)
             .find(|&behind| fits(behind))
-            .unwrap_or(full);
-        if heading.abs() >= self.config.line_up_rad {
-            return walls;
-        }
-        // Already facing the box: anywhere on the line behind it will do.
-        let grasp = grasp_pose(state, b, heading, 0.0).position;
-        let behind = grasp.dot(Vec2::from_angle(heading));
-        behind.clamp(SHORTEST_STANDOFF_PX, walls.max(SHORTEST_STANDOFF_PX))
+            .unwrap_or(full)
     }
 }
