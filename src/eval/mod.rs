@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 
 pub use merge::{MergeOptions, merge_dirs, run_merge};
 pub use report::{
-    CSV_HEADER, EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary,
-    episode_columns, parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
+    EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary, episode_columns,
+    parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
 };
 
 /// The scene an evaluation runs (`--scene`; `run.json` holds its name).

@@ -16,8 +16,20 @@ use plotters::style::RGBColor;
 
 use crate::plot::{LinePlot, Series};
 
-/// The header of `episodes.csv`.
-pub const CSV_HEADER: &str = "option,user,seed,success,time_s,first_delivery_s,mode_switches,idle_share,button_presses,path_length_px,final_phase,approach_s,enter_s,grasp_s,carry_s,release_s,back_off_s";
+/// The columns of `episodes.csv` before the phase times ([`adof_eval::TIMED_PHASES`]).
+const RESULT_COLUMNS: [&str; 11] = [
+    "option",
+    "user",
+    "seed",
+    "success",
+    "time_s",
+    "first_delivery_s",
+    "mode_switches",
+    "idle_share",
+    "button_presses",
+    "path_length_px",
+    "final_phase",
+];
 
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
@@ -29,9 +41,10 @@ pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
     )?)
 }
 
-/// The columns of [`CSV_HEADER`].
+/// The columns of `episodes.csv`, its header.
 pub fn episode_columns() -> Vec<&'static str> {
-    CSV_HEADER.split(',').collect()
+    let phases = adof_eval::TIMED_PHASES.map(|(_, column)| column);
+    RESULT_COLUMNS.into_iter().chain(phases).collect()
 }
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
@@ -46,10 +59,7 @@ pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableEr
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;
-        let phase_columns = episode_columns()
-            .into_iter()
-            .skip_while(|c| *c != "approach_s");
-        for (column, seconds) in phase_columns.zip(row.phase_times_s()) {
+        for ((_, column), seconds) in adof_eval::TIMED_PHASES.iter().zip(row.phase_times_s()) {
             finite(column, seconds)?;
         }
         finite("path_length_px", row.path_length_px)
@@ -162,7 +172,7 @@ fn print_options(
         }
         let phases: Vec<String> = adof_eval::TIMED_PHASES
             .iter()
-            .filter_map(|phase| Some((phase, *s.phase_time_s.get(*phase)?)))
+            .filter_map(|(phase, _)| Some((phase, *s.phase_time_s.get(*phase)?)))
             .filter(|(_, seconds)| *seconds > 0.0)
             .map(|(phase, seconds)| format!("{phase} {seconds:.1} s"))
             .collect();

@@ -53,9 +53,16 @@ impl AdaptiveSource {
     }
 }
 
-/// The task phases [`EpisodeResult`] gives the time of, as `adof eval` names them (its
-/// columns are `approach_s`, ...); `Carry` holds `PlaceIn` too.
-pub const TIMED_PHASES: [&str; 6] = ["Approach", "Enter", "Grasp", "Carry", "Release", "BackOff"];
+/// The task phases [`EpisodeResult`] gives the time of: each one's name, as `adof eval`
+/// prints it, and its column in `episodes.csv`; `Carry` holds `PlaceIn` too.
+pub const TIMED_PHASES: [(&str, &str); 6] = [
+    ("Approach", "approach_s"),
+    ("Enter", "enter_s"),
+    ("Grasp", "grasp_s"),
+    ("Carry", "carry_s"),
+    ("Release", "release_s"),
+    ("BackOff", "back_off_s"),
+];
 
 /// The index in [`TIMED_PHASES`] of `phase` (`None` for `Done`).
 pub(crate) fn timed_phase(phase: crate::Phase) -> Option<usize> {

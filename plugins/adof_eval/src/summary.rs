@@ -147,7 +147,7 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
         phase_time_s: crate::TIMED_PHASES
             .iter()
             .enumerate()
-            .map(|(k, name)| (name.to_string(), share(&|r| r.phase_times_s()[k])))
+            .map(|(k, (name, _))| (name.to_string(), share(&|r| r.phase_times_s()[k])))
             .collect(),
     }
 }
