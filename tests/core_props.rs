@@ -33,6 +33,24 @@ fn spd(n: usize) -> impl Strategy<Value = DMatrix<f64>> {
 
 proptest! {
     #[test]
+    fn a_dof_counts_as_cardinal_exactly_within_its_angle_of_an_axis(
+        (n, axis, other) in (2usize..8).prop_flat_map(|n| (Just(n), 0..n, 1..n)),
+        turn in 0.0f64..0.78,
+        scale in prop_oneof![-10.0f64..-0.1, 0.1f64..10.0],
+        limit in 0.05f64..0.7,
+    ) {
+        prop_assume!((turn - limit).abs() > 1e-9);
+        // A DoF turned by `turn` from `axis` towards another, beside an exact axis.
+        let mut d = DMatrix::zeros(n, 2);
+        d[(axis, 0)] = turn.cos() * scale;
+        d[(( axis + other) % n, 0)] = turn.sin() * scale;
+        d[((axis + 1) % n, 1)] = -scale;
+        let map = DofMap::new(d).unwrap();
+        prop_assert_eq!(map.is_near_cardinal(limit), turn < limit);
+        prop_assert!(!DofMap::zeros(n, 1).is_near_cardinal(limit), "a zero DoF is no axis");
+    }
+
+    #[test]
     fn zero_input_gives_exactly_zero_motion(d in sized_matrix()) {
         let map = DofMap::new(d.clone()).unwrap();
         let motion = map.apply(&vec![0.0; d.ncols()]).unwrap();

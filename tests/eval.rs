@@ -85,6 +85,20 @@ fn with_the_oracle_as_dof_source_adaptive_buttons_are_as_quick_as_a_gamepad() {
         mean(&oracle) < 0.7 * mean(&pairs),
         "{oracle:?} vs {pairs:?}"
     );
+    // Each switch falls in the phase the user waited in: the cardinal pairs switch to
+    // the fingers' mode to grasp.
+    for r in &pairs {
+        assert_eq!(
+            r.phase_switches().iter().sum::<u64>(),
+            r.mode_switches,
+            "{r:?}"
+        );
+        assert_eq!(r.cardinal_dof_share, 1.0, "{r:?}");
+    }
+    assert!(pairs.iter().all(|r| r.grasp_switches > 0), "{pairs:?}");
+    // The oracle offers the intention, which is diagonal much of the time.
+    let cardinal = oracle.iter().map(|r| r.cardinal_dof_share).sum::<f64>() / 4.0;
+    assert!(cardinal > 0.0 && cardinal < 0.9, "{oracle:?}");
 }
 
 fn offered(columns: &[[f64; 4]]) -> DofMap {

@@ -91,12 +91,19 @@ fn a_run_with_several_users_reports_each_user_beside_the_pool() {
         button_presses: 0,
         path_length_px: 0.0,
         final_phase: "Done".into(),
+        cardinal_dof_share: 1.0,
         approach_s: 0.0,
         enter_s: 0.0,
         grasp_s: 0.0,
         carry_s: 0.0,
         release_s: 0.0,
         back_off_s: 0.0,
+        approach_switches: 0,
+        enter_switches: 0,
+        grasp_switches: 0,
+        carry_switches: 0,
+        release_switches: 0,
+        back_off_switches: 0,
         frames: Vec::new(),
     };
     let mut rows = Vec::new();
@@ -135,6 +142,8 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
         button_presses: 0,
         path_length_px: 0.0,
         final_phase: final_phase.into(),
+        // Adaptive DoFs near cardinal axes half the time in a successful run.
+        cardinal_dof_share: if success { 0.5 } else { 1.0 },
         // A failed run spends its time lining up, a successful one carrying too.
         approach_s: if success { 30.0 } else { 300.0 },
         enter_s: 0.0,
@@ -142,6 +151,13 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
         carry_s: if success { 20.0 } else { 0.0 },
         release_s: 0.0,
         back_off_s: 0.0,
+        // A failed run waits for switches while lining up, a successful one carrying.
+        approach_switches: if success { 1 } else { 4 },
+        enter_switches: 0,
+        grasp_switches: 0,
+        carry_switches: u64::from(success) * 3,
+        release_switches: 0,
+        back_off_switches: 0,
         frames: Vec::new(),
     };
     let rows = [
@@ -167,6 +183,15 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
     assert_eq!(phases["Carry"], 2.0 * 20.0 / 5.0);
     assert_eq!(phases["Enter"], 0.0);
     assert_eq!(phases.len(), adof_eval::TIMED_PHASES.len());
+    let switches = &summary.options["2"].phase_switches;
+    assert_eq!(switches["Approach"], (3.0 * 4.0 + 2.0 * 1.0) / 5.0);
+    assert_eq!(switches["Carry"], 2.0 * 3.0 / 5.0);
+    assert_eq!(switches["Grasp"], 0.0);
+    assert_eq!(switches.len(), adof_eval::TIMED_PHASES.len());
+    assert_eq!(
+        summary.options["2"].cardinal_dof_share,
+        (3.0 + 2.0 * 0.5) / 5.0
+    );
     let json = serde_json::to_value(&summary).unwrap();
     assert_eq!(json["options"]["2"]["failed_final_phases"]["Approach"], 2);
 }

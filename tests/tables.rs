@@ -17,12 +17,19 @@ fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
         button_presses: 9,
         path_length_px: 1e-7,
         final_phase: final_phase.into(),
+        cardinal_dof_share: 0.1 + 0.2,
         approach_s: 1.5,
         enter_s: 0.25,
         grasp_s: 0.1 + 0.2,
         carry_s: 7.0,
         release_s: 0.0,
         back_off_s: 1e-9,
+        approach_switches: 2,
+        enter_switches: 0,
+        grasp_switches: 1,
+        carry_switches: 0,
+        release_switches: 0,
+        back_off_switches: u64::MAX,
         frames: Vec::new(),
     }
 }
@@ -75,6 +82,13 @@ fn bad_rows_name_file_line_and_column() {
         error.contains(":2: column approach_s: not finite"),
         "{error}"
     );
+    let error = read_with(&row.replacen(",0.30000000000000004,", ",NaN,", 1)).to_string();
+    assert!(
+        error.contains(":2: column cardinal_dof_share: not finite"),
+        "{error}"
+    );
+    let error = read_with(&row.replacen(",18446744073709551615", ",-1", 1)).to_string();
+    assert!(error.contains(":2: column back_off_switches"), "{error}");
     let error = read_with("4,expert,7\n");
     assert!(
         matches!(
@@ -82,14 +96,14 @@ fn bad_rows_name_file_line_and_column() {
             TableError::FieldCount {
                 line: 2,
                 found: 3,
-                expected: 17,
+                expected: 24,
                 ..
             }
         ),
         "{error:?}"
     );
     assert!(
-        error.to_string().contains(":2: 3 fields, expected 17"),
+        error.to_string().contains(":2: 3 fields, expected 24"),
         "{error}"
     );
     std::fs::write(&path, "option,seed\n").unwrap();

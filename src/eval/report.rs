@@ -16,8 +16,8 @@ use plotters::style::RGBColor;
 
 use crate::plot::{LinePlot, Series};
 
-/// The columns of `episodes.csv` before the phase times ([`adof_eval::TIMED_PHASES`]).
-const RESULT_COLUMNS: [&str; 11] = [
+/// The columns of `episodes.csv` before the phases' ([`adof_eval::TIMED_PHASES`]).
+const RESULT_COLUMNS: [&str; 12] = [
     "option",
     "user",
     "seed",
@@ -29,7 +29,22 @@ const RESULT_COLUMNS: [&str; 11] = [
     "button_presses",
     "path_length_px",
     "final_phase",
+    "cardinal_dof_share",
 ];
+
+/// Prints `figures` (keyed by phase name) in the order of [`adof_eval::TIMED_PHASES`],
+/// those that do not round to 0.0 only, each followed by `unit`; nothing when none is.
+fn print_by_phase(indent: &str, title: &str, figures: &BTreeMap<String, f64>, unit: &str) {
+    let parts: Vec<String> = adof_eval::TIMED_PHASES
+        .iter()
+        .filter_map(|phase| Some((phase.name, *figures.get(phase.name)?)))
+        .filter(|(_, value)| (value * 10.0).round() > 0.0)
+        .map(|(name, value)| format!("{name} {value:.1}{unit}"))
+        .collect();
+    if !parts.is_empty() {
+        println!("{indent}  {title}: {}", parts.join(", "));
+    }
+}
 
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
@@ -41,10 +56,16 @@ pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
     )?)
 }
 
-/// The columns of `episodes.csv`, its header.
+/// The columns of `episodes.csv`, its header: the results, each phase's time, each
+/// phase's mode switches.
 pub fn episode_columns() -> Vec<&'static str> {
-    let phases = adof_eval::TIMED_PHASES.map(|(_, column)| column);
-    RESULT_COLUMNS.into_iter().chain(phases).collect()
+    let times = adof_eval::TIMED_PHASES.map(|phase| phase.time_column);
+    let switches = adof_eval::TIMED_PHASES.map(|phase| phase.switches_column);
+    RESULT_COLUMNS
+        .into_iter()
+        .chain(times)
+        .chain(switches)
+        .collect()
 }
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
@@ -59,8 +80,9 @@ pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableEr
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;
-        for ((_, column), seconds) in adof_eval::TIMED_PHASES.iter().zip(row.phase_times_s()) {
-            finite(column, seconds)?;
+        finite("cardinal_dof_share", row.cardinal_dof_share)?;
+        for (phase, seconds) in adof_eval::TIMED_PHASES.iter().zip(row.phase_times_s()) {
+            finite(phase.time_column, seconds)?;
         }
         finite("path_length_px", row.path_length_px)
     })
@@ -170,14 +192,18 @@ fn print_options(
                 .collect();
             println!("{indent}  failed runs ended in: {}", phases.join(", "));
         }
-        let phases: Vec<String> = adof_eval::TIMED_PHASES
-            .iter()
-            .filter_map(|(phase, _)| Some((phase, *s.phase_time_s.get(*phase)?)))
-            .filter(|(_, seconds)| *seconds > 0.0)
-            .map(|(phase, seconds)| format!("{phase} {seconds:.1} s"))
-            .collect();
-        if !phases.is_empty() {
-            println!("{indent}  time per run by phase: {}", phases.join(", "));
+        print_by_phase(indent, "time per run by phase", &s.phase_time_s, " s");
+        print_by_phase(
+            indent,
+            "mode switches per run by phase",
+            &s.phase_switches,
+            "",
+        );
+        if s.cardinal_dof_share < 1.0 {
+            println!(
+                "{indent}  offered DoFs within 15 degrees of cardinal axes: {:.1} % of the time",
+                100.0 * s.cardinal_dof_share
+            );
         }
     }
     for p in paired {

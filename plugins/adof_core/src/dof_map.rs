@@ -49,6 +49,17 @@ impl DofMap {
         (axis < self.input_dofs()).then(|| self.matrix.column(axis).into_owned())
     }
 
+    /// Whether every DoF (column) lies within `max_angle_rad` of a cardinal axis: its
+    /// largest component is at least cos(`max_angle_rad`) of its length. A zero column
+    /// is not near any axis.
+    pub fn is_near_cardinal(&self, max_angle_rad: f64) -> bool {
+        let least = max_angle_rad.cos();
+        self.matrix.column_iter().all(|column| {
+            let length = column.norm();
+            length > 0.0 && column.amax() >= least * length
+        })
+    }
+
     /// v = D u. Fails if `input` does not have m entries.
     pub fn apply(&self, input: &[f64]) -> Result<DVector<f64>, DimensionError> {
         if input.len() != self.input_dofs() {

@@ -53,15 +53,51 @@ impl AdaptiveSource {
     }
 }
 
-/// The task phases [`EpisodeResult`] gives the time of: each one's name, as `adof eval`
-/// prints it, and its column in `episodes.csv`; `Carry` holds `PlaceIn` too.
-pub const TIMED_PHASES: [(&str, &str); 6] = [
-    ("Approach", "approach_s"),
-    ("Enter", "enter_s"),
-    ("Grasp", "grasp_s"),
-    ("Carry", "carry_s"),
-    ("Release", "release_s"),
-    ("BackOff", "back_off_s"),
+/// A task phase [`EpisodeResult`] gives figures for: its name, as `adof eval` prints
+/// it, and its columns in `episodes.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TimedPhase {
+    /// The phase's name.
+    pub name: &'static str,
+    /// The column of the seconds spent in it.
+    pub time_column: &'static str,
+    /// The column of the mode switches made in it.
+    pub switches_column: &'static str,
+}
+
+/// The task phases [`EpisodeResult`] gives the time and mode switches of; `Carry` holds
+/// `PlaceIn` too.
+pub const TIMED_PHASES: [TimedPhase; 6] = [
+    TimedPhase {
+        name: "Approach",
+        time_column: "approach_s",
+        switches_column: "approach_switches",
+    },
+    TimedPhase {
+        name: "Enter",
+        time_column: "enter_s",
+        switches_column: "enter_switches",
+    },
+    TimedPhase {
+        name: "Grasp",
+        time_column: "grasp_s",
+        switches_column: "grasp_switches",
+    },
+    TimedPhase {
+        name: "Carry",
+        time_column: "carry_s",
+        switches_column: "carry_switches",
+    },
+    TimedPhase {
+        name: "Release",
+        time_column: "release_s",
+        switches_column: "release_switches",
+    },
+    TimedPhase {
+        name: "BackOff",
+        time_column: "back_off_s",
+        switches_column: "back_off_switches",
+    },
 ];
 
 /// The index in [`TIMED_PHASES`] of `phase` (`None` for `Done`).
@@ -88,6 +124,18 @@ impl EpisodeResult {
             self.carry_s,
             self.release_s,
             self.back_off_s,
+        ]
+    }
+
+    /// The mode switches made in each of [`TIMED_PHASES`].
+    pub fn phase_switches(&self) -> [u64; 6] {
+        [
+            self.approach_switches,
+            self.enter_switches,
+            self.grasp_switches,
+            self.carry_switches,
+            self.release_switches,
+            self.back_off_switches,
         ]
     }
 }
@@ -117,6 +165,10 @@ pub struct EpisodeResult {
     pub path_length_px: f64,
     /// The user's phase when the episode ended (for a failure: where it got stuck).
     pub final_phase: String,
+    /// Share of the steps on which every offered DoF lay within 15 degrees of a cardinal
+    /// axis (its largest component at least cos 15 degrees): 1 for the standard
+    /// options, and for adaptive DoFs that only pair the cardinal axes anew.
+    pub cardinal_dof_share: f64,
     /// Scene seconds the user spent lining up ([`crate::Phase::Approach`]).
     pub approach_s: f64,
     /// Seconds moving in ([`crate::Phase::Enter`]).
@@ -129,6 +181,18 @@ pub struct EpisodeResult {
     pub release_s: f64,
     /// Seconds backing away ([`crate::Phase::BackOff`]).
     pub back_off_s: f64,
+    /// Mode switches (idle switches and E/Q) while lining up.
+    pub approach_switches: u64,
+    /// Mode switches while moving in.
+    pub enter_switches: u64,
+    /// Mode switches while closing the fingers.
+    pub grasp_switches: u64,
+    /// Mode switches while carrying a box.
+    pub carry_switches: u64,
+    /// Mode switches while letting go.
+    pub release_switches: u64,
+    /// Mode switches while backing away.
+    pub back_off_switches: u64,
     /// The episode's frames as reference CSV rows (the poses each step began from and
     /// the command it applied, from the second step on), when [`RunSettings`] records
     /// them; empty otherwise. Not a column of the results table.

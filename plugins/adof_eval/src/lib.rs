@@ -36,7 +36,9 @@ mod watch;
 use adof_control::ControlSystems;
 use bevy::prelude::*;
 
-pub use episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, TIMED_PHASES};
+pub use episode::{
+    AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, TIMED_PHASES, TimedPhase,
+};
 pub use library::{InferenceStatistics, ModelLibrary};
 pub use lockstep::{AppKey, LockstepStatistics, run_lockstep};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};

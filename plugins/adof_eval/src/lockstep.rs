@@ -92,7 +92,14 @@ struct EpisodeTracker {
     frames: Option<FrameRecorder>,
     /// Steps the user spent in each of [`crate::TIMED_PHASES`] (the phase it acted in).
     phase_steps: [u64; 6],
+    /// Mode switches made in each of [`crate::TIMED_PHASES`], and all of them so far.
+    phase_switches: ([u64; 6], u64),
+    /// Steps on which the offered DoFs were near cardinal axes.
+    cardinal_steps: u64,
 }
+
+/// How far from a cardinal axis an offered DoF may lie and still count as one, rad.
+const NEAR_CARDINAL_RAD: f64 = 15.0 * std::f64::consts::PI / 180.0;
 
 impl EpisodeTracker {
     /// Counts the step just taken; true when the episode is complete.
@@ -111,9 +118,16 @@ impl EpisodeTracker {
         if let Some(frames) = &mut self.frames {
             frames.after_step(world, parts);
         }
+        let control = world.get::<DofControl>(parts.gripper);
+        let switches = control.map_or(0, DofControl::mode_switches);
         let phase = world.get::<SimulatedUser>(parts.gripper);
         if let Some(k) = phase.and_then(|u| timed_phase(u.policy().phase())) {
             self.phase_steps[k] += 1;
+            self.phase_switches.0[k] += switches.saturating_sub(self.phase_switches.1);
+        }
+        self.phase_switches.1 = switches;
+        if control.is_some_and(|c| c.offered().is_near_cardinal(NEAR_CARDINAL_RAD)) {
+            self.cardinal_steps += 1;
         }
         if let Some(transform) = world.get::<Transform>(parts.gripper) {
             let at = transform.translation.truncate();
@@ -138,6 +152,7 @@ impl EpisodeTracker {
         let control = world.get::<DofControl>(gripper);
         let (idle_s, total_s) = control.map_or((0.0, 0.0), DofControl::idle_and_total_s);
         let phase_s = self.phase_steps.map(|steps| steps as f64 * step_s);
+        let switches = self.phase_switches.0;
         EpisodeResult {
             option: spec.option.number(),
             user: spec.user.name.clone(),
@@ -153,12 +168,19 @@ impl EpisodeTracker {
             final_phase: world
                 .get::<SimulatedUser>(gripper)
                 .map_or(String::new(), |u| format!("{:?}", u.policy().phase())),
+            cardinal_dof_share: self.cardinal_steps as f64 / self.steps.max(1) as f64,
             approach_s: phase_s[0],
             enter_s: phase_s[1],
             grasp_s: phase_s[2],
             carry_s: phase_s[3],
             release_s: phase_s[4],
             back_off_s: phase_s[5],
+            approach_switches: switches[0],
+            enter_switches: switches[1],
+            grasp_switches: switches[2],
+            carry_switches: switches[3],
+            release_switches: switches[4],
+            back_off_switches: switches[5],
         }
     }
 }

@@ -36,6 +36,12 @@ pub struct OptionSummary {
     /// Mean seconds per episode in each task phase ([`crate::TIMED_PHASES`]): where an
     /// option's time goes.
     pub phase_time_s: BTreeMap<String, f64>,
+    /// Mean mode switches per episode in each task phase: where its waits for the idle
+    /// switch come.
+    pub phase_switches: BTreeMap<String, f64>,
+    /// Mean share of the steps on which every offered DoF lay near a cardinal axis
+    /// ([`EpisodeResult::cardinal_dof_share`]).
+    pub cardinal_dof_share: f64,
 }
 
 /// The name of a `final_phase` without its box: `Approach(1)` -> `Approach`.
@@ -125,6 +131,13 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
     let times: Vec<f64> = rows.iter().map(|r| r.time_s).collect();
     let share =
         |f: &dyn Fn(&EpisodeResult) -> f64| mean(&rows.iter().map(|r| f(r)).collect::<Vec<_>>());
+    let per_phase = |f: &dyn Fn(&EpisodeResult, usize) -> f64| -> BTreeMap<String, f64> {
+        crate::TIMED_PHASES
+            .iter()
+            .enumerate()
+            .map(|(k, phase)| (phase.name.to_string(), share(&|r| f(r, k))))
+            .collect()
+    };
     OptionSummary {
         episodes: rows.len(),
         success_rate: share(&|r| f64::from(u8::from(r.success))),
@@ -144,11 +157,9 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
                 counts
             },
         ),
-        phase_time_s: crate::TIMED_PHASES
-            .iter()
-            .enumerate()
-            .map(|(k, (name, _))| (name.to_string(), share(&|r| r.phase_times_s()[k])))
-            .collect(),
+        phase_time_s: per_phase(&|r, k| r.phase_times_s()[k]),
+        phase_switches: per_phase(&|r, k| r.phase_switches()[k] as f64),
+        cardinal_dof_share: share(&|r| r.cardinal_dof_share),
     }
 }
 
