@@ -1,10 +1,12 @@
 //! `adof motion`: how demonstrations move, one line per given file or folder (people's
 //! reference files beside simulated users' `adof eval --record` folders): share of frames
 //! with input, of combined motions, of turning in place, mean commanded speed, when the
-//! fingers first close and whether they close while moving.
+//! fingers first close and whether they close while moving; then how each set comes to
+//! its grasps (where the box lies as the fingers close, how the way in stood towards it).
 
 use std::path::PathBuf;
 
+use adof_core::grasp_approach::{CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach};
 use adof_core::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
 use adof_core::reference_data::read_paths;
 use serde::Serialize;
@@ -29,6 +31,8 @@ pub struct MotionReport {
     pub path: PathBuf,
     /// Its figures.
     pub statistics: MotionStatistics,
+    /// How it comes to its grasps.
+    pub grasps: GraspApproach,
 }
 
 /// The figures of each path; an error names the file, line and column that do not read.
@@ -43,6 +47,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
             Ok(MotionReport {
                 path: path.clone(),
                 statistics: motion_statistics(&files),
+                grasps: grasp_approach(&files),
             })
         })
         .collect()
@@ -88,5 +93,31 @@ pub fn run_motion(options: &MotionOptions) -> AppResult<()> {
             100.0 * s.finger_command_share
         );
     }
+    print_grasps(&reports);
     Ok(())
+}
+
+/// The grasp table of `adof motion`: medians over the grasps that held.
+fn print_grasps(reports: &[MotionReport]) {
+    println!(
+        "grasps that held (a box between the fingers as they start to close, still there once the goal has moved {CARRIED_PX} px in the gripper's frame), medians; the way in {LOOK_BACK_PX} px from the grasp point"
+    );
+    println!(
+        "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10}",
+        "set", "grasps", "offset px", "sideways", "bearing deg", "off side deg", "move in s"
+    );
+    let figure = |value: Option<f64>| value.map_or("-".into(), |v| format!("{v:.1}"));
+    for report in reports {
+        let g = &report.grasps;
+        println!(
+            "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10}",
+            report.path.display().to_string(),
+            g.grasps,
+            figure(g.close_offset_px),
+            figure(g.close_lateral_px),
+            figure(g.bearing_deg),
+            figure(g.side_angle_deg),
+            figure(g.move_in_s)
+        );
+    }
 }

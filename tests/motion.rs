@@ -74,6 +74,86 @@ fn motion_statistics_count_combined_turning_speed_and_grasp_timing() {
     assert_eq!(motion_statistics(&still).first_close_s, None);
 }
 
+/// A frame with `command`, the goal at `target` and the small box at `box1` (the large
+/// one far away).
+fn posed(command: [f64; 4], target: [f64; 2], box1: [f64; 3]) -> ReferenceRow {
+    ReferenceRow {
+        command,
+        target,
+        box1,
+        box2: [400.0, 300.0, 0.0],
+        ..ReferenceRow::default()
+    }
+}
+
+#[test]
+fn grasps_that_held_give_the_close_offset_and_the_way_in() {
+    use adof_core::grasp_approach::grasp_approach;
+    use adof_core::scene::FINGER_OFFSET_X;
+    let grasp = f64::from(FINGER_OFFSET_X);
+    let goal = [200.0, 0.0];
+    let close = [0.0, 0.0, 0.0, 1.0];
+    let none = [0.0; 4];
+    // 70 px out, 7 px to the side, the box turned a quarter turn and 0.3 rad: then
+    // closer, then between the fingers 3 px deep and 4 px to the side, where the fingers
+    // close; the gripper then turns with the box held.
+    let mut held = vec![
+        posed(
+            none,
+            goal,
+            [grasp + 70.0, 7.0, std::f64::consts::FRAC_PI_2 + 0.3],
+        ),
+        posed(none, goal, [grasp + 40.0, 2.0, 0.1]),
+        posed(none, goal, [grasp + 3.0, 4.0, 0.1]),
+        posed(close, goal, [grasp + 3.0, 4.0, 0.1]),
+    ];
+    for k in 1..=5 {
+        held.push(posed(
+            close,
+            [200.0, 5.0 * k as f64],
+            [grasp + 1.0, 1.0, 0.0],
+        ));
+    }
+    // A box between the fingers that the gripper leaves behind, and a close with none.
+    let mut lost = vec![
+        posed(none, goal, [grasp + 2.0, 0.0, 0.0]),
+        posed(close, goal, [grasp + 2.0, 0.0, 0.0]),
+    ];
+    lost.push(posed(close, [200.0, 30.0], [grasp + 30.0, 0.0, 0.0]));
+    let empty = vec![
+        posed(none, goal, [300.0, 0.0, 0.0]),
+        posed(close, goal, [300.0, 0.0, 0.0]),
+    ];
+    let sequences = [held, lost, empty]
+        .into_iter()
+        .enumerate()
+        .map(|(k, rows)| Sequence {
+            first_line: 2 + 20 * k,
+            rows,
+        })
+        .collect();
+    let files = [DataFile {
+        path: "grasps.csv".into(),
+        sequences,
+    }];
+    let g = grasp_approach(&files);
+    assert_eq!(g.grasps, 1, "{g:?}");
+    assert!((g.close_offset_px.unwrap() - 5.0).abs() < 1e-9, "{g:?}");
+    assert!((g.close_lateral_px.unwrap() - 4.0).abs() < 1e-9, "{g:?}");
+    assert!(
+        (g.bearing_deg.unwrap() - 7.0f64.atan2(70.0).to_degrees()).abs() < 1e-9,
+        "{g:?}"
+    );
+    assert!(
+        (g.side_angle_deg.unwrap() - 0.3f64.to_degrees()).abs() < 1e-9,
+        "{g:?}"
+    );
+    // Three frames of the nominal 1/30 s from 70 px out to the close.
+    assert!((g.move_in_s.unwrap() - 3.0 / 30.0).abs() < 1e-9, "{g:?}");
+    let none_held = grasp_approach(&files[..0]);
+    assert_eq!((none_held.grasps, none_held.bearing_deg), (0, None));
+}
+
 #[test]
 fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result() {
     let dir = scratch_dir("eval-record");

@@ -13,7 +13,9 @@
 //! - [`observation`]: the gripper-centric image the networks look at.
 //! - [`reference_data`]: reader for the recorded demonstrations of the original study;
 //!   [`dataset`]: labels, sampling and seeded splits for training; [`motion`]: how a set
-//!   of demonstrations moves (combined motions, turning in place, speed, grasp timing).
+//!   of demonstrations moves (combined motions, turning in place, speed, grasp timing);
+//!   [`grasp_approach`]: where the box lies as the fingers close and how the way in
+//!   stood towards it.
 #![warn(missing_docs)]
 
 pub mod cardinal;
@@ -24,6 +26,7 @@ mod dof_set;
 mod error;
 pub mod files;
 pub mod fingers;
+pub mod grasp_approach;
 pub mod motion;
 pub mod observation;
 pub mod reference_data;
