@@ -8,8 +8,8 @@ use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
 use adof_eval::device::{best_buttons, stick};
 use adof_eval::{
-    EpisodeSpec, OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, oracle_set,
-    run_episode,
+    EpisodeSpec, OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile,
+    cardinal_oracle_set, oracle_set, run_episode,
 };
 use adof_sim::{Layout, SimPlugin};
 use bevy::prelude::*;
@@ -183,6 +183,32 @@ fn the_oracle_offers_the_users_intention_as_the_first_dof() {
     }
     assert!(checked > 100, "{checked}");
     assert!(oracle_set([0.0; 4]).is_none());
+}
+
+#[test]
+fn the_cardinal_oracle_offers_the_axes_in_the_order_of_the_intention() {
+    let set = cardinal_oracle_set([0.2, -0.9, 0.0, 0.4]).unwrap();
+    // Sideways, fingers, forward, rotation: unit axes, weights falling.
+    for (column, axis) in [1, 3, 0, 2].into_iter().enumerate() {
+        let dof = set.dof(column).unwrap();
+        assert_eq!(dof[axis], 1.0, "DoF {column}: {dof:?}");
+        assert_eq!(dof.iter().map(|v| v.abs()).sum::<f64>(), 1.0, "{dof:?}");
+    }
+    let weights = set.weights();
+    assert!(
+        weights.as_slice().windows(2).all(|w| w[0] >= w[1]),
+        "{weights:?}"
+    );
+    assert!(cardinal_oracle_set([0.0; 4]).is_none());
+    // In an episode its DoFs are cardinal axes at every step, and the user seldom waits.
+    let runs: Vec<_> = (0..3)
+        .map(|seed| episode(ControlOption::AdaptiveButtons, seed, "oracle-cardinal"))
+        .collect();
+    for r in &runs {
+        assert!(r.success, "{r:?}");
+        assert_eq!(r.cardinal_dof_share, 1.0, "{r:?}");
+        assert!(r.mode_switches <= 2, "{r:?}");
+    }
 }
 
 /// The results of `specs` run on `threads` threads, `batch` per app, frames not kept.

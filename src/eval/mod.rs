@@ -97,8 +97,10 @@ pub struct EvalOptions {
     /// pass a step (the results do not depend on it).
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
     pub batch: u64,
-    /// DoF source of the adaptive options: a model (`cnn`, `mlp`, a name or a folder) or
-    /// `oracle` (the simulated user's own intention as the first DoF: the bound).
+    /// DoF source of the adaptive options: a model (`cnn`, `mlp`, a name or a folder),
+    /// `oracle` (the simulated user's own intention as the first DoF: the bound) or
+    /// `oracle-cardinal` (the cardinal axes, the one most of the intention lies along
+    /// first: the bound of DoFs that only pair the cardinal axes anew).
     #[arg(long, default_value = "cnn")]
     pub model: String,
     /// What completes a run: `each-delivered` (each box brought to the goal once) or
@@ -226,7 +228,7 @@ pub fn scene_model(options: &EvalOptions) -> Option<adof_infer::ModelLocation> {
     match AdaptiveSource::from_setting(&options.model, &crate::models::catalog()) {
         AdaptiveSource::Models(locations) if options.scene.spikes() => Some(locations.spikes),
         AdaptiveSource::Models(locations) => Some(locations.square),
-        AdaptiveSource::Oracle => None,
+        AdaptiveSource::Oracle | AdaptiveSource::CardinalOracle => None,
     }
 }
 

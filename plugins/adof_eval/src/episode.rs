@@ -40,14 +40,19 @@ pub enum AdaptiveSource {
     Models(SceneModelLocations),
     /// An [`crate::OracleSource`]: the user's own intention as the first DoF (the bound).
     Oracle,
+    /// An [`crate::OracleSource`] that offers the cardinal axes, the one along which
+    /// most of the user's intention lies first: the bound of adaptive DoFs that only pair
+    /// the cardinal axes anew.
+    CardinalOracle,
 }
 
 #[cfg(feature = "models")]
 impl AdaptiveSource {
-    /// `oracle`, or a model setting (`cnn`, `mlp`, a name or a folder) in `catalog`.
+    /// `oracle`, `oracle-cardinal`, or a model setting (`cnn`, `mlp`, a name or a folder) in `catalog`.
     pub fn from_setting(setting: &str, catalog: &adof_infer::ModelCatalog) -> Self {
         match setting {
             "oracle" => Self::Oracle,
+            "oracle-cardinal" => Self::CardinalOracle,
             model => Self::Models(SceneModelLocations::from_setting(model, catalog)),
         }
     }

@@ -41,7 +41,7 @@ pub use episode::{
 };
 pub use library::{InferenceStatistics, ModelLibrary};
 pub use lockstep::{AppKey, LockstepStatistics, run_lockstep};
-pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, oracle_set};
+pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
 pub use runner::{run_episode, run_episodes};
 pub use user::{Decision, SimulatedUser, UnknownUser, UserProfile};

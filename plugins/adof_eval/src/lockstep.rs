@@ -355,10 +355,16 @@ fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
     let intention = user.shared_intention();
     let mut gripper = app.world_mut().entity_mut(parts.gripper);
     gripper.insert(user);
-    if spec.option.is_adaptive() && spec.source == AdaptiveSource::Oracle {
-        gripper.insert(adof_control::DofSourceSlot(Box::new(OracleSource::new(
-            intention,
-        ))));
+    if spec.option.is_adaptive() {
+        let oracle = match spec.source {
+            AdaptiveSource::Oracle => Some(OracleSource::new(intention)),
+            AdaptiveSource::CardinalOracle => Some(OracleSource::cardinal(intention)),
+            #[cfg(feature = "models")]
+            AdaptiveSource::Models(_) => None,
+        };
+        if let Some(oracle) = oracle {
+            gripper.insert(adof_control::DofSourceSlot(Box::new(oracle)));
+        }
     }
     parts
 }
