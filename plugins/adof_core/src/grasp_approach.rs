@@ -53,11 +53,18 @@ pub struct GraspApproach {
     pub move_in_s: Option<f64>,
 }
 
-/// One grasp that held: the box's offset from the grasp point at the close, and its
-/// bearing, side angle and the time to the close from [`LOOK_BACK_PX`] away.
+/// One grasp that held: the box's offset from the grasp point at the close, and the way
+/// in, when the box lay [`LOOK_BACK_PX`] away earlier in the run.
 struct Grasp {
     offset: [f64; 2],
-    look_back: Option<(f64, f64, f64)>,
+    way_in: Option<WayIn>,
+}
+
+/// Where the gripper stood [`LOOK_BACK_PX`] from the grasp point before a grasp.
+struct WayIn {
+    bearing_deg: f64,
+    side_angle_deg: f64,
+    move_in_s: f64,
 }
 
 /// The box (index, pose) lying between the open fingers in `row`, if one does.
@@ -105,7 +112,7 @@ fn grasps_of(rows: &[ReferenceRow], window: usize, frame_s: f64) -> Vec<Grasp> {
             if dx.hypot(dy) > HELD_WITHIN_PX {
                 return None;
             }
-            let look_back = (0..t)
+            let way_in = (0..t)
                 .rev()
                 .find(|&s| {
                     let [x, y] = from_grasp_point(&rows[s], b);
@@ -114,15 +121,15 @@ fn grasps_of(rows: &[ReferenceRow], window: usize, frame_s: f64) -> Vec<Grasp> {
                 .map(|s| {
                     let [x, y] = from_grasp_point(&rows[s], b);
                     let side = off_a_side(box_pose(&rows[s], b)[2]);
-                    (
-                        y.atan2(x).abs().to_degrees(),
-                        side.abs().to_degrees(),
-                        (t - s) as f64 * frame_s,
-                    )
+                    WayIn {
+                        bearing_deg: y.atan2(x).abs().to_degrees(),
+                        side_angle_deg: side.abs().to_degrees(),
+                        move_in_s: (t - s) as f64 * frame_s,
+                    }
                 });
             Some(Grasp {
                 offset: from_grasp_point(&rows[t], b),
-                look_back,
+                way_in,
             })
         })
         .collect()
@@ -149,8 +156,8 @@ pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
         grasps: grasps.len(),
         close_offset_px: of(&|g| Some(g.offset[0].hypot(g.offset[1]))),
         close_lateral_px: of(&|g| Some(g.offset[1].abs())),
-        bearing_deg: of(&|g| g.look_back.map(|l| l.0)),
-        side_angle_deg: of(&|g| g.look_back.map(|l| l.1)),
-        move_in_s: of(&|g| g.look_back.map(|l| l.2)),
+        bearing_deg: of(&|g| g.way_in.as_ref().map(|w| w.bearing_deg)),
+        side_angle_deg: of(&|g| g.way_in.as_ref().map(|w| w.side_angle_deg)),
+        move_in_s: of(&|g| g.way_in.as_ref().map(|w| w.move_in_s)),
     }
 }

@@ -92,8 +92,10 @@ struct EpisodeTracker {
     frames: Option<FrameRecorder>,
     /// Steps the user spent in each of [`crate::TIMED_PHASES`] (the phase it acted in).
     phase_steps: [u64; 6],
-    /// Mode switches made in each of [`crate::TIMED_PHASES`], and all of them so far.
-    phase_switches: ([u64; 6], u64),
+    /// Mode switches made in each of [`crate::TIMED_PHASES`].
+    phase_switches: [u64; 6],
+    /// All mode switches up to the last step.
+    switches_seen: u64,
     /// Steps on which the offered DoFs were near cardinal axes.
     cardinal_steps: u64,
 }
@@ -123,9 +125,9 @@ impl EpisodeTracker {
         let phase = world.get::<SimulatedUser>(parts.gripper);
         if let Some(k) = phase.and_then(|u| timed_phase(u.policy().phase())) {
             self.phase_steps[k] += 1;
-            self.phase_switches.0[k] += switches.saturating_sub(self.phase_switches.1);
+            self.phase_switches[k] += switches.saturating_sub(self.switches_seen);
         }
-        self.phase_switches.1 = switches;
+        self.switches_seen = switches;
         if control.is_some_and(|c| c.offered().is_near_cardinal(NEAR_CARDINAL_RAD)) {
             self.cardinal_steps += 1;
         }
@@ -152,7 +154,7 @@ impl EpisodeTracker {
         let control = world.get::<DofControl>(gripper);
         let (idle_s, total_s) = control.map_or((0.0, 0.0), DofControl::idle_and_total_s);
         let phase_s = self.phase_steps.map(|steps| steps as f64 * step_s);
-        let switches = self.phase_switches.0;
+        let switches = self.phase_switches;
         EpisodeResult {
             option: spec.option.number(),
             user: spec.user.name.clone(),

@@ -7,7 +7,7 @@
 use std::sync::{Arc, Mutex, PoisonError};
 
 use adof_control::{DofSource, SourceInput};
-use adof_core::{CompleteDofSet, Covariance, DMatrix, DVector, SignRule};
+use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
 
 /// The latest intention a simulated user formed, shared with an [`OracleSource`].
 pub type SharedIntention = Arc<Mutex<Option<[f32; 4]>>>;
@@ -15,13 +15,16 @@ pub type SharedIntention = Arc<Mutex<Option<[f32; 4]>>>;
 /// The weight of the complement in the oracle's S (the first DoF's weight is 1 + this).
 pub const ORACLE_EPS: f64 = 0.01;
 
-/// A DoF source that offers the user's intention as its first DoF.
-#[derive(Debug, Clone, Default)]
+/// A DoF source that offers the user's intention as its first DoF (or the cardinal axes
+/// in its order).
+#[derive(Debug, Clone)]
 pub struct OracleSource {
     intention: SharedIntention,
     last: Option<[f32; 4]>,
-    /// Offer the cardinal axes ([`cardinal_oracle_set`]) rather than the intention.
-    cardinal: bool,
+    /// The DoF set offered for an intention: [`oracle_set`] or [`cardinal_oracle_set`].
+    set_for: fn([f32; 4]) -> Option<CompleteDofSet>,
+    /// What the source is called.
+    name: &'static str,
 }
 
 impl OracleSource {
@@ -30,14 +33,16 @@ impl OracleSource {
         Self {
             intention,
             last: None,
-            cardinal: false,
+            set_for: oracle_set,
+            name: "oracle (the user's intention)",
         }
     }
 
     /// An oracle reading `intention` that offers the cardinal axes in its order.
     pub fn cardinal(intention: SharedIntention) -> Self {
         Self {
-            cardinal: true,
+            set_for: cardinal_oracle_set,
+            name: "oracle (cardinal axes in the order of the user's intention)",
             ..Self::new(intention)
         }
     }
@@ -49,30 +54,22 @@ pub fn oracle_set(intention: [f32; 4]) -> Option<CompleteDofSet> {
     Covariance::along(&v, ORACLE_EPS).map(|c| c.dof_set(SignRule::default(), None))
 }
 
-/// The cardinal axes ordered by how much of `intention` lies along each (ties by axis),
-/// weighted by the squared components plus [`ORACLE_EPS`]; `None` for a zero intention.
+/// The cardinal axes ordered by how much of `intention` lies along each (ties by axis):
+/// the DoF set of the oracle's S without its off-diagonal terms, whose eigenvectors are the
+/// axes and eigenvalues their shares of the intention plus [`ORACLE_EPS`]; `None` for a
+/// zero intention.
 pub fn cardinal_oracle_set(intention: [f32; 4]) -> Option<CompleteDofSet> {
-    let share: Vec<f64> = intention.iter().map(|&x| f64::from(x).powi(2)).collect();
-    if share.iter().all(|&s| s == 0.0) {
-        return None;
-    }
-    let mut order: Vec<usize> = (0..share.len()).collect();
-    order.sort_by(|&a, &b| share[b].total_cmp(&share[a]));
-    let n = share.len();
-    let axes = DMatrix::from_fn(n, n, |row, column| {
-        f64::from(u8::from(row == order[column]))
-    });
-    let weights = DVector::from_fn(n, |column, _| share[order[column]] + ORACLE_EPS);
-    CompleteDofSet::from_columns(axes, weights).ok()
+    let v: Vec<f64> = intention.iter().map(|&x| f64::from(x)).collect();
+    let along = Covariance::along(&v, ORACLE_EPS)?;
+    let diagonal = DMatrix::from_diagonal(&along.matrix().diagonal());
+    Covariance::new(diagonal)
+        .ok()
+        .map(|c| c.dof_set(SignRule::default(), None))
 }
 
 impl DofSource<SourceInput<'_>> for OracleSource {
     fn name(&self) -> String {
-        if self.cardinal {
-            "oracle (cardinal axes in the order of the user's intention)".into()
-        } else {
-            "oracle (the user's intention)".into()
-        }
+        self.name.into()
     }
 
     fn poll(&mut self, _input: &SourceInput) -> Option<CompleteDofSet> {
@@ -82,10 +79,6 @@ impl DofSource<SourceInput<'_>> for OracleSource {
             .unwrap_or_else(PoisonError::into_inner);
         let intention = intention.filter(|i| Some(*i) != self.last)?;
         self.last = Some(intention);
-        if self.cardinal {
-            cardinal_oracle_set(intention)
-        } else {
-            oracle_set(intention)
-        }
+        (self.set_for)(intention)
     }
 }
