@@ -1,14 +1,15 @@
+//! Seeded batch episodes of simulated users, run from another program.
+//!
 //! Headless batch evaluation from another program: simulated experts solve a few seeded
 //! layouts with the study's standard control (option 2) and with adaptive buttons driven by
 //! the oracle (option 4, the user's own intention as the first DoF), stepped in lockstep
 //! in one app per worker thread; no window, no model, no GPU.
 //! `cargo run --release --example batch_episodes`.
 
-use adof_control::ControlOption;
-use adof_eval::{
-    AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, UserProfile, run_episodes,
-};
+use adof_eval::{AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, run_episodes};
+use adof_gripper::ControlOption;
 use adof_sim::Completion;
+use adof_users::UserProfile;
 
 fn main() -> Result<(), rayon::ThreadPoolBuildError> {
     let seeds = 1..=4;

@@ -1,9 +1,11 @@
+//! The scene and its control options inside a host with its own physics.
+//!
 //! The 2D scene and its control options inside a host app that brings its own rapier, its
 //! own fixed rate (50 Hz) and its own loop: the plugins keep all three. The host drives the
 //! gripper through the control layer (option 3, the gamepad's four axes) for two scene
 //! seconds and prints where it went. Headless; `cargo run --example scene_in_host`.
 
-use adof_control::{
+use adof_gripper::{
     ControlOption, ControlPlugin, ControlSettings, ControlledScenePlugins, DeviceInput,
 };
 use adof_sim::headless::use_single_threaded_executors;
@@ -40,7 +42,7 @@ fn main() {
     })
     .add_systems(
         FixedUpdate,
-        drive_forward_and_turn.in_set(adof_control::ControlSystems::DeviceInput),
+        drive_forward_and_turn.in_set(adof_gripper::ControlSystems::DeviceInput),
     );
     use_single_threaded_executors(&mut app);
     app.finish();

@@ -1,3 +1,5 @@
+//! The command line: every `adof` command and its options.
+//!
 //! Command-line interface: `adof [demo]`, `adof bench sim|infer`, `adof settings`,
 //! `adof dofs pca`, `adof train`, `adof crossval`, `adof score`, `adof eval`, `adof motion`,
 //! `adof replay`, `adof study`, `adof study-report`, `adof models`.

@@ -1,11 +1,13 @@
+//! `adof crossval`: k-fold cross-validation of a training recipe by whole files.
+//!
 //! `adof crossval`: k-fold cross-validation by whole files. One model per fold is trained
 //! on the other folds and scored on every row of its own, and the spread of L, C1 and C2
 //! over the folds shows how much a single held-out split's figures depend on its files.
 
 use std::path::PathBuf;
 
-use adof_core::dataset::Fold;
-use adof_core::reference_data::read_paths;
+use adof_data::dataset::Fold;
+use adof_data::reference_data::read_paths;
 use adof_eval::stats::{mean, sample_sd};
 use adof_learn::Scores;
 use serde::Serialize;
@@ -120,7 +122,7 @@ pub fn run_crossval(options: &CrossvalOptions) -> AppResult<()> {
     }
     let score_dead_zone = options.score_dead_zone.unwrap_or(options.train.dead_zone);
     let root = &options.train.out;
-    adof_core::files::create_folder(root)?;
+    adof_data::files::create_folder(root)?;
     let mut results = Vec::new();
     for index in 0..options.folds {
         println!("== fold {} of {}", index + 1, options.folds);
@@ -170,7 +172,7 @@ pub fn run_crossval(options: &CrossvalOptions) -> AppResult<()> {
     };
     print_report(&report);
     let path: PathBuf = root.join("crossval.json");
-    adof_core::files::write_json(&path, &report)?;
+    adof_data::files::write_json(&path, &report)?;
     println!("wrote {}", path.display());
     Ok(())
 }

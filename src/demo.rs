@@ -1,3 +1,5 @@
+//! The windowed demo: the scene, the five control options, arrows and HUD.
+//!
 //! The windowed demo: the scene, the five control options, arrows and HUD in an
 //! 800 x 600 window. `--exit-after` and `--screenshot` let scripts capture it; the same
 //! plugins also run without a window (tests).
@@ -5,16 +7,16 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use adof_control::{
+use adof_camera::CameraObservationPlugin;
+use adof_core::CompleteDofSet;
+use adof_gripper::{
     CardinalSource, ControlOption, ControlPlugin, ControlledScenePlugins, Controller,
     DofSourceSlot, StaticSource, StoredDofSet,
 };
-use adof_core::CompleteDofSet;
 use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
 use adof_sim::SimPlugin;
 use adof_sim::constants::{ARENA_HEIGHT, ARENA_WIDTH};
 use adof_sim::{ObservationSettings, ObservationSource};
-use adof_vision::VisionPlugin;
 
 use crate::demo_actions::DemoActionsPlugin;
 use crate::panel::SettingsPanelPlugin;
@@ -205,7 +207,7 @@ impl Plugin for DemoPlugin {
             SceneModelLocations::from_setting(&settings.demo.model, &crate::models::catalog());
         if self.windowed {
             // Also when the rasterizer draws: the panel can switch to the camera.
-            app.add_plugins(VisionPlugin::default());
+            app.add_plugins(CameraObservationPlugin::default());
         }
         // Before the recorder: a session started in the first frame records them too.
         app.insert_resource(settings.demo.recorded())
@@ -251,7 +253,7 @@ impl Plugin for DemoPlugin {
                 },
             },
             DemoActionsPlugin { devices: true },
-            VizPlugin,
+            VizPlugin { camera: true },
         ))
         .insert_resource(Notices(notices));
         match fixed {
@@ -293,7 +295,7 @@ fn record_demo_settings(settings: Res<DemoSettings>, mut host: ResMut<adof_recor
 }
 
 fn give_fixed_dofs(add: On<Add, Controller>, dofs: Res<DemoDofSet>, mut commands: Commands) {
-    let source: Box<adof_control::GripperDofSource> = match &dofs.0 {
+    let source: Box<adof_gripper::GripperDofSource> = match &dofs.0 {
         Some((name, set)) => Box::new(StaticSource::new(name.clone(), set.clone())),
         None => Box::new(CardinalSource),
     };

@@ -1,9 +1,11 @@
+//! The demo's own keys: a new run, the spikes, the HUD and the options.
+//!
 //! The demo's own keys at work ([`DemoActionsPlugin`]): a new run, the spikes, the HUD
 //! and the option keys, read from [`DemoAction`]s into each gripper's [`DemoRequests`] (and
 //! the control's option request) and carried out in the fixed step after the control's
 //! own requests.
 
-use adof_control::{ControlSettings, ControlSystems, Controller, DeviceInput, DofControl};
+use adof_gripper::{ControlSettings, ControlSystems, Controller, DeviceInput, DofControl};
 use adof_sim::{InScene, Layout, ResetScene, SimScene, Spikes};
 use bevy::prelude::*;
 use leafwing_input_manager::plugin::{InputManagerPlugin, InputManagerSystem};
@@ -94,7 +96,7 @@ fn read_actions(
         toggle_hud |= actions.just_pressed(&DemoAction::ToggleHud);
         for (action, option) in DemoAction::OPTIONS
             .into_iter()
-            .zip(adof_control::ControlOption::ALL)
+            .zip(adof_gripper::ControlOption::ALL)
         {
             if actions.just_pressed(&action) {
                 input.select_option = Some(option);

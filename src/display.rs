@@ -1,3 +1,5 @@
+//! The display check the windowed commands make before Bevy starts.
+//!
 //! The display check the windowed commands (`demo`, `replay`, `study`) make before Bevy
 //! starts, so that a machine without one (an SSH session, a container) gets a message
 //! that names what is missing and what to do, instead of a panic inside winit.

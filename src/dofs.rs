@@ -1,10 +1,12 @@
+//! `adof dofs pca`: the static DoF set of a data set, written as JSON.
+//!
 //! `adof dofs pca`: the static DoF set of a data set (the eigenvectors of the covariance
 //! of its recorded commands), written as JSON for the demo's adaptive options.
 
 use std::path::PathBuf;
 
-use adof_control::{StoredDofSet, label_covariance};
-use adof_core::reference_data::read_paths;
+use adof_data::reference_data::read_paths;
+use adof_gripper::{StoredDofSet, label_covariance};
 
 use crate::error::{AppError, AppResult};
 
@@ -39,9 +41,9 @@ pub fn run_pca(options: &PcaOptions) -> AppResult<()> {
         &covariance,
     );
     if let Some(parent) = options.out.parent() {
-        adof_core::files::create_folder(parent)?;
+        adof_data::files::create_folder(parent)?;
     }
-    adof_core::files::write_json(&options.out, &stored)?;
+    adof_data::files::write_json(&options.out, &stored)?;
     println!(
         "{}: {labelled} labelled rows, eigenvalues {:?}",
         options.out.display(),

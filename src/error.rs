@@ -1,22 +1,24 @@
+//! The application's error, naming the file, line and field where there is one.
+//!
 //! The application's error: every command returns it, and it names the file, line and
 //! field where there is one. The reusable crates' errors convert into it unchanged.
 
 use std::path::PathBuf;
 
-use crate::table::TableError;
+use adof_data::table::TableError;
 
 /// Why a command of `adof` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum AppError {
     /// A file that cannot be read or written.
     #[error(transparent)]
-    File(#[from] adof_core::FileError),
+    File(#[from] adof_data::FileError),
     /// An episode or runs table that does not read.
     #[error(transparent)]
     Table(#[from] TableError),
     /// A reference demonstration file that does not read.
     #[error(transparent)]
-    ReferenceData(#[from] adof_core::reference_data::DataError),
+    ReferenceData(#[from] adof_data::reference_data::DataError),
     /// A recorded session log that does not read.
     #[error(transparent)]
     Log(#[from] adof_record::log::LogError),
@@ -46,10 +48,10 @@ pub enum AppError {
     Covariance(#[from] adof_core::CovarianceError),
     /// A stored DoF set that cannot be used.
     #[error(transparent)]
-    DofSet(#[from] adof_control::DofSetFileError),
+    DofSet(#[from] adof_gripper::DofSetFileError),
     /// A simulated user that is not a preset.
     #[error(transparent)]
-    User(#[from] adof_eval::UnknownUser),
+    User(#[from] adof_users::UnknownUser),
     /// The worker threads cannot be started.
     #[error("worker threads: {0}")]
     Threads(#[from] rayon::ThreadPoolBuildError),
@@ -58,19 +60,10 @@ pub enum AppError {
     Study(String),
     /// A JSON file adof wrote that does not read back.
     #[error(transparent)]
-    Json(#[from] adof_core::JsonError),
-    /// A settings entry that a command cannot run with (a study's protocol).
-    #[error("{}", setting_text(.file, *.line, .field, .message))]
-    Setting {
-        /// The settings file.
-        file: PathBuf,
-        /// 1-based line (0 when unknown).
-        line: usize,
-        /// The field, e.g. `study.runs`.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
+    Json(#[from] adof_data::JsonError),
+    /// A study that cannot start (its protocol), or results that do not read.
+    #[error(transparent)]
+    StudySetup(#[from] adof_study::StudyError),
     /// A cross-validation fold that failed.
     #[error("fold {fold} of {folds}: {error}")]
     Fold {
@@ -114,17 +107,6 @@ pub enum AppError {
 }
 
 /// `file:line: field: message`, leaving out a line of 0 and an empty field.
-fn setting_text(file: &std::path::Path, line: usize, field: &str, message: &str) -> String {
-    let mut text = file.display().to_string();
-    if line > 0 {
-        text += &format!(":{line}");
-    }
-    if !field.is_empty() {
-        text += &format!(": {field}");
-    }
-    format!("{text}: {message}")
-}
-
 impl AppError {
     /// The process's exit code for this error: 2 for a missing display (the command
     /// cannot run on this machine as asked), 1 for everything else.

@@ -1,3 +1,5 @@
+//! The adof application: command line, windowed demo, tools, over the crates.
+//!
 //! The adof application: command line, the windowed demo, benchmarks and data tools,
 //! training and scoring models, built on the reusable crates under `plugins/`.
 
@@ -26,7 +28,6 @@ pub mod replay;
 pub mod score;
 pub mod settings;
 pub mod study;
-pub mod table;
 pub mod train;
 pub mod version;
 
@@ -57,7 +58,7 @@ pub struct CaptureOptions {
 /// Prints `value` as one line of JSON (what every `--json` flag prints).
 pub fn print_json(value: &impl serde::Serialize) -> AppResult<()> {
     let json = serde_json::to_string(value)
-        .map_err(|e| AppError::File(adof_core::FileError::unwritable(Path::new("stdout"), e)))?;
+        .map_err(|e| AppError::File(adof_data::FileError::unwritable(Path::new("stdout"), e)))?;
     println!("{json}");
     Ok(())
 }

@@ -1,3 +1,5 @@
+//! Where the application finds models: asset folders, then built-in copies.
+//!
 //! Where the application finds models: the folders of a user's assets path (`--assets`,
 //! `ADOF_ASSETS`), the checkout's or the executable's `assets`, and the four shipped models
 //! built into the binary, so that every command runs from any folder; `adof models`
@@ -161,14 +163,14 @@ pub fn run_models(options: &ModelsOptions) -> AppResult<()> {
 /// one) into `out`.
 pub fn export_model(name: &str, out: &Path) -> AppResult<()> {
     let location = catalog().resolve(name);
-    adof_core::files::create_folder(out)?;
+    adof_data::files::create_folder(out)?;
     for file in adof_learn::inference::HASHED_FILES {
         if file == CARD_FILE && !location.has(file) {
             continue;
         }
         let bytes = location.read(file)?;
         let path = out.join(file);
-        adof_core::files::write_atomically(&path, &bytes)?;
+        adof_data::files::write_atomically(&path, &bytes)?;
     }
     println!("{location} written to {}", out.display());
     Ok(())

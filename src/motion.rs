@@ -1,3 +1,5 @@
+//! `adof motion`: how demonstrations move, one line per file or folder.
+//!
 //! `adof motion`: how demonstrations move, one line per given file or folder (people's
 //! reference files beside simulated users' `adof eval --record` folders): share of frames
 //! with input, of combined motions, of turning in place, mean commanded speed, when the
@@ -6,9 +8,9 @@
 
 use std::path::PathBuf;
 
-use adof_core::grasp_approach::{CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach};
-use adof_core::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
-use adof_core::reference_data::read_paths;
+use adof_data::grasp_approach::{CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach};
+use adof_data::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
+use adof_data::reference_data::read_paths;
 use serde::Serialize;
 
 use crate::error::{AppError, AppResult};

@@ -1,3 +1,5 @@
+//! The in-app settings panel with what the original's settings page offered.
+//!
 //! The in-app settings panel (top right; F2 or its header opens it), with what the
 //! original's settings page offered: control option, number of adaptive DoFs, update
 //! policy, sign rule, idle switching and its time, model, spikes, observation source.
@@ -10,8 +12,8 @@
 use std::path::PathBuf;
 
 use crate::settings::{CurrentSettings, DemoSettings, Settings};
-use adof_control::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_core::{SignRule, UpdatePolicy};
+use adof_gripper::{ControlOption, ControlSettings, Controller, DeviceInput};
 use adof_infer::{LoadSceneModels, SceneModelLocations, SceneModels};
 use adof_sim::{InScene, ObservationSettings, ObservationSource, Spikes};
 use bevy::ecs::system::SystemParam;
@@ -283,7 +285,7 @@ impl InUse<'_, '_> {
 fn press_rows(
     rows: Query<(&Interaction, &PanelRow), Changed<Interaction>>,
     settings: CurrentSettings,
-    camera: Option<Res<adof_vision::ObservationLayer>>,
+    camera: Option<Res<adof_camera::ObservationLayer>>,
     in_use: InUse,
     mut state: ResMut<PanelState>,
     mut edits: MessageWriter<SettingsEdit>,

@@ -1,3 +1,5 @@
+//! PNG line plots with the shipped font.
+//!
 //! PNG line plots (plotters drawing into a buffer, the `image` crate encoding it), with
 //! the shipped DejaVu Sans font so no system fonts are needed.
 
@@ -80,7 +82,7 @@ impl LinePlot {
             .ok_or_else(|| AppError::Plot("buffer of the wrong size".into()))?;
         image
             .save_with_format(path, image::ImageFormat::Png)
-            .map_err(|e| adof_core::FileError::unwritable(path, e).into())
+            .map_err(|e| adof_data::FileError::unwritable(path, e).into())
     }
 
     fn draw(&self, buffer: &mut [u8]) -> Result<(), Box<dyn std::error::Error + '_>> {

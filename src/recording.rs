@@ -1,3 +1,5 @@
+//! Recording in the demo: the button, the key and the status line.
+//!
 //! Recording in the demo: F3 or the "Record" button (lower left) starts and stops a
 //! session (`adof_record`), and the line beside the button shows its state, including
 //! any write error, while the run goes on.

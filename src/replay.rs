@@ -1,3 +1,5 @@
+//! `adof replay`: a recorded session played back and its poses checked.
+//!
 //! `adof replay FILE`: plays a recorded session log back, in the window or headless, and
 //! checks that the recorded poses are reproduced.
 

@@ -1,10 +1,12 @@
+//! `adof score`: L, C1 and C2 of a model beside the fixed baselines.
+//!
 //! `adof score`: L, C1 and C2 of a model on given CSV files or folders, next to the same
 //! figures for the best fixed cardinal pair and the static covariance of its training
 //! labels (from its card), all under the original label weighting.
 
 use std::path::PathBuf;
 
-use adof_core::reference_data::{ReferenceRow, read_paths};
+use adof_data::reference_data::{ReferenceRow, read_paths};
 use adof_learn::card::BaselineScores;
 use adof_learn::data::is_held_out;
 use adof_learn::inference::CARD_FILE;

@@ -1,3 +1,5 @@
+//! The application's settings file and its three owners.
+//!
 //! The application's settings file: the control plugin's part ([`ControlSettings`]), the
 //! demo's own part ([`DemoSettings`]: model, observation, spikes, its keys) and the study
 //! protocol's `[study]` section, each read by its owner from the one TOML file with the
@@ -6,14 +8,14 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use adof_control::settings_file::{load_settings, merge_settings, parse_settings, write_settings};
-use adof_control::{ControlSettings, SettingsError, SettingsReader, bindings_map, one_each};
+use adof_gripper::settings_file::{load_settings, merge_settings, parse_settings, write_settings};
+use adof_gripper::{ControlSettings, SettingsError, SettingsReader, bindings_map, one_each};
 use adof_sim::ObservationSource;
 use bevy::prelude::*;
 use leafwing_input_manager::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The settings file's section the study protocol reads (`crate::study::protocol`).
+/// The settings file's section the study protocol reads (`adof_study::protocol`).
 pub const STUDY_SECTION: &str = "study";
 
 /// The demo's own keys and buttons, bound beside the control's in the same `[keys]` and
@@ -184,7 +186,7 @@ impl Settings {
 
     /// Writes the settings to `path` atomically, keeping the file's `[study]` section
     /// (and anything else no part owns); the error names the file.
-    pub fn save(&self, path: &Path) -> Result<(), adof_core::FileError> {
+    pub fn save(&self, path: &Path) -> Result<(), adof_data::FileError> {
         write_settings(path, &self.to_table())
     }
 }

@@ -1,11 +1,13 @@
+//! `adof train`: a covariance network trained on demonstrations.
+//!
 //! `adof train`: reads the demonstrations, splits them by whole files, trains a covariance
 //! network with a progress bar, and writes the model folder (weights, `model.json`, model
 //! card, loss plot).
 
 use std::path::PathBuf;
 
-use adof_core::dataset::{Fold, LabelWeighting};
-use adof_core::reference_data::{DataFile, read_paths};
+use adof_data::dataset::{Fold, LabelWeighting};
+use adof_data::reference_data::{DataFile, read_paths};
 use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
 use adof_learn::{
     BaselineCovariances, DataSplit, EpochRecord, InputKind, MemberRun, ModelCard, ModelConfig,

@@ -1,3 +1,5 @@
+//! `adof --version`: the version and a hash of every model on offer.
+//!
 //! `adof --version`: the crate version and a hash of each model on offer (the shipped
 //! ones, built in or from a folder), so that a figure in a report can be tied to the
 //! models that made it.

@@ -1,14 +1,16 @@
+//! The users who read the arrows press what serves the task.
+//!
 //! The user who reads the arrows (`arrow-expert`, `arrow-novice`): it never presses an
 //! input whose preview loses ground, it presses the axis that leads to an axis-aligned
 //! target, and its episodes do not depend on the thread count.
 
-use adof_control::ControlOption;
 use adof_core::{DMatrix, DofMap};
-use adof_eval::field::FieldCache;
-use adof_eval::navigate::{Obstacle, to_gripper};
-use adof_eval::preview::{Goal, Preview};
-use adof_eval::reader::{MIN_GAIN_PX, Press, press_gain, read_arrows};
+use adof_gripper::ControlOption;
 use adof_sim::frames::Pose2;
+use adof_users::field::FieldCache;
+use adof_users::navigate::{Obstacle, to_gripper};
+use adof_users::preview::{CostToGo, Preview};
+use adof_users::reader::{MIN_GAIN_PX, Press, press_gain, read_arrows};
 use bevy::math::Vec2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -19,14 +21,14 @@ fn offered(columns: &[[f64; 4]]) -> DofMap {
 }
 
 /// A goal for the gripper's centre in the middle of the arena, nothing in the way.
-fn goal_at(target: Pose2) -> Goal {
-    Goal::towards(target, Pose2::default())
+fn goal_at(target: Pose2) -> CostToGo {
+    CostToGo::towards(target, Pose2::default())
 }
 
 /// The expert's noise and settling time.
 const EXPERT: (f32, f32) = (0.05, 0.3125);
 
-fn read(option: ControlOption, dofs: &DofMap, goal: &Goal) -> Press {
+fn read(option: ControlOption, dofs: &DofMap, goal: &CostToGo) -> Press {
     read_arrows(
         option,
         dofs,
@@ -116,7 +118,7 @@ proptest::proptest! {
         let mut goal = goal_at(Pose2::new(Vec2::new(x, y), angle));
         goal.fingers = wanted.map(|f| (f, f));
         goal.obstacles = box_at
-            .map(|(bx, by)| adof_eval::navigate::Obstacle {
+            .map(|(bx, by)| adof_users::navigate::Obstacle {
                 position: Vec2::new(bx, by),
                 clearance: 74.0,
             })
@@ -182,7 +184,7 @@ fn between_two_boxes_it_finds_the_way_round_both() {
         position: local(x, y),
         clearance,
     };
-    let mut goal = Goal::towards(Pose2::new(local(-272.2, 64.9), 0.04), gripper);
+    let mut goal = CostToGo::towards(Pose2::new(local(-272.2, 64.9), 0.04), gripper);
     goal.obstacles = vec![
         obstacle(-254.0, -42.0, 74.0),
         obstacle(-276.0, -64.0, 69.0),

@@ -1,3 +1,5 @@
+//! Batch evaluation gives the rows each episode gives alone.
+//!
 //! Batch evaluation: the batched forward pass gives what one input alone gives, episodes
 //! stepped in lockstep give the rows they give alone (whatever the batch size and thread
 //! count), models are read once per process, and inference runs only when its result can
@@ -6,15 +8,16 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceSlot};
 use adof_core::{CompleteDofSet, UpdatePolicy};
 use adof_eval::{
-    AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, UserProfile, run_episode, run_episodes,
+    AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, run_episode, run_episodes,
 };
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceSlot};
 use adof_infer::{InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelLocations};
 use adof_learn::observation::Rasterizer;
 use adof_learn::{ModelError, ModelInput, TrainedModel};
 use adof_sim::{Completion, ObservationSettings, SimPlugin};
+use adof_users::UserProfile;
 use bevy::prelude::*;
 
 use crate::common::*;
@@ -301,8 +304,8 @@ fn the_live_demos_background_source_works_ahead_while_the_user_presses() {
 fn the_headless_apps_schedules_have_no_ambiguities_among_adofs_systems() {
     let mut app = app((
         SimPlugin::original_rate(),
-        adof_control::ControlPlugin::headless(adof_control::ControlSettings::default()),
-        adof_eval::SimulatedUserPlugin,
+        adof_gripper::ControlPlugin::headless(adof_gripper::ControlSettings::default()),
+        adof_users::SimulatedUserPlugin,
         adof_infer::InferPlugin {
             mode: adof_infer::InferenceMode::Batched,
             ..default()

@@ -1,3 +1,5 @@
+//! The benchmarks compare like with like.
+//!
 //! The benchmark compares like with like: the raw rapier2d baseline follows the same
 //! trajectory as the plugins, and the reports' figures (scene, eval runner) are consistent.
 

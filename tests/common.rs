@@ -27,8 +27,8 @@ pub fn fixture(relative: &str) -> PathBuf {
 }
 
 /// Every row of the fixture file or folder `relative`, in order.
-pub fn fixture_rows(relative: &str) -> Vec<adof_core::reference_data::ReferenceRow> {
-    adof_core::reference_data::read_paths(&[fixture(relative)])
+pub fn fixture_rows(relative: &str) -> Vec<adof_data::reference_data::ReferenceRow> {
+    adof_data::reference_data::read_paths(&[fixture(relative)])
         .unwrap()
         .into_iter()
         .flat_map(|f| f.sequences)
@@ -241,13 +241,13 @@ pub fn adof_data(app: &App) -> Vec<Watched> {
         component::<adof_sim::SceneClock>(app),
         component::<adof_sim::Spikes>(app),
         component::<adof_sim::GripperObservation>(app),
-        component::<adof_control::DeviceInput>(app),
-        component::<adof_control::Controller>(app),
-        component::<adof_control::DofControl>(app),
-        component::<adof_control::DofInput>(app),
-        component::<adof_control::DofSourceSlot>(app),
+        component::<adof_gripper::DeviceInput>(app),
+        component::<adof_gripper::Controller>(app),
+        component::<adof_gripper::DofControl>(app),
+        component::<adof_gripper::DofInput>(app),
+        component::<adof_gripper::DofSourceSlot>(app),
         component::<adof_infer::SceneModelSource>(app),
-        component::<adof_control::ControlSettings>(app),
+        component::<adof_gripper::ControlSettings>(app),
         component::<adof_infer::InferenceQueue>(app),
         component::<adof_sim::ObservationSettings>(app),
         component::<adof::demo_actions::DemoRequests>(app),

@@ -1,13 +1,15 @@
+//! The control options and the DoF state machine, headless.
+//!
 //! The control options and the DoF state machine, headless: a test writes `DeviceInput`
 //! (or presses keys through leafwing) and reads the gripper command.
 
 use std::sync::{Arc, Mutex};
 
-use adof_control::{
+use adof_core::{CompleteDofSet, Covariance, DMatrix, DofSelector, SignRule, UpdatePolicy};
+use adof_gripper::{
     ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl, DofSource,
     DofSourceSlot, StaticSource,
 };
-use adof_core::{CompleteDofSet, Covariance, DMatrix, DofSelector, SignRule, UpdatePolicy};
 use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
 use bevy::prelude::*;
 
@@ -219,11 +221,11 @@ fn first_idle_switch_after_adaptive_input_returns_to_the_first_dofs() {
 /// A source the test feeds by hand.
 struct ManualSource(Arc<Mutex<Option<CompleteDofSet>>>);
 
-impl DofSource<adof_control::SourceInput<'_>> for ManualSource {
+impl DofSource<adof_gripper::SourceInput<'_>> for ManualSource {
     fn name(&self) -> String {
         "manual".into()
     }
-    fn poll(&mut self, _input: &adof_control::SourceInput) -> Option<CompleteDofSet> {
+    fn poll(&mut self, _input: &adof_gripper::SourceInput) -> Option<CompleteDofSet> {
         self.0.lock().unwrap().take()
     }
 }

@@ -1,3 +1,5 @@
+//! Cross-validation by whole files scores every file once.
+//!
 //! Cross-validation by whole files: `adof crossval` holds every fixture file out once,
 //! scores each on every row with input (under a dead zone) with the model that did not see
 //! it, and pools the folds; `--fold K/N` and `--folds` reject what they cannot split, and
@@ -5,7 +7,7 @@
 
 use adof::cli::{Cli, Command};
 use adof::error::AppError;
-use adof_core::reference_data::read_paths;
+use adof_data::reference_data::read_paths;
 use adof_learn::TrainingError;
 use clap::Parser;
 

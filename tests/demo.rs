@@ -1,9 +1,11 @@
+//! The windowed app's plugins run a few frames without a window or GPU.
+//!
 //! The windowed app's plugins build and run a few frames without a window or GPU, and the
 //! arrows trace the motion a DoF would command; `--exit-after` takes only times a window can
 //! wait.
 
 use adof::demo::{DemoOptions, DemoPlugin};
-use adof_control::{Controller, DofControl, DofSourceSlot};
+use adof_gripper::{Controller, DofControl, DofSourceSlot};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, SimBox};
 use adof_viz::{ARROW_STEPS, Hud, Notices, dof_arrow_paths, grasp_arrows};
@@ -168,7 +170,7 @@ fn arrows_follow_the_dof() {
 fn panel_edits_apply_at_once_and_save_to_the_settings_file() {
     use adof::panel::{PanelState, SaveSettings, SettingsEdit};
     use adof::settings::Settings;
-    use adof_control::{ControlOption, ControlSettings};
+    use adof_gripper::{ControlOption, ControlSettings};
     let _turn = crate::common::async_pool_turn();
     let folder = crate::common::scratch_dir("panel");
     let file = folder.join("adof.toml");

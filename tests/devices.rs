@@ -1,8 +1,10 @@
+//! Real-device paths through leafwing-input-manager, headless.
+//!
 //! Real-device paths through leafwing-input-manager, headless: pressed keys and injected
 //! gamepad axes reach `DeviceInput` and the gripper command.
 
 use adof::demo_actions::{DemoActionsPlugin, DemoRequests};
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
 use adof_sim::{GripperCommand, SceneEntities, SimPlugin};
 use bevy::input::InputPlugin;
 use bevy::input::gamepad::{GamepadConnection, GamepadConnectionEvent};
@@ -123,7 +125,7 @@ fn the_demos_keys_work_through_its_own_plugin_and_not_the_controls() {
         let spikes = world.get::<adof_sim::Spikes>(scene).unwrap().0;
         let new_seed = world.get::<adof_sim::SimScene>(scene).unwrap().seed;
         let controller = world
-            .get::<adof_control::Controller>(parts.gripper)
+            .get::<adof_gripper::Controller>(parts.gripper)
             .unwrap();
         let expected_option = if demo_keys {
             ControlOption::AdaptiveButtons

@@ -1,12 +1,14 @@
+//! Kept encodings give the bits of the full forward pass.
+//!
 //! Kept encodings: an image input given its encoding skips the convs and most of the first
 //! dense layer with the bits of the full pass, a model reuses the encoding of an image sent
 //! again as the same `Arc`, and a DoF source sends an unchanged picture that way.
 
 use std::sync::{Arc, Mutex};
 
-use adof_control::{DofSource, SourceInput};
 use adof_core::observation::Observation;
 use adof_core::{CompleteDofSet, cardinal};
+use adof_gripper::{DofSource, SourceInput};
 use adof_infer::{InferenceMode, ModelSource, Predictor};
 use adof_learn::observation::Rasterizer;
 use adof_learn::{
@@ -94,7 +96,7 @@ fn an_input_given_its_encoding_gives_the_bits_of_the_full_pass() {
     let spec = adof_learn::ModelSpec {
         format: adof_learn::inference::FORMAT,
         model: config.clone(),
-        weighting: adof_core::dataset::LabelWeighting::ORIGINAL,
+        weighting: adof_data::dataset::LabelWeighting::ORIGINAL,
     };
     let model = TrainedModel::new(spec, config.init(&device));
     let net = model.compiled().unwrap();

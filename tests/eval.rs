@@ -1,17 +1,19 @@
+//! Simulated users and `adof eval` bring both boxes home on every option.
+//!
 //! Simulated users and `adof eval`: the device mapping chooses the button combination
 //! that serves the intention best, the task policy brings both boxes to the goal through
 //! a control option's device, the oracle bound, the command line and the runner's
 //! determinism, all headless (the report's shards and groupings: `report`; the
 //! statistics: `stats`).
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings};
 use adof_core::{DMatrix, DofMap};
-use adof_eval::device::{best_buttons, stick};
-use adof_eval::{
-    EpisodeSpec, OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile,
-    cardinal_oracle_set, oracle_set, run_episode,
-};
+use adof_eval::{EpisodeSpec, run_episode};
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings};
 use adof_sim::{Layout, SimPlugin};
+use adof_users::device::{best_buttons, stick};
+use adof_users::{
+    OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, cardinal_oracle_set, oracle_set,
+};
 use bevy::prelude::*;
 
 use crate::common::*;
@@ -140,7 +142,7 @@ proptest::proptest! {
         let best = cosine(chosen);
         for x in [-1.0, 0.0, 1.0] {
             for y in [-1.0, 0.0, 1.0] {
-                proptest::prop_assert!(cosine([x, y]) <= best.max(adof_eval::device::HELPS) + 1e-5);
+                proptest::prop_assert!(cosine([x, y]) <= best.max(adof_users::device::HELPS) + 1e-5);
             }
         }
     }
@@ -153,7 +155,7 @@ fn the_oracle_offers_the_users_intention_as_the_first_dof() {
     let intention = user.shared_intention();
     app.world_mut().entity_mut(parts.gripper).insert((
         user,
-        adof_control::DofSourceSlot(Box::new(OracleSource::new(intention.clone()))),
+        adof_gripper::DofSourceSlot(Box::new(OracleSource::new(intention.clone()))),
     ));
     let mut checked = 0;
     for _ in 0..300 {
@@ -163,7 +165,7 @@ fn the_oracle_offers_the_users_intention_as_the_first_dof() {
         };
         let controller = app
             .world()
-            .get::<adof_control::Controller>(parts.gripper)
+            .get::<adof_gripper::Controller>(parts.gripper)
             .unwrap();
         let first = controller.adaptive_set().dof(0).unwrap();
         let norm = wanted.iter().map(|v| v * v).sum::<f32>().sqrt();

@@ -1,3 +1,5 @@
+//! The fuzzer's smoke run over every reader.
+//!
 //! The fuzzer's smoke run (CI): every reader takes its seeds as values and a few thousand
 //! mutations of them without a panic, a hang or a broken round trip.
 
@@ -29,7 +31,7 @@ fn every_reader_survives_a_smoke_run_and_reads_its_seeds() {
 
 #[test]
 fn clean_errors_are_not_counted_as_values() {
-    let text = adof_control::ControlSettings::default().to_toml();
+    let text = adof_gripper::ControlSettings::default().to_toml();
     assert_eq!(FuzzTarget::Settings.check(text.as_bytes()), Ok(true));
     assert_eq!(FuzzTarget::Settings.check(b"option = 3\n"), Ok(false));
     assert_eq!(FuzzTarget::EpisodesCsv.check(b"option\n1\n"), Ok(false));

@@ -1,3 +1,5 @@
+//! The plugins inside a host app keep its physics and fixed rate.
+//!
 //! The plugins inside a host app: the host's own rapier and fixed rate kept, the scene
 //! stepping as in an app of its own; the public components reflected.
 
@@ -68,7 +70,7 @@ fn the_scene_runs_inside_a_host_with_its_own_physics_and_fixed_rate() {
 /// inspector or a scene file reads a gripper's command and state.
 #[test]
 fn public_components_are_reflected() {
-    use adof_control::{ControlPlugin, ControlSettings, DeviceInput};
+    use adof_gripper::{ControlPlugin, ControlSettings, DeviceInput};
     use adof_sim::GripperCommand;
     use bevy::ecs::reflect::ReflectComponent;
 
@@ -84,7 +86,7 @@ fn public_components_are_reflected() {
         "adof_sim::state::GripperState",
         "adof_sim::task::TaskProgress",
         "adof_sim::StepRate",
-        "adof_control::device::DeviceInput",
+        "adof_gripper::device::DeviceInput",
     ] {
         assert!(registry.get_with_type_path(path).is_some(), "{path}");
     }

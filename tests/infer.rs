@@ -1,3 +1,5 @@
+//! Model-backed DoF sources in a headless scene, and their fallbacks.
+//!
 //! Model-backed DoF sources in a headless scene: the shipped models drive option 4, the
 //! scene's model follows the spikes, the frame never waits for inference, and every
 //! failure falls back to cardinal DoFs with a notice while zero input stays zero motion.
@@ -7,11 +9,11 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use adof_control::{
+use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
+use adof_gripper::{
     ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofControl,
     DofSourceNotice, DofSourceSlot,
 };
-use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
 use adof_infer::{
     InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelLocations, SourceStats,
 };
@@ -85,7 +87,7 @@ fn observation_of<'a>(app: &'a App, parts: &SceneEntities) -> &'a GripperObserva
         .unwrap()
 }
 
-fn state_row(app: &App, parts: &SceneEntities) -> adof_core::reference_data::ReferenceRow {
+fn state_row(app: &App, parts: &SceneEntities) -> adof_data::reference_data::ReferenceRow {
     app.world()
         .get::<adof_sim::GripperState>(parts.gripper)
         .unwrap()
@@ -411,7 +413,7 @@ fn inline_inference_gives_the_same_run_for_the_same_seed() {
 
 #[test]
 fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
-    use adof_control::{DofSource, SourceInput};
+    use adof_gripper::{DofSource, SourceInput};
     let model = adof_learn::TrainedModel::load(&shipped("square-mlp")).unwrap();
     let named = adof_infer::NamedModel {
         name: "square-mlp".into(),

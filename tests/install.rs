@@ -1,3 +1,5 @@
+//! The installed binary runs from an empty folder with its built-in models.
+//!
 //! The binary as `cargo install` leaves it: run from an empty folder, with no checkout or
 //! assets in reach, it finds the built-in models; a user's assets path (`ADOF_ASSETS`,
 //! `--assets`) is preferred where it holds a model of the name.

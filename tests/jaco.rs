@@ -1,10 +1,12 @@
+//! The DoF control layer on a second robot, the Kinova Jaco, headless.
+//!
 //! The DoF control layer on a second robot: the Kinova Jaco's end effector of the
 //! `jaco_reach` example (n = 7) on a 3-axis joystick (m = 3), headless.
 
 #[path = "../examples/jaco_reach/robot.rs"]
 mod robot;
 
-use adof_dof_control::{DofControl, DofInput, ProposedDofs};
+use adof_control::{DofControl, DofInput, ProposedDofs};
 use bevy::prelude::*;
 use robot::{Effector, JACO_DOFS, JacoPlugin, Scheme, Target, oracle_set, remaining};
 

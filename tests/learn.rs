@@ -1,10 +1,12 @@
+//! The learning crate: covariance layer, training, model folders, scores.
+//!
 //! The learning crate: covariance layer and loss against the maths core, training on the
 //! fixture (loss falls, same seed same run), model folders (round trip and every failure
 //! mode), the split, and the shipped models.
 
-use adof_core::dataset::LabelWeighting;
-use adof_core::reference_data::{ReferenceRow, read_paths};
 use adof_core::{Covariance, DVector};
+use adof_data::dataset::LabelWeighting;
+use adof_data::reference_data::{ReferenceRow, read_paths};
 use adof_learn::data::{DataSplit, SplitOptions, examples, is_held_out};
 use adof_learn::inference::{SPEC_FILE, WEIGHTS_FILE};
 use adof_learn::model::{covariance_layer, covariance_loss};

@@ -17,6 +17,7 @@ mod host;
 mod infer;
 mod install;
 mod jaco;
+mod layout;
 mod learn;
 #[cfg(feature = "window")]
 mod model_assets;

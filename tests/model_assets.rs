@@ -1,10 +1,12 @@
+//! Model folders as Bevy assets, loaded through a host's asset server.
+//!
 //! Model folders as Bevy assets (`adof_infer`'s `assets` feature): a host with an asset
 //! server loads them through `ModelAssetPlugin`, a gripper runs the loaded model, and a
 //! folder that does not load gives an asset event and a fallback that name the file.
 
 use std::time::{Duration, Instant};
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, DofSourceNotice, DofSourceSlot};
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings, DofSourceNotice, DofSourceSlot};
 use adof_infer::{
     GripperModelAssets, InferPlugin, InferenceMode, ModelAsset, ModelAssetPlugin, ModelCatalog,
     SceneModelLocations,

@@ -1,8 +1,10 @@
+//! Human-likeness figures, and recorded episodes in the reference format.
+//!
 //! Human-likeness figures: the motion statistics on hand-made runs, and `adof eval
 //! --record` writing each episode's frames in the reference format without changing it.
 
-use adof_core::motion::motion_statistics;
-use adof_core::reference_data::{DataFile, ReferenceRow, Sequence, read_file};
+use adof_data::motion::motion_statistics;
+use adof_data::reference_data::{DataFile, ReferenceRow, Sequence, read_file};
 use adof_eval::RunSettings;
 
 use crate::common::scratch_dir;
@@ -88,8 +90,8 @@ fn posed(command: [f64; 4], target: [f64; 2], box1: [f64; 3]) -> ReferenceRow {
 
 #[test]
 fn grasps_that_held_give_the_close_offset_and_the_way_in() {
-    use adof_core::grasp_approach::grasp_approach;
     use adof_core::scene::FINGER_OFFSET_X;
+    use adof_data::grasp_approach::grasp_approach;
     let grasp = f64::from(FINGER_OFFSET_X);
     let goal = [200.0, 0.0];
     let close = [0.0, 0.0, 0.0, 1.0];

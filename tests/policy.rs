@@ -1,3 +1,5 @@
+//! The task policy's choices of box and side.
+//!
 //! The task policy's choices of box: an attentive user (the arrow readers) gives up a
 //! box pushed away on the way in for the other (nobody shoves a box into a wall chasing
 //! it); the original policy (`expert`, `novice`) chases it; a box that stays put is
@@ -5,9 +7,9 @@
 //! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp.
 
-use adof_eval::{Phase, PolicyConfig, TaskPolicy, TaskView};
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
+use adof_users::{Phase, PolicyConfig, TaskPolicy, TaskView};
 use bevy::math::Vec2;
 
 /// The gripper `x` px right of the arena's middle, facing right, fingers open, no spikes.

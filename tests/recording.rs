@@ -1,3 +1,5 @@
+//! Recording writes rows the reader takes and a log that replays.
+//!
 //! Recording: a headless app driven by a simulated user writes reference rows that the
 //! data reader takes and a log that replays to the same poses; write failures keep every
 //! row in memory until the folder works again; a damaged log is caught by the replay.
@@ -6,15 +8,15 @@ use std::path::Path;
 use std::time::Duration;
 
 use adof::demo_actions::{DemoActionsPlugin, DemoRequests};
-use adof_control::{ControlOption, ControlPlugin, ControlSettings};
-use adof_core::reference_data::read_file;
-use adof_eval::{SimulatedUser, SimulatedUserPlugin, UserProfile};
+use adof_data::reference_data::read_file;
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings};
 use adof_record::log::{EventKind, LogLine};
 use adof_record::{
     RecordPlugin, Recorder, RecordingRequest, ReplayTolerance, read_log, replay_headless,
 };
 use adof_sim::frames::Pose2;
 use adof_sim::{GripperState, SimPlugin};
+use adof_users::{SimulatedUser, SimulatedUserPlugin, UserProfile};
 use bevy::prelude::*;
 
 use crate::common::*;

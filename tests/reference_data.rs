@@ -1,6 +1,6 @@
 //! The committed fixture reads cleanly with the reference-format reader.
 
-use adof_core::reference_data::read_file;
+use adof_data::reference_data::read_file;
 
 use crate::common::fixture;
 
@@ -30,7 +30,7 @@ fn missing_file_is_an_error_naming_it() {
 
 #[test]
 fn folders_are_walked_recursively_for_csv_files_sorted_by_path() {
-    use adof_core::reference_data::csv_files;
+    use adof_data::reference_data::csv_files;
     let root = crate::common::scratch_dir("csv-walk");
     for name in [
         "b.csv",
@@ -74,7 +74,7 @@ fn original_dataset() -> Option<std::path::PathBuf> {
 /// A digest of everything the reader makes of the files (FNV-1a, stable across
 /// platforms): paths, sequence starts, every value's bits and the estimated finger closure.
 fn digest_of(
-    files: &[adof_core::reference_data::DataFile],
+    files: &[adof_data::reference_data::DataFile],
     root: &std::path::Path,
 ) -> (usize, usize, u64) {
     let mut words: Vec<u32> = Vec::new();
@@ -103,7 +103,7 @@ fn the_original_files_read_as_pinned() {
         eprintln!("skipped: ../shared/datasets/reference-2d is not beside this checkout");
         return;
     };
-    let files = adof_core::reference_data::read_paths(std::slice::from_ref(&root)).unwrap();
+    let files = adof_data::reference_data::read_paths(std::slice::from_ref(&root)).unwrap();
     // Pinned with the hand-written reader the csv crate replaced (main at 771fe5a).
     assert_eq!(
         digest_of(&files, &root),

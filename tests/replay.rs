@@ -1,7 +1,9 @@
+//! Units and frames match the recorded data.
+//!
 //! Units and frames match the recorded data: a fixture sequence replayed open-loop through
 //! the plugins reproduces the goal's relative position step by step.
 
-use adof_core::reference_data::{ReferenceRow, read_file};
+use adof_data::reference_data::{ReferenceRow, read_file};
 use adof_sim::constants::ROTATION_SPEED;
 use adof_sim::frames::Pose2;
 use adof_sim::{ARENA_LIMIT, GripperState, Layout, SimPlugin};

@@ -1,9 +1,11 @@
+//! `adof eval`'s report: merged shards, several users, failure phases.
+//!
 //! `adof eval`'s report: shards merge into the report of the whole run, several users are
 //! reported each beside the pool, failed runs are counted by the phase they ended in, and
 //! each option's time is split by phase.
 
 use adof::error::AppError;
-use adof::table::TableError;
+use adof_data::table::TableError;
 
 use crate::eval::run_on;
 

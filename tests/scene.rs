@@ -1,8 +1,10 @@
+//! The 2D scene under the plugins, headless.
+//!
 //! The 2D scene under the plugins: spawning, determinism, grasping, arena bounds, zero
 //! command, delivery, spikes and the measured finger closure, all headless with manual fixed steps.
 
-use adof_core::fingers::estimate_finger_closure;
-use adof_core::reference_data::ReferenceRow;
+use adof_data::fingers::estimate_finger_closure;
+use adof_data::reference_data::ReferenceRow;
 use adof_sim::constants::{BOX_SIZES, FINGER_OFFSET_X};
 use adof_sim::frames::Pose2;
 use adof_sim::random_commands::{RandomCommandPlugin, RandomCommander};

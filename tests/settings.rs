@@ -1,3 +1,5 @@
+//! The settings file, read by its owners, with errors at their lines.
+//!
 //! The settings file: the control plugin's part read alone and beside the application's
 //! (its model choice, its own keys, the study's section), errors naming file, line and
 //! field, round trips through TOML, and saving that keeps what other owners wrote.
@@ -5,8 +7,8 @@
 use std::path::Path;
 
 use adof::settings::{DemoAction, Settings};
-use adof_control::{ControlAction, ControlOption, ControlSettings};
 use adof_core::{SignRule, UpdatePolicy};
+use adof_gripper::{ControlAction, ControlOption, ControlSettings};
 use bevy::prelude::*;
 
 /// Asserts that some error's text starts with each of `expected` (file, line and field).

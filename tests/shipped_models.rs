@@ -1,10 +1,12 @@
+//! The shipped models decode, score and reproduce their figures.
+//!
 //! The shipped models: each decodes and gives a symmetric positive-definite S of trace 1,
 //! beats the uninformed S on the fixture, scores with the documented keys, and reads the
 //! fingers' closure.
 
 use std::path::{Path, PathBuf};
 
-use adof_core::reference_data::ReferenceRow;
+use adof_data::reference_data::ReferenceRow;
 use adof_learn::data::is_held_out;
 use adof_learn::{InputKind, ModelLocation, TrainedModel};
 
@@ -286,7 +288,7 @@ fn the_compiled_forward_pass_equals_burns_on_real_observations() {
     let spec = adof_learn::ModelSpec {
         format: adof_learn::inference::FORMAT,
         model: config,
-        weighting: adof_core::dataset::LabelWeighting::ORIGINAL,
+        weighting: adof_data::dataset::LabelWeighting::ORIGINAL,
     };
     let model = TrainedModel::new(spec, network);
     let rows = crate::common::encoded_fixture_rows(&model, "square", 97);

@@ -1,3 +1,5 @@
+//! The statistics behind the paired tests, against published values.
+//!
 //! The statistics behind `adof eval`'s paired tests: Student's t distribution and the
 //! paired t-test against published values, small p-values kept to their digits, and the
 //! t quantiles of the printed tables.

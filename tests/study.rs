@@ -1,3 +1,5 @@
+//! Study mode run by simulated participants, headless.
+//!
 //! Study mode: two simulated participants run the protocol headless (the `adof study`
 //! code path), their recorded runs train a model with `adof train`, `adof study-report`
 //! analyses them; a study process killed mid-run leaves readable files.
@@ -9,7 +11,7 @@ use std::time::{Duration, Instant};
 use adof::cli::{Cli, Command as AdofCommand};
 use adof::study::StudyOptions;
 use adof::study::report::{analyse, read_study};
-use adof_core::reference_data::read_file;
+use adof_data::reference_data::read_file;
 use adof_record::sink::recover_partials;
 use adof_record::{ReplayTolerance, read_log, replay_headless};
 use bevy::prelude::*;
@@ -252,7 +254,7 @@ fn a_study_killed_mid_run_leaves_valid_files_up_to_the_last_row() {
 #[test]
 fn the_settings_file_holds_the_protocol_and_saving_the_controls_keeps_it() {
     use adof::settings::Settings;
-    use adof::study::protocol::StudyProtocol;
+    use adof_study::protocol::StudyProtocol;
     let dir = scratch_dir("study-settings");
     let path = dir.join("adof.toml");
     std::fs::write(
@@ -291,7 +293,7 @@ fn the_headless_studys_schedules_order_every_pair_that_shares_adofs_data() {
     app.update();
     app.update();
     let mut data = adof_data(&app);
-    data.push(component::<adof::study::plugin::Study>(&app));
+    data.push(component::<adof_study::plugin::Study>(&app));
     data.push(component::<adof_record::Recorder>(&app));
     assert_schedules_ordered(&app, &data);
 }

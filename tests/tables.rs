@@ -1,7 +1,9 @@
+//! The CSV tables read back exactly, bad rows named by line and column.
+//!
 //! The CSV tables (`episodes.csv`, `runs.csv`): text fields quoted where they need it and
 //! read back exactly, bad rows named by file, line and column.
 
-use adof::table::TableError;
+use adof_data::table::TableError;
 use adof_eval::EpisodeResult;
 
 fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
@@ -123,7 +125,7 @@ fn bad_rows_name_file_line_and_column() {
 
 #[test]
 fn a_study_run_line_reads_back_through_the_runs_file() {
-    use adof::study::results::{RUN_COLUMNS, RunResult, read_runs};
+    use adof_study::results::{RUN_COLUMNS, RunResult, read_runs};
     let run = RunResult {
         run: 2,
         block: 1,

@@ -1,15 +1,17 @@
+//! The camera observation shows the rasterizer's picture.
+//!
 //! The camera observation (render to texture, GPU readback) shows the same picture as the
 //! CPU rasterizer: per-channel IoU >= 0.95 over several layouts, with and without spikes.
 //! Needs a wgpu adapter (a software Vulkan driver will do); without one the test says so
 //! and returns, unless `ADOF_REQUIRE_ADAPTER` is set (CI sets it), when it fails.
 
+use adof_camera::CameraObservationPlugin;
 use adof_core::observation::{BOX_CHANNEL, GOAL_CHANNEL, Observation};
 use adof_learn::observation::Rasterizer;
 use adof_sim::{
     GripperObservation, GripperState, Layout, ObservationRequest, ObservationSettings,
     ObservationSource, SceneEntities, SimPlugin, Spikes,
 };
-use adof_vision::VisionPlugin;
 use bevy::prelude::*;
 
 use crate::common::{first_scene, reset};
@@ -33,9 +35,9 @@ fn iou(a: &Observation, b: &Observation, channel: usize) -> f64 {
 fn camera_app() -> App {
     let mut app = App::new();
     app.add_plugins((
-        adof_vision::headless_render_plugins(),
+        adof_camera::headless_render_plugins(),
         SimPlugin::original_rate(),
-        VisionPlugin::default(),
+        CameraObservationPlugin::default(),
     ))
     .insert_resource(ObservationSettings {
         source: ObservationSource::Camera,
@@ -120,7 +122,7 @@ fn revision(app: &App, parts: &SceneEntities) -> u64 {
 
 #[test]
 fn camera_observation_matches_the_rasterizer() {
-    match adof_vision::find_adapter() {
+    match adof_camera::find_adapter() {
         Some(adapter) => eprintln!("vision test on wgpu adapter {adapter}"),
         None if std::env::var_os("ADOF_REQUIRE_ADAPTER").is_some() => {
             panic!("no wgpu adapter, and ADOF_REQUIRE_ADAPTER is set")

@@ -1,3 +1,5 @@
+//! A Kinova Jaco's end effector on a joystick, by modes and adaptively.
+//!
 //! A second robot on the same DoF control layer: a Kinova Jaco's end effector (n = 7) on a
 //! 3-axis joystick (m = 3) reaches a target pose, once by the Jaco's three cardinal modes
 //! and once adaptively (an oracle's first DoF points at the target), each driven by a
@@ -6,7 +8,7 @@
 
 mod robot;
 
-use adof_dof_control::{DofControl, DofControlSystems, DofInput};
+use adof_control::{DofControl, DofControlSystems, DofInput};
 use bevy::prelude::*;
 use robot::{Effector, JacoPlugin, Scheme, Target, jaco_app, remaining};
 

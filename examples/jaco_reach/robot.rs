@@ -1,14 +1,16 @@
+//! A 7-DoF Jaco end effector with a target, driven by adof_control.
+//!
 //! A 7-DoF robot for the DoF control layer: a kinematic end effector of a Kinova Jaco
 //! (x, y, z, roll, pitch, yaw, fingers, the order of `adof_core::cardinal::KINOVA_JACO_DOFS`)
-//! with a target pose to reach, driven by [`adof_dof_control`] on a 3-axis joystick, either
+//! with a target pose to reach, driven by [`adof_control`] on a 3-axis joystick, either
 //! by the Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose
 //! first DoF points at the target. Shared by the `jaco_reach` example and its test.
 
-use adof_core::cardinal::{KINOVA_JACO_DOFS, KINOVA_JACO_JOYSTICK_AXES, kinova_jaco_modes};
-use adof_core::{CompleteDofSet, Covariance, DVector, SelectorConfig, SignRule};
-use adof_dof_control::{
+use adof_control::{
     DofControl, DofControlPlugin, DofControlSystems, DofSource, ProposedDofs, RobotCommand,
 };
+use adof_core::cardinal::{KINOVA_JACO_DOFS, KINOVA_JACO_JOYSTICK_AXES, kinova_jaco_modes};
+use adof_core::{CompleteDofSet, Covariance, DVector, SelectorConfig, SignRule};
 use bevy::prelude::*;
 
 /// The robot's DoFs n.
@@ -114,10 +116,10 @@ pub fn remaining(effector: &Effector, target: &Target) -> DVector<f64> {
     })
 }
 
-/// The oracle's set for what is `left`: the 2D study's oracle (`adof_eval::oracle_set`) in
+/// The oracle's set for what is `left`: the 2D study's oracle (`adof_users::oracle_set`) in
 /// seven DoFs, its first DoF along `left`; `None` at the target.
 pub fn oracle_set(left: &DVector<f64>) -> Option<CompleteDofSet> {
-    Covariance::along(left.as_slice(), adof_eval::ORACLE_EPS)
+    Covariance::along(left.as_slice(), adof_users::ORACLE_EPS)
         .map(|c| c.dof_set(SignRule::default(), None))
 }
 

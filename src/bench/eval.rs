@@ -1,3 +1,5 @@
+//! `adof bench eval`: the batch runner against the scene's own step rate.
+//!
 //! `adof bench eval`: the batch runner of `adof eval` against the scene's own step rate
 //! (`adof bench sim` with as many scenes per app), both on one thread and in alternating
 //! rounds, so the share of the machine's limit the runner reaches is in one table; then,

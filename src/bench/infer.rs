@@ -1,3 +1,5 @@
+//! `adof bench infer`: the time from a state to its DoFs.
+//!
 //! `adof bench infer`: time from a state to its DoFs per call (rasterize or compute the
 //! features, network forward on one input, covariance check and eigen-decomposition),
 //! single-threaded, median and p99; batched forward passes on the compiled network and on
@@ -7,7 +9,7 @@ use adof_learn::ModelError;
 use std::time::Instant;
 
 use adof_core::SignRule;
-use adof_core::reference_data::ReferenceRow;
+use adof_data::reference_data::ReferenceRow;
 use adof_learn::TrainedModel;
 use adof_sim::ObservationSource;
 use rand::{Rng, SeedableRng};

@@ -1,3 +1,5 @@
+//! The live path of `adof bench infer` in a running headless scene.
+//!
 //! The live path of `adof bench infer`: a headless scene at 60 frames per second with the
 //! model as DoF source, its observation drawn by the rasterizer or the camera (render to
 //! texture + readback), the gripper driving in a circle (option 1, so that the view keeps
@@ -7,7 +9,7 @@
 
 use std::time::{Duration, Instant};
 
-use adof_control::{
+use adof_gripper::{
     CardinalSource, ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofSourceSlot,
 };
 use adof_infer::{
@@ -93,13 +95,13 @@ fn live_app(model: &ModelLocation, source: ObservationSource) -> AppResult<App> 
 
 #[cfg(feature = "window")]
 fn camera_app<M>(plugins: impl bevy::app::Plugins<M>) -> AppResult<App> {
-    if adof_vision::find_adapter().is_none() {
+    if adof_camera::find_adapter().is_none() {
         return Err(AppError::Unavailable("no wgpu adapter for camera observations (install a Vulkan driver, e.g. Debian's mesa-vulkan-drivers)".into()));
     }
     let mut app = App::new();
     app.add_plugins((
-        adof_vision::headless_render_plugins(),
-        adof_vision::VisionPlugin::default(),
+        adof_camera::headless_render_plugins(),
+        adof_camera::CameraObservationPlugin::default(),
     ))
     .add_plugins(plugins)
     .insert_resource(bevy::time::TimeUpdateStrategy::FixedTimesteps(1));

@@ -1,3 +1,5 @@
+//! Benchmarks that print figures: speed targets are checked here.
+//!
 //! Benchmarks that print figures (`adof bench ...`): speed targets are checked here, never
 //! in timed tests.
 

@@ -1,3 +1,5 @@
+//! The benchmark's baseline: the same scene directly on rapier2d.
+//!
 //! The benchmark's baseline: the same scene built directly on rapier2d, without Bevy,
 //! driven by the same command, finger, friction and arena rules as the plugins.
 

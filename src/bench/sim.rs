@@ -1,3 +1,5 @@
+//! `adof bench sim`: the scene's steps per second against raw rapier2d.
+//!
 //! `adof bench sim`: steps per second of the full scene under the plugins (headless, many
 //! scenes per app, single-threaded) against raw rapier2d stepping the same scenes.
 

@@ -1,3 +1,5 @@
+//! `adof eval-merge`: the shards of one `adof eval` run joined into one report.
+//!
 //! `adof eval-merge DIR...`: joins the folders of a sharded `adof eval` run into one
 //! report. Every folder must hold a shard of the same run (same `run.json` but for the
 //! shard) and together they must hold each shard exactly once; the episodes are put back
@@ -27,8 +29,8 @@ pub struct MergeOptions {
 
 fn read_info(dir: &std::path::Path) -> AppResult<RunInfo> {
     let path = dir.join("run.json");
-    let text = adof_core::files::read_text(&path)?;
-    Ok(serde_json::from_str(&text).map_err(adof_core::JsonError::of(&path))?)
+    let text = adof_data::files::read_text(&path)?;
+    Ok(serde_json::from_str(&text).map_err(adof_data::JsonError::of(&path))?)
 }
 
 /// Reads and checks the shard folders; returns the run (without shard) and its episodes

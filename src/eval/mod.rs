@@ -1,3 +1,5 @@
+//! `adof eval`: seeded episodes of simulated users for each control option.
+//!
 //! `adof eval`: simulated users drive the scene headless over seeded episodes for each
 //! control option; one CSV row per episode, a summary per option, and paired t-tests of
 //! each adaptive option against option 2 on the same seeds. Episodes run on worker
@@ -5,7 +7,7 @@
 //! ([`adof_eval::run_episodes`]); each goes through the same steps as alone, so the
 //! results do not depend on the thread count or the batch size. `--shard I/N` runs every
 //! N-th episode from the I-th, and
-//! `adof eval-merge` ([`merge`]) joins the shards' folders into one report.
+//! `adof eval-merge` (`merge`) joins the shards' folders into one report.
 
 use crate::error::{AppError, AppResult};
 
@@ -14,13 +16,14 @@ mod report;
 
 use std::path::{Path, PathBuf};
 
-use adof_control::ControlOption;
 use adof_core::UpdatePolicy;
 use adof_eval::{
     AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics, ModelLibrary, RunSettings,
-    UserProfile, run_episodes,
+    run_episodes,
 };
+use adof_gripper::ControlOption;
 use adof_sim::Completion;
+use adof_users::UserProfile;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
@@ -364,10 +367,10 @@ pub fn write_outputs(
     results: &[EpisodeResult],
     summary: &EvalSummary,
 ) -> AppResult<()> {
-    adof_core::files::create_folder(dir)?;
+    adof_data::files::create_folder(dir)?;
     write_csv(&dir.join("episodes.csv"), results)?;
-    adof_core::files::write_json(&dir.join("summary.json"), summary)?;
-    adof_core::files::write_json(&dir.join("run.json"), info)?;
+    adof_data::files::write_json(&dir.join("summary.json"), summary)?;
+    adof_data::files::write_json(&dir.join("run.json"), info)?;
     let title = format!(
         "{} scene, {}: completion times per option",
         info.scene,
@@ -379,19 +382,19 @@ pub fn write_outputs(
 /// Writes each result's frames to `dir` as a reference CSV file,
 /// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
 pub fn write_frames(dir: &Path, scene: SceneChoice, results: &[EpisodeResult]) -> AppResult<()> {
-    adof_core::files::create_folder(dir)?;
+    adof_data::files::create_folder(dir)?;
     for result in results {
         let name = format!(
             "{scene}-option{}-{}-seed{}.csv",
             result.option, result.user, result.seed
         );
-        let mut text = adof_core::reference_data::COLUMNS.join(",") + "\n";
+        let mut text = adof_data::reference_data::COLUMNS.join(",") + "\n";
         for row in &result.frames {
-            text += &adof_core::reference_data::csv_line(row);
+            text += &adof_data::reference_data::csv_line(row);
             text.push('\n');
         }
         let path = dir.join(name);
-        adof_core::files::write_atomically(&path, text.as_bytes())?;
+        adof_data::files::write_atomically(&path, text.as_bytes())?;
     }
     Ok(())
 }

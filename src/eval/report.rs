@@ -1,9 +1,11 @@
+//! The report of an evaluation: printed summary, episode CSV and plots.
+//!
 //! The report of an evaluation: the printed summary ([`adof_eval::summary`] computes it),
 //! the episode CSV (written and read back, for merging shards) and a PNG of the
 //! completion-time distributions.
 
 use crate::error::AppResult;
-use crate::table::TableError;
+use adof_data::table::TableError;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -49,7 +51,7 @@ fn print_by_phase(indent: &str, title: &str, figures: &BTreeMap<String, f64>, un
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
 /// quoted where it needs it).
 pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
-    Ok(crate::table::write_table(
+    Ok(adof_data::table::write_table(
         path,
         &episode_columns(),
         results,
@@ -70,13 +72,13 @@ pub fn episode_columns() -> Vec<&'static str> {
 
 /// Reads an `episodes.csv` written by [`write_csv`]; errors name the file, line and column.
 pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, TableError> {
-    parse_csv(path, &crate::table::read_bytes(path)?)
+    parse_csv(path, &adof_data::table::read_bytes(path)?)
 }
 
 /// Parses the text of an `episodes.csv` as [`read_csv`] does (`path` names it in errors).
 pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableError> {
-    use crate::table::finite;
-    crate::table::parse_table(path, text, &episode_columns(), &|row: &EpisodeResult| {
+    use adof_data::table::finite;
+    adof_data::table::parse_table(path, text, &episode_columns(), &|row: &EpisodeResult| {
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;

@@ -1,3 +1,5 @@
+//! `adof fuzz`: a structured mutation fuzzer for every file reader.
+//!
 //! `adof fuzz`: a structured mutation fuzzer for every file reader (coverage-guided
 //! fuzzers need a nightly compiler these machines do not have). Each input is a seeded
 //! mutation of a valid file; the contract is no panic, no hang (a watchdog stops the run

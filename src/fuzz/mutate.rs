@@ -1,3 +1,5 @@
+//! The fuzzer's byte-level and text-aware mutations.
+//!
 //! The fuzzer's mutations: byte-level (flips, inserts, deletes, copies, splices) and
 //! text-aware (numbers, field separators, quotes, line ends, whole lines) changes of valid
 //! files, stacked a few at a time, all drawn from one seeded generator.

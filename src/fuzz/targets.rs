@@ -1,21 +1,23 @@
+//! The fuzz targets: every file reader with its seeds and its contract.
+//!
 //! The fuzz targets: every reader of a file a user writes or keeps, each with its seed
 //! corpus of valid files and its contract beyond "no panic": for the CSV, log and settings
 //! readers, a value read is written again and must read back equal.
 
 use std::path::Path;
 
-use adof_control::StoredDofSet;
-use adof_core::reference_data::{COLUMNS, Sequence, parse as parse_reference};
+use adof_data::reference_data::{COLUMNS, Sequence, parse as parse_reference};
 use adof_eval::EpisodeResult;
+use adof_gripper::StoredDofSet;
 
 use crate::settings::Settings;
-use crate::study::protocol::StudyProtocol;
-use crate::study::results::{RUN_COLUMNS, RunResult, parse_runs};
+use adof_study::protocol::StudyProtocol;
+use adof_study::results::{RUN_COLUMNS, RunResult, parse_runs};
 
 /// A reader under fuzzing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FuzzTarget {
-    /// The original study's demonstration CSV (`adof_core::reference_data`).
+    /// The original study's demonstration CSV (`adof_data::reference_data`).
     ReferenceCsv,
     /// `adof eval`'s `episodes.csv`.
     EpisodesCsv,
@@ -59,12 +61,12 @@ impl FuzzTarget {
         let mut seeds: Vec<Vec<u8>> = match self {
             Self::ReferenceCsv => vec![reference_text(&[sample_sequence(3), sample_sequence(2)])],
             Self::EpisodesCsv => vec![
-                crate::table::table_text(&crate::eval::episode_columns(), &sample_episodes())
+                adof_data::table::table_text(&crate::eval::episode_columns(), &sample_episodes())
                     .unwrap_or_default()
                     .into_bytes(),
             ],
             Self::RunsCsv => vec![
-                crate::table::table_text(&RUN_COLUMNS, &sample_runs())
+                adof_data::table::table_text(&RUN_COLUMNS, &sample_runs())
                     .unwrap_or_default()
                     .into_bytes(),
             ],
@@ -88,7 +90,7 @@ impl FuzzTarget {
         };
         let files: Vec<std::path::PathBuf> = match self {
             Self::ReferenceCsv => {
-                adof_core::reference_data::csv_files(&root.join("tests/fixtures"))
+                adof_data::reference_data::csv_files(&root.join("tests/fixtures"))
                     .unwrap_or_default()
             }
             Self::ModelCard => model_files(root, adof_learn::inference::CARD_FILE),
@@ -134,7 +136,7 @@ impl FuzzTarget {
                 let Ok(rows) = crate::eval::parse_csv(path, input) else {
                     return Ok(false);
                 };
-                let text = crate::table::table_text(&crate::eval::episode_columns(), &rows)
+                let text = adof_data::table::table_text(&crate::eval::episode_columns(), &rows)
                     .map_err(BrokenContract::unwritten)?;
                 let again = crate::eval::parse_csv(path, text.as_bytes())
                     .map_err(BrokenContract::unread)?;
@@ -144,7 +146,7 @@ impl FuzzTarget {
                 let Ok(rows) = parse_runs(path, input) else {
                     return Ok(false);
                 };
-                let text = crate::table::table_text(&RUN_COLUMNS, &rows)
+                let text = adof_data::table::table_text(&RUN_COLUMNS, &rows)
                     .map_err(BrokenContract::unwritten)?;
                 let again = parse_runs(path, text.as_bytes()).map_err(BrokenContract::unread)?;
                 same("runs", &rows, &again)
@@ -242,7 +244,7 @@ fn sample_sequence(rows: usize) -> Sequence {
         rows: (0..rows)
             .map(|i| {
                 let v = i as f64;
-                adof_core::reference_data::ReferenceRow::from_array([
+                adof_data::reference_data::ReferenceRow::from_array([
                     1.0,
                     0.0,
                     -0.5,

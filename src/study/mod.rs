@@ -1,33 +1,29 @@
+//! `adof study` and `adof study-report`: the paper's user study protocol.
+//!
 //! `adof study`: the paper's user study protocol, with a person at the window or a
 //! simulated participant headless, and `adof study-report`, the analysis over all
 //! participants.
 
 use crate::error::{AppError, AppResult};
 
-pub mod plugin;
-pub mod protocol;
 pub mod report;
-pub mod results;
-#[cfg(feature = "window")]
-pub mod screen;
-pub mod simulated;
 
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-use adof_control::{ControlOption, ControlPlugin};
-use adof_eval::{SimulatedUserPlugin, UserProfile};
+use adof_gripper::{ControlOption, ControlPlugin};
 use adof_infer::{InferPlugin, InferenceMode, SceneModelLocations};
 use adof_record::RecordPlugin;
 use adof_sim::headless::headless_app;
 use adof_sim::{ObservationSettings, SimPlugin};
+use adof_users::{SimulatedUserPlugin, UserProfile};
 use bevy::prelude::*;
 
 use crate::settings::Settings;
-use crate::study::plugin::{Study, StudyPlugin, StudyStage};
-use crate::study::protocol::{StudyProtocol, seed_of};
-use crate::study::results::ParticipantRecord;
-use crate::study::simulated::SimulatedParticipantPlugin;
+use adof_study::plugin::{Study, StudyPlugin, StudyStage};
+use adof_study::protocol::{StudyProtocol, seed_of};
+use adof_study::results::ParticipantRecord;
+use adof_study::simulated::SimulatedParticipantPlugin;
 
 pub use report::{ReportOptions, run_report};
 
@@ -48,7 +44,7 @@ pub struct StudyOptions {
     #[arg(long)]
     pub settings: Option<PathBuf>,
     /// A simulated participant instead of a person: a user preset of `adof eval`.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(adof_eval::UserProfile::PRESETS))]
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(adof_users::UserProfile::PRESETS))]
     pub simulated: Option<String>,
     /// Without a window (needs --simulated).
     #[arg(long, requires = "simulated")]
@@ -91,7 +87,7 @@ fn participant_folder(out: &Path, id: &str) -> AppResult<PathBuf> {
             folder.display()
         )));
     }
-    adof_core::files::create_folder(&folder)?;
+    adof_data::files::create_folder(&folder)?;
     Ok(folder)
 }
 
@@ -252,14 +248,28 @@ fn run_windowed(study: Study, settings: Settings, options: &StudyOptions) -> App
         },
         StudyPlugin,
         SimulatedParticipantPlugin,
-        screen::StudyScreenPlugin,
+        adof_study::screen::StudyScreenPlugin,
     ))
+    .add_systems(
+        FixedUpdate,
+        hold_demo_requests.in_set(adof_study::plugin::StudySystems::HoldRequests),
+    )
     .insert_resource(study);
     match app.run() {
         AppExit::Success => Ok(()),
         AppExit::Error(code) => Err(AppError::Unavailable(format!(
             "the study ended with error {code}"
         ))),
+    }
+}
+
+/// While the study runs, the participant cannot restart or switch the spikes.
+#[cfg(feature = "window")]
+fn hold_demo_requests(mut requests: Query<&mut crate::demo_actions::DemoRequests>) {
+    for mut requests in &mut requests {
+        if *requests != crate::demo_actions::DemoRequests::default() {
+            *requests = crate::demo_actions::DemoRequests::default();
+        }
     }
 }
 

@@ -1,3 +1,5 @@
+//! `adof study-report`: the paper's analysis over every participant.
+//!
 //! `adof study-report DIR`: the paper's analysis over every participant under DIR: mean
 //! ratings and times per method, paired one-sided t-tests of the three hypotheses
 //! (Table 1) and a PNG of the completion-time distributions (Figure 7).
@@ -10,7 +12,7 @@ use serde::Serialize;
 
 use crate::error::{AppError, AppResult};
 use crate::plot::{LinePlot, Series};
-use crate::study::results::{PARTICIPANT_FILE, ParticipantResults, read_participant};
+use adof_study::results::{PARTICIPANT_FILE, ParticipantResults, read_participant};
 
 /// Options of `adof study-report`.
 #[derive(clap::Args, Debug, Clone)]
@@ -75,7 +77,7 @@ pub struct StudyReport {
 
 /// Every participant folder under `dir` (those holding `participant.json`), sorted.
 pub fn read_study(dir: &Path) -> AppResult<Vec<ParticipantResults>> {
-    let entries = std::fs::read_dir(dir).map_err(adof_core::FileError::read(dir))?;
+    let entries = std::fs::read_dir(dir).map_err(adof_data::FileError::read(dir))?;
     let mut folders: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.join(PARTICIPANT_FILE).is_file())
@@ -87,7 +89,10 @@ pub fn read_study(dir: &Path) -> AppResult<Vec<ParticipantResults>> {
             dir.display()
         )));
     }
-    folders.iter().map(|f| read_participant(f)).collect()
+    folders
+        .iter()
+        .map(|f| read_participant(f).map_err(AppError::from))
+        .collect()
 }
 
 /// A per-participant measure of `option`.

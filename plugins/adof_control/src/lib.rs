@@ -1,168 +1,98 @@
-//! adof_control: the paper's five ways to drive the 2D gripper.
-//!
-//! Devices (keyboard, gamepad; leafwing-input-manager) fill each gripper's [`DeviceInput`];
-//! headless runs and simulated users write it directly. Each fixed step the gripper's
-//! [`Controller`] takes new DoFs from its [`DofSource`] and turns the device input into
-//! the option's input of the robot-agnostic DoF control (`adof_dof_control`), whose DoF
-//! state machine (idle switching, next/first, update policy, sign rule) writes the command
-//! v = D u into the scene's `GripperCommand`. Zero input always gives zero motion.
-#![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
-mod action;
-mod controller;
-mod device;
-mod group;
-mod option;
-mod settings;
-pub mod settings_file;
+mod control;
 mod source;
 
-use adof_dof_control::DofControlPlugin;
-use adof_sim::{GripperCommand, SimSystems};
+use std::marker::PhantomData;
+
+use bevy::ecs::component::Mutable;
+use bevy::ecs::intern::Interned;
+use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
-use leafwing_input_manager::plugin::InputManagerPlugin;
 
-pub use action::ControlAction;
-pub use adof_dof_control::{DofControl, DofControlSystems, DofInput};
-pub use controller::Controller;
-pub use device::{DeviceInput, shape_axis};
-pub use group::ControlledScenePlugins;
-pub use option::ControlOption;
-pub use settings::{ControlSettings, GamepadSettings, bindings_map, one_each};
-pub use settings_file::{SettingsError, SettingsReader, settings_line, toml_error_line};
-pub use source::{
-    CardinalSource, DofSetFileError, DofSetProblem, DofSource, DofSourceNotice, DofSourceSlot,
-    GripperDofSource, SourceInput, StaticSource, StoredDofSet, label_covariance,
-};
+pub use control::{DofControl, DofInput, ProposedDofs};
+pub use source::DofSource;
 
-/// Ordering of the control plugin's systems.
+/// What a host needs to put DoF control on its robot.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        DofControl, DofControlPlugin, DofControlSystems, DofInput, DofSource, ProposedDofs,
+        RobotCommand,
+    };
+}
+
+/// The host's command component, which receives v = D u (n values, in the robot's own
+/// units per second) once a fixed step.
+pub trait RobotCommand: Component<Mutability = Mutable> {
+    /// Takes this step's command (zero when the input is zero).
+    fn set_command(&mut self, command: &[f64]);
+}
+
+/// Ordering of the plugin's work in its schedule (`FixedUpdate` unless the host chose
+/// another).
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ControlSystems {
-    /// `PreUpdate`, after leafwing: devices into [`DeviceInput`].
-    ReadDevices,
-    /// `FixedUpdate`: write [`DeviceInput`] here to drive a gripper without devices.
-    DeviceInput,
-    /// `FixedUpdate`: DoF sources propose, requests are applied.
-    Sources,
-    /// `FixedUpdate`, inside [`ControlSystems::Sources`] between the step's two polls:
-    /// work the sources handed off in the first poll runs here (one batched forward pass
-    /// for all scenes of an app), and the second poll takes the results up in the same step.
-    SourceWork,
-    /// `PreUpdate`: DoF sources are polled once more per frame, so a result or an
-    /// observation that arrived at the end of the last frame (a GPU readback lands at
-    /// extract) is taken up at once instead of at the next fixed step.
-    EarlySources,
-    /// `Last`: and once at the end of the frame, so a result that finished during the
-    /// frame reaches the controller (and the arrows) in the same frame.
-    LateSources,
-    /// `FixedUpdate`, inside [`ControlSystems::Sources`] after the second poll: an option
-    /// the user selected ([`DeviceInput::select_option`]) applies. An application's own
-    /// requests that reset a controller (a new run) go after it.
-    Requests,
-    /// `FixedUpdate`: the command is decided (inside `SimSystems::Input`): the option's
-    /// input, then `adof_dof_control`'s [`DofControlSystems`].
+pub enum DofControlSystems {
+    /// Write [`DofInput`] and [`ProposedDofs`] here (devices, simulated users, sources).
+    Input,
+    /// Proposed sets are taken in, and the commands decided and handed to the robot.
     Decide,
 }
 
-/// The control options, DoF state machine and (optionally) real input devices.
-#[derive(Debug, Clone)]
-pub struct ControlPlugin {
-    /// Settings at start (option, DoF behaviour, bindings).
-    pub settings: ControlSettings,
-    /// Read keyboard and gamepads through leafwing; off for headless runs, where
-    /// [`DeviceInput`] is written directly.
-    pub devices: bool,
+/// The DoF control of every entity with a [`DofControl`] and a command component `C`.
+/// Add it once per command type; the host orders its robot's motion after
+/// [`DofControlSystems::Decide`].
+pub struct DofControlPlugin<C: RobotCommand> {
+    /// The schedule the control runs in, once per step of the robot (default
+    /// `FixedUpdate`).
+    pub schedule: Interned<dyn ScheduleLabel>,
+    command: PhantomData<fn() -> C>,
 }
 
-impl Default for ControlPlugin {
+impl<C: RobotCommand> DofControlPlugin<C> {
+    /// The control in `schedule` (the host's own fixed loop, say).
+    pub fn new(schedule: impl ScheduleLabel) -> Self {
+        Self {
+            schedule: schedule.intern(),
+            command: PhantomData,
+        }
+    }
+}
+
+impl<C: RobotCommand> Default for DofControlPlugin<C> {
     fn default() -> Self {
-        Self {
-            settings: ControlSettings::default(),
-            devices: true,
-        }
+        Self::new(FixedUpdate)
     }
 }
 
-impl ControlPlugin {
-    /// Without real devices: tests and simulated users write [`DeviceInput`].
-    pub fn headless(settings: ControlSettings) -> Self {
-        Self {
-            settings,
-            devices: false,
-        }
-    }
-}
-
-impl Plugin for ControlPlugin {
+impl<C: RobotCommand> Plugin for DofControlPlugin<C> {
     fn build(&self, app: &mut App) {
-        if !app.is_plugin_added::<DofControlPlugin<GripperCommand>>() {
-            app.add_plugins(DofControlPlugin::<GripperCommand>::default());
-        }
-        app.insert_resource(self.settings.clone())
-            .register_type::<DeviceInput>()
-            .register_type::<ControlOption>()
-            .add_message::<DofSourceNotice>()
-            .add_observer(controller::attach_controller)
+        app.register_type::<DofInput>()
+            .register_type::<ProposedDofs>()
+            .register_type::<DofControl>()
             .configure_sets(
-                FixedUpdate,
-                (
-                    ControlSystems::DeviceInput,
-                    ControlSystems::Sources,
-                    ControlSystems::Decide,
-                )
-                    .chain()
-                    .in_set(SimSystems::Input),
+                self.schedule,
+                (DofControlSystems::Input, DofControlSystems::Decide).chain(),
             )
-            .configure_sets(
-                FixedUpdate,
-                (
-                    ControlSystems::SourceWork.in_set(ControlSystems::Sources),
-                    ControlSystems::Requests
-                        .in_set(ControlSystems::Sources)
-                        .after(ControlSystems::SourceWork),
-                    (DofControlSystems::Input, DofControlSystems::Decide)
-                        .in_set(ControlSystems::Decide),
-                ),
-            )
-            .add_systems(
-                FixedUpdate,
-                (
-                    (controller::apply_settings, controller::poll_sources)
-                        .chain()
-                        .in_set(ControlSystems::Sources)
-                        .before(ControlSystems::SourceWork),
-                    controller::collect_from_sources
-                        .in_set(ControlSystems::Sources)
-                        .after(ControlSystems::SourceWork)
-                        .before(ControlSystems::Requests),
-                    controller::handle_requests.in_set(ControlSystems::Requests),
-                    controller::write_dof_inputs.in_set(DofControlSystems::Input),
-                ),
-            );
-        app.configure_sets(
-            PreUpdate,
-            ControlSystems::EarlySources.after(ControlSystems::ReadDevices),
-        )
-        .add_systems(
-            PreUpdate,
-            controller::poll_sources_between_steps.in_set(ControlSystems::EarlySources),
-        )
-        .add_systems(
-            Last,
-            controller::poll_sources_between_steps.in_set(ControlSystems::LateSources),
-        );
-        if self.devices {
-            app.add_plugins(InputManagerPlugin::<ControlAction>::default())
-                .add_observer(controller::attach_input_map)
-                .configure_sets(
-                    PreUpdate,
-                    ControlSystems::ReadDevices
-                        .after(leafwing_input_manager::plugin::InputManagerSystem::Update),
-                )
-                .add_systems(
-                    PreUpdate,
-                    device::read_devices.in_set(ControlSystems::ReadDevices),
-                );
+            .add_systems(self.schedule, decide::<C>.in_set(DofControlSystems::Decide));
+    }
+}
+
+/// Takes each proposed set in, then writes v = D u into the robot's command.
+fn decide<C: RobotCommand>(
+    time: Res<Time>,
+    mut robots: Query<(&mut DofControl, &DofInput, &mut ProposedDofs, &mut C)>,
+) {
+    let dt_s = f64::from(time.delta_secs());
+    for (mut control, input, mut proposed, mut command) in &mut robots {
+        // Only a proposal there is taken out (an empty slot is not marked changed).
+        if proposed.0.is_some()
+            && let Some(set) = proposed.0.take()
+            && let Err(error) = control.propose(set)
+        {
+            warn!("DoF control: proposed set refused: {error}");
         }
+        let motion = control.step(input, dt_s);
+        command.set_command(motion.as_slice());
     }
 }

@@ -1,3 +1,5 @@
+//! The cardinal DoF sets of the 2D gripper and the Kinova Jaco.
+//!
 //! The cardinal DoF sets of the paper: the 4-DoF planar gripper of the 2D study and the
 //! 7-DoF Kinova Jaco with its 3-axis joystick modes (Figure 3).
 

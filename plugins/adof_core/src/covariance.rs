@@ -1,3 +1,5 @@
+//! A checked covariance of intended motions and its complete DoF set.
+//!
 //! A checked covariance S of intended motions and its complete DoF set (eigenvectors,
 //! largest eigenvalue first), as in eq. 12-13 of Goldau & Frese (2021).
 

@@ -1,3 +1,5 @@
+//! The DoF map D that turns an input u into a motion v.
+//!
 //! The DoF map D (n x m): an m-DoF input u becomes the robot motion v = D u.
 
 use nalgebra::{DMatrix, DVector};

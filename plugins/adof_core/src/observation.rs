@@ -1,5 +1,7 @@
+//! The gripper-centric observation image the networks look at.
+//!
 //! The gripper-centric observation image shared by its producers (the CPU rasterizer of
-//! adof_learn, the render-to-texture camera of adof_vision) and its consumers (the
+//! adof_learn, the render-to-texture camera of adof_camera) and its consumers (the
 //! networks): channels first, the goal in one channel, boxes and spikes in another.
 
 /// Scene pixels covered by the image's side, whatever its resolution (the original

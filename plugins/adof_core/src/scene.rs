@@ -1,3 +1,5 @@
+//! The original 2D scene's geometry and speeds, in canvas pixels and seconds.
+//!
 //! The original scene's constants (reference-notes.md), in canvas pixels and seconds: shared by
 //! the Bevy scene (`adof_sim`), the observation rasterizer (`adof_learn`) and the tools.
 

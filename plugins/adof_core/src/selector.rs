@@ -1,3 +1,5 @@
+//! The mode state machine: which DoFs the inputs drive, and when new ones apply.
+//!
 //! The DoF state machine of the original's adaptive control (and of its standard control,
 //! which ran the same machine over the cardinal pairs): which DoFs of the complete set
 //! the m inputs drive, idle switching, next/first, and how new DoFs are taken in.

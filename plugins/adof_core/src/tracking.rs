@@ -1,3 +1,5 @@
+//! Sign rules and permutation tracking that keep DoFs stable across updates.
+//!
 //! Keeping DoFs stable across updates: the two sign rules of the original and tracking a
 //! DoF by the best-matching permutation (either sign).
 
@@ -65,7 +67,7 @@ fn signless_distance(a: DVectorView<'_, f64>, b: DVectorView<'_, f64>) -> f64 {
 }
 
 /// The permutation p that minimises the summed signless distance between previous DoF i
-/// and new DoF p[i] (exact, by dynamic programming over subsets: O(n^2 2^n), instant for
+/// and new DoF p\[i\] (exact, by dynamic programming over subsets: O(n^2 2^n), instant for
 /// the n <= 8 of real arms). Returns `None` when the sizes differ or n > 20.
 pub fn best_matching_permutation(
     previous: &CompleteDofSet,

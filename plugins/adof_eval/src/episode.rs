@@ -1,15 +1,17 @@
+//! What one evaluation episode runs and gives, and how many share the work.
+//!
 //! Evaluation episodes: what one runs ([`EpisodeSpec`]) and gives ([`EpisodeResult`]),
 //! and how a run of many spreads its work ([`RunSettings`]).
 
-use adof_control::ControlOption;
 use adof_core::UpdatePolicy;
+use adof_gripper::ControlOption;
 #[cfg(feature = "models")]
 use adof_infer::SceneModelLocations;
 use adof_sim::Completion;
 
 use serde::{Deserialize, Serialize};
 
-use crate::UserProfile;
+use adof_users::UserProfile;
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,9 +40,9 @@ pub enum AdaptiveSource {
     /// The scene's models, run inline (the `models` feature).
     #[cfg(feature = "models")]
     Models(SceneModelLocations),
-    /// An [`crate::OracleSource`]: the user's own intention as the first DoF (the bound).
+    /// An [`adof_users::OracleSource`]: the user's own intention as the first DoF (the bound).
     Oracle,
-    /// An [`crate::OracleSource`] that offers the cardinal axes, the one along which
+    /// An [`adof_users::OracleSource`] that offers the cardinal axes, the one along which
     /// most of the user's intention lies first: the bound of adaptive DoFs that only pair
     /// the cardinal axes anew.
     CardinalOracle,
@@ -106,8 +108,8 @@ pub const TIMED_PHASES: [TimedPhase; 6] = [
 ];
 
 /// The index in [`TIMED_PHASES`] of `phase` (`None` for `Done`).
-pub(crate) fn timed_phase(phase: crate::Phase) -> Option<usize> {
-    use crate::Phase;
+pub(crate) fn timed_phase(phase: adof_users::Phase) -> Option<usize> {
+    use adof_users::Phase;
     match phase {
         Phase::Approach(_) => Some(0),
         Phase::Enter(_) => Some(1),
@@ -174,17 +176,17 @@ pub struct EpisodeResult {
     /// axis (its largest component at least cos 15 degrees): 1 for the standard
     /// options, and for adaptive DoFs that only pair the cardinal axes anew.
     pub cardinal_dof_share: f64,
-    /// Scene seconds the user spent lining up ([`crate::Phase::Approach`]).
+    /// Scene seconds the user spent lining up ([`adof_users::Phase::Approach`]).
     pub approach_s: f64,
-    /// Seconds moving in ([`crate::Phase::Enter`]).
+    /// Seconds moving in ([`adof_users::Phase::Enter`]).
     pub enter_s: f64,
-    /// Seconds closing the fingers ([`crate::Phase::Grasp`]).
+    /// Seconds closing the fingers ([`adof_users::Phase::Grasp`]).
     pub grasp_s: f64,
-    /// Seconds carrying a box ([`crate::Phase::Carry`] and [`crate::Phase::PlaceIn`]).
+    /// Seconds carrying a box ([`adof_users::Phase::Carry`] and [`adof_users::Phase::PlaceIn`]).
     pub carry_s: f64,
-    /// Seconds letting go ([`crate::Phase::Release`]).
+    /// Seconds letting go ([`adof_users::Phase::Release`]).
     pub release_s: f64,
-    /// Seconds backing away ([`crate::Phase::BackOff`]).
+    /// Seconds backing away ([`adof_users::Phase::BackOff`]).
     pub back_off_s: f64,
     /// Mode switches (idle switches and E/Q) while lining up.
     pub approach_switches: u64,

@@ -1,3 +1,5 @@
+//! The process's learned models, loaded once and shared by every app.
+//!
 //! [`ModelLibrary`]: the learned models of a process, loaded once and shared by every app
 //! and thread (with the `models` feature), and the figures of their batched forward
 //! passes ([`InferenceStatistics`]).

@@ -1,3 +1,5 @@
+//! Many episodes stepped together in one headless app, each in its own scene.
+//!
 //! The batch runner: many episodes stepped in lockstep inside one headless app, each in
 //! its own scene (its own rapier context) with its own user, controller and seed, the
 //! adaptive options' model answering all scenes of a step in one batched forward pass.
@@ -7,8 +9,8 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use adof_control::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl};
 use adof_core::UpdatePolicy;
+use adof_gripper::{ControlOption, ControlPlugin, ControlSettings, DeviceInput, DofControl};
 use adof_sim::headless::headless_app;
 use adof_sim::{Completion, Layout, SceneEntities, SimPlugin, SimScene};
 use adof_sim::{Spikes, TaskProgress};
@@ -16,9 +18,9 @@ use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
 use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, timed_phase};
-use crate::frames::FrameRecorder;
 use crate::library::{InferenceStatistics, ModelLibrary};
-use crate::{OracleSource, SimulatedUser, SimulatedUserPlugin};
+use crate::recorded_frames::FrameRecorder;
+use adof_users::{OracleSource, SimulatedUser, SimulatedUserPlugin};
 
 /// What the episodes of one app share: everything but the seed and the user.
 #[derive(Debug, Clone, PartialEq)]
@@ -365,7 +367,7 @@ fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
             AdaptiveSource::Models(_) => None,
         };
         if let Some(oracle) = oracle {
-            gripper.insert(adof_control::DofSourceSlot(Box::new(oracle)));
+            gripper.insert(adof_gripper::DofSourceSlot(Box::new(oracle)));
         }
     }
     parts

@@ -1,3 +1,5 @@
+//! Running episodes alone or many on worker threads, with the same results.
+//!
 //! Running episodes: one alone ([`run_episode`]) or many on worker threads, in lockstep
 //! batches ([`run_episodes`]); the same spec always gives the same result, on whatever
 //! thread and in whatever batch.

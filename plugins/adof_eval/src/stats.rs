@@ -1,3 +1,5 @@
+//! Means with intervals, medians and paired t-tests for the reports.
+//!
 //! The statistics of the reports (the paper's Table 1): means with 95 % intervals, medians,
 //! and paired t-tests with their p-values, on `statrs` (Student's t distribution, its
 //! survival function for the p-values, means and standard deviations); only the paired
@@ -33,7 +35,7 @@ pub fn mean(values: &[f64]) -> f64 {
 
 /// Median of `values` (NaN when empty).
 pub fn median(values: &[f64]) -> f64 {
-    adof_core::motion::median(values).unwrap_or(f64::NAN)
+    adof_data::motion::median(values).unwrap_or(f64::NAN)
 }
 
 /// Sample standard deviation (n - 1; NaN below two values).

@@ -1,3 +1,5 @@
+//! The per-option summary of an evaluation and its paired comparisons.
+//!
 //! The summary of an evaluation's episodes: per control option (success, times with 95 %
 //! intervals, mode switches, idle share; pooled and per user preset) and paired t-tests of
 //! the adaptive options against options 2 and 3 on the same seeds and users.

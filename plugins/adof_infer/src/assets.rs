@@ -1,3 +1,5 @@
+//! Model folders as Bevy assets, for hosts with an asset server.
+//!
 //! Model folders as Bevy assets (the `assets` feature), for hosts with an asset server:
 //! [`ModelAssetLoader`] reads a folder's `model.json` and the `weights.bpk` beside it into
 //! a [`ModelAsset`] (a failure is Bevy's `AssetLoadFailedEvent<ModelAsset>`, with the file
@@ -73,7 +75,9 @@ impl AssetLoader for ModelAssetLoader {
 /// A gripper's models as asset handles (the scene without and with spikes): once both
 /// have loaded or failed the gripper gets them as its [`GripperModels`], again whenever one
 /// is reloaded. Add it with [`GripperModelAssets::new`].
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct GripperModelAssets {
     /// The model of the scene without spikes.
     pub square: Handle<ModelAsset>,
@@ -108,6 +112,7 @@ pub struct ModelAssetPlugin;
 impl Plugin for ModelAssetPlugin {
     fn build(&self, app: &mut App) {
         app.init_asset::<ModelAsset>()
+            .register_type::<GripperModelAssets>()
             .register_asset_loader(ModelAssetLoader)
             .add_systems(Update, give_model_assets);
     }

@@ -1,3 +1,5 @@
+//! Why a model's DoF source fell back to cardinal DoFs.
+//!
 //! Why a model's DoF source fell back to cardinal DoFs: the model failed, its task
 //! panicked, or the gripper cannot give it the input it reads.
 

@@ -1,14 +1,4 @@
-//! adof_infer: adaptive DoFs from a trained covariance model in a running scene.
-//!
-//! [`InferPlugin`] loads the models of both scenes, gives each gripper marked
-//! [`SceneModelSource`] a [`ModelSource`] for its scene (and swaps it when spikes are
-//! switched, or when [`LoadSceneModels`] asks for others), and, with the rasterizer as observation source, draws each gripper's
-//! [`adof_sim::GripperObservation`]. The model runs on the async compute pool (the frame
-//! never waits for it), inline, or batched over all scenes of the app
-//! ([`InferenceQueue`]). A missing or broken model, a failed task or a bad output fall back
-//! to cardinal DoFs with a notice. With the `assets` feature, [`ModelAssetPlugin`] loads
-//! model folders through a host's asset server instead ([`GripperModelAssets`]).
-#![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
 #[cfg(feature = "assets")]
 mod assets;
@@ -19,7 +9,7 @@ mod predictor;
 mod queue;
 mod source;
 
-use adof_control::{ControlSystems, ControlledScenePlugins, Controller};
+use adof_gripper::{ControlSystems, ControlledScenePlugins, Controller};
 use adof_sim::{ObservationRequest, ObservationSettings, SimSystems};
 use bevy::prelude::*;
 
@@ -106,6 +96,12 @@ impl Plugin for InferPlugin {
             None => SceneModels::load_reporting(&self.models),
         };
         app.insert_resource(models)
+            .register_type::<SceneModels>()
+            .register_type::<GripperModels>()
+            .register_type::<SceneModelSource>()
+            .register_type::<RasterizerClock>()
+            .register_type::<InferenceQueue>()
+            .register_type::<InferenceMode>()
             .add_observer(models::load_scene_models)
             .insert_resource(self.mode)
             .init_resource::<InferenceQueue>()
@@ -141,4 +137,13 @@ impl Plugin for InferPlugin {
             });
         }
     }
+}
+
+/// What a host needs to drive its grippers with learned DoFs.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        GripperModels, InferPlugin, InferSystems, InferenceMode, LearnedScenePlugins, ModelCatalog,
+        ModelLocation, SceneModelLocations, SceneModelSource,
+    };
 }

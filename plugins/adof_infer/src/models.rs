@@ -1,3 +1,5 @@
+//! The two scenes' models, loaded once, and which gripper runs which.
+//!
 //! The models of the two scenes, loaded once, and the system that gives each gripper
 //! marked [`SceneModelSource`] the model of its scene (square boxes or spikes), again
 //! whenever the scene's spikes are switched. A model that failed to load gives a
@@ -5,7 +7,7 @@
 
 use std::sync::Arc;
 
-use adof_control::DofSourceSlot;
+use adof_gripper::DofSourceSlot;
 use adof_learn::{ModelCatalog, ModelError, ModelLocation, TrainedModel};
 use adof_sim::{InScene, ObservationRequest, Spikes};
 use bevy::prelude::*;
@@ -55,7 +57,9 @@ impl SceneModelLocations {
 pub type ModelSlot = Result<Arc<dyn Predictor>, ModelError>;
 
 /// The loaded models of both scenes.
-#[derive(Resource, Clone)]
+#[derive(Resource, Clone, Reflect)]
+#[reflect(opaque)]
+#[reflect(Resource, Clone)]
 pub struct SceneModels {
     /// Boxes without spikes.
     pub square: ModelSlot,
@@ -133,11 +137,15 @@ pub(crate) fn load_scene_models(
 /// A gripper's own models, used instead of the app's [`SceneModels`] (a host whose
 /// grippers run different models); changing it gives the gripper its new model at the
 /// next step.
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct GripperModels(pub SceneModels);
 
 /// Marks a gripper whose DoF source is its scene's model; remembers which it has.
-#[derive(Component, Debug, Clone, Default)]
+#[derive(Component, Debug, Clone, Default, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, Clone)]
 pub struct SceneModelSource {
     /// The spikes setting the current source was chosen for.
     pub chosen_for: Option<bool>,

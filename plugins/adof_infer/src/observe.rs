@@ -1,3 +1,5 @@
+//! The CPU rasterizer as the producer of each gripper's observation.
+//!
 //! The CPU rasterizer as an observation producer: at the configured rate it draws the
 //! image each gripper's [`ObservationRequest`] asks for into its [`GripperObservation`],
 //! from the gripper-relative state (the same picture the models were trained on). Under
@@ -11,8 +13,8 @@
 
 use std::time::Duration;
 
-use adof_control::{Controller, DeviceInput, DofControl};
-use adof_core::reference_data::ReferenceRow;
+use adof_data::reference_data::ReferenceRow;
+use adof_gripper::{Controller, DeviceInput, DofControl};
 use adof_learn::observation::Rasterizer;
 use adof_sim::{
     GripperObservation, GripperState, InScene, ObservationRequest, ObservationSettings,
@@ -24,7 +26,9 @@ use crate::InferenceMode;
 
 /// When a gripper's next rasterized image is due (fixed-time clock), and what its last
 /// one was drawn from.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, Clone)]
 pub struct RasterizerClock {
     next_due: Duration,
     drawn_from: Option<(Rasterizer, ReferenceRow)>,

@@ -1,3 +1,5 @@
+//! What predicts the DoFs for an input, and what a prediction hands back.
+//!
 //! [`Predictor`]: what predicts the DoFs for an input (a trained model as
 //! [`NamedModel`], or a stand-in in tests), and the result a finished prediction hands
 //! back.

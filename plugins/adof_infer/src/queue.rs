@@ -1,5 +1,7 @@
+//! The batched model sources' requests, run together once a fixed step.
+//!
 //! [`InferenceQueue`]: the requests of an app's batched model sources, run together once a
-//! fixed step in [`adof_control::ControlSystems::SourceWork`]: one
+//! fixed step in [`adof_gripper::ControlSystems::SourceWork`]: one
 //! [`Predictor::predict_batch`] per model over all scenes that asked, each answer put
 //! where its source takes it up in the step's second poll.
 
@@ -59,7 +61,9 @@ struct QueueState {
 
 /// The batched model sources' requests of one app (a resource of [`crate::InferPlugin`];
 /// clones share the queue).
-#[derive(Resource, Clone, Default)]
+#[derive(Resource, Clone, Default, Reflect)]
+#[reflect(opaque)]
+#[reflect(Resource, Default, Clone)]
 pub struct InferenceQueue(Arc<Mutex<QueueState>>);
 
 impl InferenceQueue {

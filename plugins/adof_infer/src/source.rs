@@ -1,3 +1,5 @@
+//! A DoF source backed by a covariance model, with its fallbacks.
+//!
 //! [`ModelSource`]: a [`DofSource`] backed by a covariance model. When its input has
 //! changed and no request is in flight it starts one (on the `AsyncComputeTaskPool`,
 //! inline, or in the app's [`InferenceQueue`] for one batched forward pass of all scenes);
@@ -13,10 +15,10 @@ use std::panic::AssertUnwindSafe;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use adof_control::{DofSource, SourceInput};
 use adof_core::{CompleteDofSet, cardinal};
+use adof_gripper::{DofSource, SourceInput};
 use adof_learn::ModelInput;
-use bevy::prelude::Resource;
+use bevy::prelude::{Reflect, ReflectDefault, ReflectResource, Resource};
 use bevy::tasks::{AsyncComputeTaskPool, Task, TaskPool, block_on, poll_once};
 
 use crate::error::PredictionError;
@@ -74,7 +76,8 @@ impl SourceStatistics {
 pub type SourceStats = Arc<Mutex<SourceStatistics>>;
 
 /// Where the model runs (a resource of [`crate::InferPlugin`] for the scene models).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Default, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq)]
 pub enum InferenceMode {
     /// On the async compute pool; a result is taken at a later poll (the frame never
     /// waits). For the app.
@@ -84,7 +87,7 @@ pub enum InferenceMode {
     /// DoFs at the same steps whatever the machine (determinism tests, the headless study).
     Inline,
     /// In the app's [`InferenceQueue`]: the requests of all scenes of a fixed step run in
-    /// one forward pass in [`adof_control::ControlSystems::SourceWork`], and the step's
+    /// one forward pass in [`adof_gripper::ControlSystems::SourceWork`], and the step's
     /// second poll hands the DoFs on, so the same DoFs reach the same steps as inline
     /// (batch evaluation). A source without a queue runs each request inline.
     Batched,

@@ -1,10 +1,12 @@
+//! The model card written next to the weights.
+//!
 //! The model card written next to the weights: data, split, label weighting, architecture,
 //! parameter count, per-epoch losses, held-out figures and baselines, training time.
 
 use std::path::Path;
 
-use adof_core::dataset::LabelWeighting;
-use adof_core::{FileError, JsonError};
+use adof_data::dataset::LabelWeighting;
+use adof_data::{FileError, JsonError};
 use serde::{Deserialize, Serialize};
 
 use crate::data::SplitOptions;
@@ -80,12 +82,12 @@ pub struct ModelCard {
 impl ModelCard {
     /// Writes the card as pretty JSON.
     pub fn save(&self, path: &Path) -> Result<(), FileError> {
-        adof_core::files::write_json(path, self)
+        adof_data::files::write_json(path, self)
     }
 
     /// Reads a card.
     pub fn load(path: &Path) -> Result<Self, CardError> {
-        let text = adof_core::files::read_text(path)?;
+        let text = adof_data::files::read_text(path)?;
         Self::parse(path, &text)
     }
 

@@ -1,13 +1,15 @@
+//! Training examples, their split by files and sequences, and the batcher.
+//!
 //! Training data: examples (state + unit label) from the reference files, the split held
 //! out by whole files (test) and whole sequences (validation), and the batcher that turns
 //! examples into input and label tensors.
 
 use std::path::{Path, PathBuf};
 
-use adof_core::dataset::{
+use adof_data::dataset::{
     Fold, LabelWeighting, SampleOptions, sample_rows, split_by_fold, split_by_seed,
 };
-use adof_core::reference_data::{DataFile, ReferenceRow, Sequence};
+use adof_data::reference_data::{DataFile, ReferenceRow, Sequence};
 use burn::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

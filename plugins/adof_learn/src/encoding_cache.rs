@@ -1,4 +1,6 @@
-//! [`EncodingCache`]: the convs' output of the latest images, kept per thread, so that an
+//! The convs' output of recent images, kept per thread for reuse.
+//!
+//! `EncodingCache`: the convs' output of the latest images, kept per thread, so that an
 //! image sent again as the same `Arc` (with other fingers, say) skips the convs and gives
 //! the same bits; and each thread's count of encodings computed and reused.
 

@@ -1,10 +1,12 @@
+//! The learning crate's errors, each naming the file and the field.
+//!
 //! The learning crate's errors: a model folder that cannot be used, an architecture that
 //! does not check, a network that does not compile, a card that does not read, a training
 //! run that fails. Each names the file, and the field where there is one.
 
 use std::path::PathBuf;
 
-use adof_core::FileError;
+use adof_data::FileError;
 
 use crate::folder::SPEC_FILE;
 
@@ -121,7 +123,7 @@ pub enum CardError {
     File(#[from] FileError),
     /// The text is not a card's JSON (or a field does not read).
     #[error(transparent)]
-    Syntax(#[from] adof_core::JsonError),
+    Syntax(#[from] adof_data::JsonError),
     /// The model's card cannot be read from where the model is.
     #[error(transparent)]
     Model(#[from] ModelError),

@@ -1,12 +1,14 @@
+//! A trained model's folder, loaded with clear errors.
+//!
 //! A trained model on disk and in use: the files of a model folder, loading with clear
-//! errors (missing, unreadable, mismatched); its predictions are in [`crate::prediction`].
+//! errors (missing, unreadable, mismatched); its predictions are in `prediction`.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use adof_core::FileError;
-use adof_core::dataset::LabelWeighting;
-use adof_core::reference_data::ReferenceRow;
+use adof_data::FileError;
+use adof_data::dataset::LabelWeighting;
+use adof_data::reference_data::ReferenceRow;
 use burn::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -210,9 +212,9 @@ impl TrainedModel {
 
     /// Writes [`SPEC_FILE`] and [`WEIGHTS_FILE`] into `dir` (created if needed).
     pub fn save(&self, dir: &Path) -> Result<(), FileError> {
-        adof_core::files::create_folder(dir)?;
+        adof_data::files::create_folder(dir)?;
         let spec_path = dir.join(SPEC_FILE);
-        adof_core::files::write_json(&spec_path, &self.spec)?;
+        adof_data::files::write_json(&spec_path, &self.spec)?;
         let weights = dir.join(WEIGHTS_FILE);
         self.network
             .clone()

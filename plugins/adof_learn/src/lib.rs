@@ -1,6 +1,4 @@
-//! Learning the DoFs: gripper-centric observations (CPU rasterizer) and polar features,
-//! covariance networks in burn (CNN and MLP), their training loop, model folders with
-//! cards, inference and the scores L, C1, C2.
+#![doc = include_str!("../README.md")]
 
 pub mod card;
 pub mod compiled;
@@ -31,3 +29,11 @@ pub use scoring::{SCORE_WEIGHTING, TrainingRun, score_rows};
 pub use training::{
     EpochRecord, MemberRun, StopReason, TrainingConfig, TrainingObserver, TrainingOutcome, train,
 };
+
+/// The types most users of the models need.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        CompiledNet, ModelCatalog, ModelLocation, ModelSpec, Scores, TrainedModel, TrainingConfig,
+    };
+}

@@ -1,3 +1,5 @@
+//! Where a model's files are, and the catalogue that finds a model by name.
+//!
 //! Where a model's files are (a folder on disk, or files built into the program) and the
 //! catalogue that resolves a model's name to one of them: folders first, in the order
 //! given, then the built-in models.

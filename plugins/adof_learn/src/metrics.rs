@@ -1,10 +1,12 @@
+//! The figures a covariance model is judged by: L, C1, C2 and baselines.
+//!
 //! The figures a covariance model is judged by: L (mean v^T S^-1 v over unit labels),
 //! C1 and C2 (mean share |D_m^T v|^2 of the label that the first one or two DoFs
 //! reproduce), and the baselines' covariances they are compared with.
 
-use adof_core::dataset::{LabelWeighting, label_covariance};
-use adof_core::reference_data::ReferenceRow;
 use adof_core::{Covariance, CovarianceError, DMatrix, DVector, SignRule};
+use adof_data::dataset::{LabelWeighting, label_covariance};
+use adof_data::reference_data::ReferenceRow;
 use serde::{Deserialize, Serialize};
 
 /// L, C1 and C2 over a set of labelled rows.

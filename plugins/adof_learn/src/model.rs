@@ -1,3 +1,5 @@
+//! The covariance networks, CNN and MLP, their covariance layer and loss.
+//!
 //! The covariance networks: a CNN on the gripper-centric image or an MLP on the 8 polar
 //! features (either optionally with the fingers' closure), both ending in the paper's
 //! covariance layer, and the loss v^T S^-1 v.
@@ -23,7 +25,7 @@ pub const DOFS: usize = 4;
 pub enum InputKind {
     /// The gripper-centric image ([`crate::observation::Rasterizer`]).
     Cnn,
-    /// The original's 8 polar features ([`adof_core::reference_data::ReferenceRow::polar_features`]).
+    /// The original's 8 polar features ([`adof_data::reference_data::ReferenceRow::polar_features`]).
     Mlp,
 }
 

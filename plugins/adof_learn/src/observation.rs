@@ -1,11 +1,13 @@
+//! The CPU rasterizer of the original's gripper-centric observation.
+//!
 //! The gripper-centric observation of the original: a square image of the scene seen from
 //! the gripper, which sits at the middle of the left edge looking along +x (right), the
 //! data's +y pointing down. Channel 0 holds the goal disc, channel 2 the boxes and their
 //! spikes; channel 1 stays empty. The field of view is 600 scene pixels whatever the
 //! resolution, so a 150 x 150 image is the 600 x 600 one at a quarter of the scale.
 
-use adof_core::reference_data::ReferenceRow;
 use adof_core::scene::{BOX_SIZES, GOAL_RADIUS, SPIKE_SIZE};
+use adof_data::reference_data::ReferenceRow;
 
 pub use adof_core::observation::{
     BOX_CHANNEL, CHANNELS, FIELD_OF_VIEW_PX, GOAL_CHANNEL, Observation,

@@ -1,9 +1,11 @@
+//! A trained model's predictions, alone or in batches, compiled or on burn.
+//!
 //! Predictions of a [`TrainedModel`]: checked covariances and DoF sets of states and
 //! images, one at a time or in batches, on the compiled network where there is one (which
 //! reuses the encoding of an image sent again) or on burn's.
 
-use adof_core::reference_data::ReferenceRow;
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
+use adof_data::reference_data::ReferenceRow;
 use burn::prelude::*;
 
 use crate::compiled::NetInput;
@@ -158,7 +160,7 @@ impl TrainedModel {
     /// offers): the eigenvectors of [`Self::predict`]'s label-space covariance, taken as
     /// commands unchanged, as the original drove its gripper. Labels are unit directions,
     /// so no linear change of the covariance gives command-space directions: under the
-    /// original weighting ([`LabelWeighting::convert`] to unit weights) the grasp, weighted
+    /// original weighting ([`adof_data::dataset::LabelWeighting::convert`] to unit weights) the grasp, weighted
     /// 5000, would always come last, whatever the model predicts. Taken as they are, the
     /// forward and sideways parts are exact, the rotation part is 50/70 of the label's.
     pub fn predict_dofs(&self, input: &ModelInput) -> Result<CompleteDofSet, ModelError> {

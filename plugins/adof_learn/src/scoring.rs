@@ -1,11 +1,13 @@
+//! Scores of a model and its fixed baselines on recorded rows.
+//!
 //! Scoring: L, C1 and C2 of a model and of its fixed baselines on recorded rows, always
 //! under the original label weighting (a model's output is converted into it first), and
 //! the model card of a finished training run, whose held-out figures are such scores.
 
 use std::path::{Path, PathBuf};
 
-use adof_core::dataset::LabelWeighting;
-use adof_core::reference_data::ReferenceRow;
+use adof_data::dataset::LabelWeighting;
+use adof_data::reference_data::ReferenceRow;
 
 use crate::card::{BaselineScores, DataSummary, ModelCard};
 use crate::data::{DataSplit, SplitOptions};

@@ -1,3 +1,5 @@
+//! The training loop: seeded shuffles, validation, early stopping, time budget.
+//!
 //! The training loop on burn's Adam and autodiff (burn's `train` feature does not build
 //! here): seeded shuffles, the covariance loss, validation after each epoch, the learning
 //! rate halved on a plateau, early stopping, and the best epoch's weights kept.
@@ -5,7 +7,7 @@
 use crate::error::TrainingError;
 use std::time::Instant;
 
-use adof_core::dataset::LabelWeighting;
+use adof_data::dataset::LabelWeighting;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;

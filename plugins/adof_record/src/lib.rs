@@ -1,13 +1,4 @@
-//! adof_record: recording and replay for the 2D scene.
-//!
-//! [`RecordPlugin`] writes a session of the app's scene as two files: the demonstrations
-//! in the reference CSV format (`adof train` reads them unchanged; runs separated by
-//! all-zero rows) and a richer JSON-lines log ([`log`]: absolute poses, time stamps,
-//! option, offered DoFs, eigenvalues, events). Lines reach the file as they come, under a
-//! `.partial` name until the session is finished ([`sink`]); a full disk or an unwritable
-//! folder keeps them in memory and retries, and [`Recorder::status_line`] says so.
-//! [`ReplayPlugin`] plays a log back and checks the poses.
-#![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
 pub mod log;
 mod recorder;
@@ -18,7 +9,7 @@ mod systems;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use adof_control::ControlSystems;
+use adof_gripper::ControlSystems;
 use adof_sim::SimSystems;
 use bevy::prelude::*;
 
@@ -74,6 +65,8 @@ impl Plugin for RecordPlugin {
             self.restart_on_start,
         ))
         .init_resource::<HostSettings>()
+        .register_type::<Recorder>()
+        .register_type::<HostSettings>()
         .add_message::<RecordingRequest>()
         // A session starts (and its settings apply) before the frame's devices are read.
         .configure_sets(
@@ -105,4 +98,12 @@ impl Plugin for RecordPlugin {
         .add_systems(Update, systems::retry_writes.in_set(RecordSystems::Retry))
         .add_systems(Last, systems::finish_on_exit);
     }
+}
+
+/// What a host needs to record and replay its scene.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        RecordPlugin, RecordSystems, Recorder, RecordingRequest, ReplayPlugin, ReplayReport,
+    };
 }

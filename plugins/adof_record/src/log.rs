@@ -1,3 +1,5 @@
+//! The session log: one JSON object per line, and its reader.
+//!
 //! The session log: one JSON object per line (`adof-log` version 1), documented in the
 //! crate's README. A session line, then per run a run line, one step line per physics
 //! step and event lines; an end line when the session was closed normally.
@@ -74,7 +76,7 @@ pub struct RunLine {
     pub layout: LayoutRecord,
 }
 
-/// The device input of a step (see `adof_control::DeviceInput`).
+/// The device input of a step (see `adof_gripper::DeviceInput`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct InputRecord {
     /// The eight cardinal buttons as -1/0/+1 per cardinal DoF.

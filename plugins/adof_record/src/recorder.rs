@@ -1,11 +1,13 @@
+//! The recording sessions of the app's scene and what to tell the user.
+//!
 //! [`Recorder`]: the recording sessions of the app's scene (their files, runs and rows)
 //! and what to tell the user about them.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use adof_control::ControlSettings;
-use adof_core::reference_data::COLUMNS;
+use adof_data::reference_data::COLUMNS;
+use adof_gripper::ControlSettings;
 use bevy::prelude::*;
 
 use crate::log::{EndLine, LOG_FORMAT, LOG_VERSION, LogLine, SessionLine};
@@ -13,7 +15,9 @@ use crate::sink::{LineFile, free_name, recover_partials};
 
 /// The host application's own settings (the demo's model and observation, say) that a
 /// session line records beside the control settings; empty unless the host sets them.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, Reflect)]
+#[reflect(opaque)]
+#[reflect(Resource, Default, Debug, Clone, PartialEq)]
 pub struct HostSettings(pub serde_json::Map<String, serde_json::Value>);
 
 /// The session line's settings: the control settings' keys, then the host's.
@@ -85,13 +89,16 @@ impl Session {
 
 /// The recorder: where sessions go, the open one, those still being finished, and what to
 /// tell the user.
-#[derive(Resource, Debug)]
+#[derive(Resource, Debug, Reflect)]
+#[reflect(Debug, from_reflect = false)]
 pub struct Recorder {
     folder: PathBuf,
     retry_interval: Duration,
     pub(crate) restart_on_start: bool,
+    #[reflect(ignore)]
     pub(crate) session: Option<Session>,
     /// Stopped sessions whose files could not be finished yet (retried).
+    #[reflect(ignore)]
     closing: Vec<Session>,
     saved: Vec<PathBuf>,
     message: Option<String>,

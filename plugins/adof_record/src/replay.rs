@@ -1,3 +1,5 @@
+//! A recorded session fed back into the scene and its poses compared.
+//!
 //! Replay: a recorded session's commands fed back into the scene step by step, each run
 //! starting from its recorded layout, with the simulated poses compared against the
 //! recorded ones.
@@ -30,7 +32,9 @@ impl Default for ReplayTolerance {
 }
 
 /// Where the replay stands and the worst differences so far.
-#[derive(Resource, Debug, Clone, PartialEq, Serialize)]
+#[derive(Resource, Debug, Clone, PartialEq, Serialize, Reflect)]
+#[reflect(opaque)]
+#[reflect(Resource, Debug, Clone, PartialEq)]
 pub struct ReplayReport {
     /// Runs in the session.
     pub runs: usize,
@@ -113,11 +117,12 @@ impl Plugin for ReplayPlugin {
             tolerance: self.tolerance,
             done: self.session.runs.iter().all(|r| r.steps.is_empty()),
         })
+        .register_type::<ReplayReport>()
         .configure_sets(
             FixedUpdate,
             ReplaySystems::Feed
                 .in_set(adof_sim::SimSystems::Input)
-                .after(adof_control::ControlSystems::Decide),
+                .after(adof_gripper::ControlSystems::Decide),
         )
         .add_systems(FixedUpdate, feed_step.in_set(ReplaySystems::Feed));
     }

@@ -1,3 +1,5 @@
+//! Append-only line files that lose nothing, kept in memory when the disk fails.
+//!
 //! Append-only line files that lose nothing: every line is written to the file as it
 //! comes (a crash or kill leaves every line written so far), lines that cannot be written
 //! (full disk, unwritable folder) wait in memory and are retried, up to
@@ -209,7 +211,7 @@ impl LineFile {
         let partial = self.partial.clone();
         self.open()
             .and_then(|file| file.sync_all())
-            .map_err(adof_core::FileError::write(&partial))?;
+            .map_err(adof_data::FileError::write(&partial))?;
         self.file = None;
         std::fs::rename(&self.partial, &self.path).map_err(|source| FinishError::Rename {
             from: self.partial.clone(),
@@ -229,7 +231,7 @@ pub enum FinishError {
     Unwritten(String),
     /// The partial file could not be synced to disk.
     #[error(transparent)]
-    Sync(#[from] adof_core::FileError),
+    Sync(#[from] adof_data::FileError),
     /// The partial file could not be moved into place.
     #[error("cannot move {} to {}: {source}", from.display(), to.display())]
     Rename {

@@ -1,8 +1,10 @@
+//! The recorder's systems: sessions, a row and a log line per step, events.
+//!
 //! The recorder's systems: requests start and stop sessions, each physics step gives a CSV
 //! row and a log line, the task's messages give event lines, failed writes are retried.
 
-use adof_control::{ControlSettings, Controller, DeviceInput, DofControl};
-use adof_core::reference_data::csv_line;
+use adof_data::reference_data::csv_line;
+use adof_gripper::{ControlSettings, Controller, DeviceInput, DofControl};
 use adof_sim::frames::Pose2;
 use adof_sim::{
     BoxDelivered, BoxGrasped, BoxReleased, EpisodeComplete, GripperCommand, GripperState, InScene,

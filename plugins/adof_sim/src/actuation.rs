@@ -1,3 +1,5 @@
+//! Commands turned into motion before each physics step.
+//!
 //! Turning the command into motion before each physics step: gripper velocity, finger
 //! motors, floor friction on the boxes, and the spike colliders.
 

@@ -1,3 +1,5 @@
+//! Moving bodies kept inside the arena after every step.
+//!
 //! Keeping bodies inside the arena: after every step each moving body is clamped back to
 //! a margin inside the canvas, as the original did.
 

@@ -1,3 +1,5 @@
+//! The scene's components: a scene root with its own rapier context, its parts.
+//!
 //! The scene's components: a [`SimScene`] root that owns one rapier context, its parts
 //! and what they carry.
 
@@ -54,12 +56,14 @@ pub struct SceneEntities {
 }
 
 /// Links a scene part to its [`SimScene`]; despawning the scene despawns its parts.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, PartialEq)]
 #[relationship(relationship_target = SceneParts)]
 pub struct InScene(pub Entity);
 
 /// All parts of a scene (the other side of [`InScene`]).
-#[derive(Component, Debug, Default)]
+#[derive(Component, Debug, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 #[relationship_target(relationship = InScene, linked_spawn)]
 pub struct SceneParts(Vec<Entity>);
 
@@ -87,9 +91,9 @@ pub struct KeptInArena;
 #[reflect(Component)]
 pub struct GripperCommand(pub [f32; 4]);
 
-/// The robot-agnostic DoF control (`adof_dof_control`) drives the gripper: v = D u in the
+/// The robot-agnostic DoF control (`adof_control`) drives the gripper: v = D u in the
 /// four cardinal DoFs (missing values count as zero).
-impl adof_dof_control::RobotCommand for GripperCommand {
+impl adof_control::RobotCommand for GripperCommand {
     fn set_command(&mut self, command: &[f64]) {
         self.0 = std::array::from_fn(|i| command.get(i).copied().unwrap_or(0.0) as f32);
     }

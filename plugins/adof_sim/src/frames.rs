@@ -1,3 +1,5 @@
+//! The dataset's canvas frame against Bevy's world frame, and poses.
+//!
 //! Frames: the dataset's canvas frame (origin top-left, y down, clockwise-positive angles)
 //! against Bevy's world frame (origin at the arena centre, y up, counter-clockwise angles).
 //!

@@ -1,3 +1,5 @@
+//! A stable hash of a scene's body poses, for determinism checks.
+//!
 //! A stable hash of a scene's body poses, for determinism checks (same seed and commands
 //! must give the same hash, run after run).
 

@@ -1,3 +1,5 @@
+//! Headless apps for tests, benchmarks and batch runs.
+//!
 //! Headless apps for tests, benchmarks and batch runs: `MinimalPlugins`, the scene
 //! plugin, time advanced by whole fixed steps per `app.update()`, single-threaded
 //! executors (on 2 cores the multi-threaded executor costs more than the work) and no

@@ -1,7 +1,9 @@
+//! Scene layouts: seeded, from a recorded row, and the event that applies one.
+//!
 //! Scene layouts: the original's seeded random placement, placement from a recorded row,
 //! and the [`ResetScene`] event that moves a scene's bodies to a layout.
 
-use adof_core::reference_data::ReferenceRow;
+use adof_data::reference_data::ReferenceRow;
 use bevy::prelude::*;
 use bevy_rapier2d::prelude::Velocity;
 use rand::{Rng, SeedableRng};

@@ -1,12 +1,4 @@
-//! adof_sim: the paper's 2D scene (a gripper with two fingers, two boxes with optional
-//! spikes, a goal, four walls) as Bevy plugins on rapier2d, the same with a window or
-//! headless.
-//!
-//! Add [`SimPlugin`] and spawn [`SimScene`]s (or let the plugin spawn them); write each
-//! gripper's [`GripperCommand`] in [`SimSystems::Input`]; read [`GripperState`] and the
-//! task messages after [`SimSystems::Observe`]. Every scene is its own rapier context, so
-//! many run side by side in one app.
-#![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
 mod actuation;
 mod arena;
@@ -177,7 +169,13 @@ fn register_reflected_types(app: &mut App) {
         .register_type::<Completion>()
         .register_type::<TaskProgress>()
         .register_type::<StepRate>()
-        .register_type::<ObservationSettings>();
+        .register_type::<ObservationSettings>()
+        .register_type::<InScene>()
+        .register_type::<SceneParts>()
+        .register_type::<GripperObservation>()
+        .register_type::<ObservationRequest>()
+        .register_type::<link::AwaitingPhysics>()
+        .register_type::<random_commands::RandomCommander>();
 }
 
 /// Marks that [`SimPlugin`] added rapier itself (so it also sets rapier's timestep).

@@ -1,3 +1,5 @@
+//! Physics bodies of a new scene created in a fixed order.
+//!
 //! Physics bodies of a new scene are created in a fixed order: gripper, fingers, boxes,
 //! walls. bevy_rapier creates bodies in query order, which follows the app's archetypes
 //! (which plugins added which components, and when), and rapier's results depend on the
@@ -11,7 +13,8 @@ use bevy_rapier2d::prelude::RapierContextEntityLink;
 use crate::components::{SceneEntities, SceneParts};
 
 /// On a scene whose parts have no physics bodies yet.
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct AwaitingPhysics;
 
 /// `FixedUpdate`, just before rapier's sync: links each part of a new scene to the scene's

@@ -1,6 +1,8 @@
+//! The latest gripper-centric image of each gripper, and who draws it.
+//!
 //! [`GripperObservation`]: the latest gripper-centric image of a gripper, written by an
 //! observation producer (the CPU rasterizer of adof_infer or the camera readback of
-//! adof_vision) for grippers with an [`ObservationRequest`], and read by DoF sources that
+//! adof_camera) for grippers with an [`ObservationRequest`], and read by DoF sources that
 //! look at the scene. [`ObservationSettings`] says which producer draws.
 
 use std::sync::Arc;
@@ -32,7 +34,9 @@ impl ObservationSource {
 }
 
 /// The latest observation of one gripper.
-#[derive(Component, Debug, Clone, PartialEq)]
+#[derive(Component, Debug, Clone, PartialEq, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Default, Debug, Clone, PartialEq)]
 pub struct GripperObservation {
     /// The image, shared: a DoF source keeps it as its model's input without a copy.
     pub image: Arc<Observation>,
@@ -71,7 +75,8 @@ impl Default for GripperObservation {
 
 /// The image a gripper's DoF source wants, for the observation producers (its
 /// [`GripperObservation`] starts empty, revision 0).
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Component, Debug, PartialEq)]
 #[require(GripperObservation)]
 pub struct ObservationRequest {
     /// Side of the image in pixels.

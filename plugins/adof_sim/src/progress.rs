@@ -1,3 +1,5 @@
+//! Each fixed step's clock, gripper state and task progress after physics.
+//!
 //! Each fixed step's bookkeeping after physics: the scene clock, the gripper's
 //! [`GripperState`] and the task's progress with its messages.
 

@@ -1,3 +1,5 @@
+//! Seeded random commands for smoke tests and benchmarks.
+//!
 //! Seeded random commands for smoke tests and benchmarks: each gripper with a
 //! [`RandomCommander`] gets a random command held for a random number of steps.
 
@@ -9,7 +11,9 @@ use crate::{GripperCommand, SimSystems};
 
 /// A deterministic source of random commands: each of the four values is zero with
 /// probability 1/2, otherwise uniform in [-1, 1]; a command is held for 1 to 30 steps.
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
 pub struct RandomCommander {
     rng: ChaCha8Rng,
     command: [f32; 4],

@@ -1,3 +1,5 @@
+//! Spawning the scene: its gripper, fingers, boxes, goal and walls.
+//!
 //! Spawning the scene: the bundle functions of its gripper, fingers, boxes, goal and
 //! walls, and the observer that populates a new [`SimScene`].
 

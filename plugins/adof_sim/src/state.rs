@@ -1,9 +1,11 @@
+//! What a learner or a recorder sees of the gripper each step.
+//!
 //! [`GripperState`]: what a learner or a recorder sees each step, in the dataset's format
 //! (the last command, the goal and box poses relative to the gripper), the fingers'
 //! closure, and the 8 polar features of the original's small model.
 
-use adof_core::fingers::closure_at;
-use adof_core::reference_data::ReferenceRow;
+use adof_data::fingers::closure_at;
+use adof_data::reference_data::ReferenceRow;
 use bevy::prelude::*;
 
 use crate::frames::{Pose2, mirror};
@@ -20,7 +22,7 @@ pub struct GripperState {
     pub target: Vec2,
     /// Small and large box poses relative to the gripper.
     pub boxes: [Pose2; 2],
-    /// How far the fingers are closed, 0 (open) to 1 (closed) ([`finger_closure`]).
+    /// How far the fingers are closed, 0 (open) to 1 (closed) (`finger_closure`).
     pub fingers: f32,
 }
 

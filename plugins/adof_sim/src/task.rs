@@ -1,3 +1,5 @@
+//! Task progress: when a box is held, delivered, and the run complete.
+//!
 //! Task progress: a box is *held* while it touches both fingers (within [`TOUCH_PX`]), *delivered* while its
 //! centre is within the delivery radius of the goal and it is not held; the episode is
 //! complete when both boxes have been delivered ([`Completion::EachDelivered`], the

@@ -1,8 +1,10 @@
+//! The offered DoFs drawn as arrows of the gripper's future poses.
+//!
 //! The offered DoFs as arrows (the paper's Figure 2): each DoF is drawn as the gripper's
 //! future pose when following it, two poly-lines from the gripper's ends ending in arrow
 //! heads; its grasp part as a short arrow on each finger. DoF 1 dark blue, DoF 2 light blue.
 
-use adof_control::DofControl;
+use adof_gripper::DofControl;
 use adof_sim::constants::{FINGER_OFFSET_X, FINGER_TRAVEL, GRIPPER_SIZE};
 use adof_sim::frames::Pose2;
 use adof_sim::{Gripper, GripperCommand};

@@ -1,11 +1,13 @@
+//! The HUD: option, offered DoFs, the DoF set and the run's progress.
+//!
 //! The HUD (shown while [`HudVisible`]; the demo toggles it with H): control option, offered DoF indices, the complete DoF set with
 //! its weights, time to the next idle switch, FPS, the run's progress and notices; the
 //! keyboard help; and the result of a finished run.
 
 use std::fmt::Write;
 
-use adof_control::{Controller, DofControl, DofSourceSlot};
 use adof_core::DofSelector;
+use adof_gripper::{Controller, DofControl, DofSourceSlot};
 use adof_sim::{GripperObservation, InScene, SceneClock, Spikes, TaskProgress};
 use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
 use bevy::prelude::*;
@@ -13,7 +15,8 @@ use bevy::prelude::*;
 use crate::Notices;
 
 /// Whether the HUD is shown (the host toggles it).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq)]
 pub struct HudVisible(pub bool);
 
 impl Default for HudVisible {
@@ -23,16 +26,19 @@ impl Default for HudVisible {
 }
 
 /// The HUD text (top left).
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct Hud;
 
 /// The result banner of a finished run (centre).
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct ResultBanner;
 
 /// The keyboard help at the bottom left; the default names the control's default keys,
 /// a host adds its own.
-#[derive(Resource, Debug, Clone, PartialEq, Eq)]
+#[derive(Resource, Debug, Clone, PartialEq, Eq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq)]
 pub struct HudHelp(pub String);
 
 impl Default for HudHelp {

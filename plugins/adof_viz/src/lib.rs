@@ -1,8 +1,4 @@
-//! adof_viz: what a person sees of the 2D scene in the windowed app: sprites and meshes
-//! for the bodies, arrow gizmos for the offered DoFs, the HUD with the DoF set and the run's
-//! progress, on-screen notices and a picture of the model's observation. Headless runs
-//! leave it out.
-#![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
 mod arrows;
 mod hud;
@@ -17,7 +13,8 @@ pub use thumbnail::{ObservationThumbnail, THUMBNAIL_PX, observation_picture};
 
 /// Messages the user must see (a broken settings entry, a missing model and the fallback
 /// taken); shown in the HUD until the app ends.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, Reflect)]
+#[reflect(Resource, Default, Debug, PartialEq)]
 pub struct Notices(pub Vec<String>);
 
 /// Ordering of the drawing systems (all in `Update`, outside the simulation).
@@ -31,16 +28,30 @@ pub enum VizSystems {
     Hud,
 }
 
-/// Drawing of the scene for the windowed app.
+/// Drawing of the scene for the windowed app. It draws into the host's cameras; a host
+/// without one asks for it with `camera: true`.
 #[derive(Debug, Clone, Default)]
-pub struct VizPlugin;
+pub struct VizPlugin {
+    /// Spawn a 2D camera framing the arena and set the scene's clear colour (off by
+    /// default: a host keeps its own camera and background).
+    pub camera: bool,
+}
+
+/// The scene's background colour, set as `ClearColor` when [`VizPlugin::camera`] is on.
+pub const BACKGROUND: Color = Color::srgb(0.93, 0.93, 0.9);
 
 impl Plugin for VizPlugin {
     fn build(&self, app: &mut App) {
         app.init_resource::<Notices>()
+            .register_type::<Notices>()
+            .register_type::<HudVisible>()
+            .register_type::<HudHelp>()
+            .register_type::<Hud>()
+            .register_type::<hud::ResultBanner>()
+            .register_type::<sprites::SpikeSprite>()
+            .register_type::<ObservationThumbnail>()
             .init_resource::<HudVisible>()
             .init_resource::<HudHelp>()
-            .insert_resource(ClearColor(Color::srgb(0.93, 0.93, 0.9)))
             .configure_sets(
                 Update,
                 (VizSystems::Sprites, VizSystems::Gizmos, VizSystems::Hud).chain(),
@@ -49,14 +60,7 @@ impl Plugin for VizPlugin {
             .add_observer(sprites::dress_finger)
             .add_observer(sprites::dress_box)
             .add_observer(sprites::dress_goal)
-            .add_systems(
-                Startup,
-                (
-                    sprites::spawn_camera,
-                    hud::spawn_hud,
-                    thumbnail::spawn_thumbnail,
-                ),
-            )
+            .add_systems(Startup, (hud::spawn_hud, thumbnail::spawn_thumbnail))
             .add_systems(Update, sprites::show_spikes.in_set(VizSystems::Sprites))
             .add_systems(Update, collect_source_notices.before(VizSystems::Hud))
             .add_systems(Update, arrows::draw_dof_arrows.in_set(VizSystems::Gizmos))
@@ -66,12 +70,16 @@ impl Plugin for VizPlugin {
                     .chain()
                     .in_set(VizSystems::Hud),
             );
+        if self.camera {
+            app.insert_resource(ClearColor(BACKGROUND))
+                .add_systems(Startup, sprites::spawn_camera);
+        }
     }
 }
 
 /// DoF sources' notices (a model that failed and the fallback taken) join the HUD's.
 fn collect_source_notices(
-    mut messages: MessageReader<adof_control::DofSourceNotice>,
+    mut messages: MessageReader<adof_gripper::DofSourceNotice>,
     mut notices: ResMut<Notices>,
 ) {
     for notice in messages.read() {
@@ -79,4 +87,10 @@ fn collect_source_notices(
             notices.0.push(notice.message.clone());
         }
     }
+}
+
+/// What a host needs to draw the scene.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{Notices, VizPlugin, VizSystems};
 }

@@ -1,3 +1,5 @@
+//! Sprites and meshes for the scene's bodies in the original's colours.
+//!
 //! Sprites and meshes for the bodies, attached when the scene spawns them, in the
 //! original's flat colours; the spikes follow the scene's [`Spikes`] setting.
 
@@ -6,7 +8,8 @@ use adof_sim::{Finger, Goal, Gripper, SceneEntities, SimBox, Spikes};
 use bevy::prelude::*;
 
 /// Marks the spike drawn on a box.
-#[derive(Component, Debug, Clone, Copy)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct SpikeSprite;
 
 const GRIPPER_COLOR: Color = Color::srgb(0.25, 0.25, 0.3);

@@ -1,3 +1,5 @@
+//! A small picture of what the network sees, in the window's corner.
+//!
 //! A small picture of what the network sees (the first gripper's observation) in the
 //! bottom-right corner, under the HUD's toggle: the goal channel in red, the box channel in
 //! blue, on black, as the model gets it.
@@ -14,7 +16,8 @@ use crate::hud::HudVisible;
 pub const THUMBNAIL_PX: f32 = 128.0;
 
 /// The observation picture (an image node).
-#[derive(Component, Debug, Clone, Copy, Default)]
+#[derive(Component, Debug, Clone, Copy, Default, Reflect)]
+#[reflect(Component, Default, Debug)]
 pub struct ObservationThumbnail {
     /// Revision of the observation shown.
     pub revision: u64,

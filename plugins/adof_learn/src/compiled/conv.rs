@@ -1,3 +1,5 @@
+//! The compiled 3x3 conv block: folded batch norm, a register-blocked convolution.
+//!
 //! The compiled 3x3 conv block: batch norm folded into the weights, a direct convolution
 //! blocked as 8 output channels x 8 pixels in registers (vectorised with AVX2 and FMA
 //! where the CPU has them, chosen at run time), then bias, ReLU and 2x2 max-pool. Pixels

@@ -1,3 +1,5 @@
+//! The compiled network's dense layers on the whole batch at once.
+//!
 //! The compiled network's dense layers: `y = x W + b` on the whole batch, each row of
 //! `W` read once for all inputs, vectorised with AVX2 and FMA where the CPU has them.
 

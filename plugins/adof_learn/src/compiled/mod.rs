@@ -1,6 +1,8 @@
+//! The inference-only CPU forward pass of a trained covariance network.
+//!
 //! The inference-only forward pass of a trained [`CovarianceNet`] on the CPU, without
 //! burn's tensor operations: batch norm folded into the conv weights, each 3x3 conv a
-//! register-blocked direct convolution ([`conv`]), the dense layers and the covariance
+//! register-blocked direct convolution (`conv`), the dense layers and the covariance
 //! layer on plain slices, vectorised with AVX2 and FMA where the CPU has them. A conv
 //! computes only the pixels whose input differs from what an empty observation gives it
 //! (an observation is mostly empty); the others keep the empty observation's output, the

@@ -1,3 +1,5 @@
+//! Where a conv can skip its work: pixels whose input is the empty picture's.
+//!
 //! Where a conv can skip its work: an observation is mostly empty, and wherever a pixel's
 //! whole 3x3 input equals the input an empty observation gives the layer (its
 //! *background*), its sum is the empty observation's sum there, bit for bit (the kernels

@@ -1,3 +1,5 @@
+//! The zero-padded input of a conv layer, kept from call to call.
+//!
 //! The zero-padded input of a conv layer, kept from call to call and refilled only where
 //! the kernel reads.
 

@@ -1,3 +1,5 @@
+//! The x86-64 kernels of the compiled conv on AVX2, FMA and AVX-512F.
+//!
 //! The x86-64 kernels of the compiled 3x3 conv: register tiles of output channels x
 //! pixel runs on AVX2 with FMA, and on AVX-512F where the CPU has it, each sum the same
 //! multiply-adds in the same order as the portable kernel's fused path (bit for bit).

@@ -1,0 +1,49 @@
+#![doc = include_str!("../README.md")]
+
+mod attention;
+mod choice;
+pub mod device;
+pub mod field;
+mod goal;
+pub mod navigate;
+mod oracle;
+pub mod policy;
+pub mod preview;
+pub mod reader;
+mod user;
+mod watch;
+
+use adof_gripper::ControlSystems;
+use bevy::prelude::*;
+
+pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
+pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
+pub use user::{Decision, SimulatedUser, UnknownUser, UserProfile};
+
+/// What a host needs to put simulated users on its grippers.
+pub mod prelude {
+    #[doc(hidden)]
+    pub use crate::{
+        OracleSource, Phase, PolicyConfig, SimulatedUser, SimulatedUserPlugin,
+        SimulatedUserSystems, UserProfile,
+    };
+}
+
+/// Runs the simulated users each fixed step, where devices are read.
+#[derive(Debug, Clone, Default)]
+pub struct SimulatedUserPlugin;
+
+/// `FixedUpdate`, inside `ControlSystems::DeviceInput`: the simulated users press.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SimulatedUserSystems;
+
+impl Plugin for SimulatedUserPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<SimulatedUser>()
+            .configure_sets(
+                FixedUpdate,
+                SimulatedUserSystems.in_set(ControlSystems::DeviceInput),
+            )
+            .add_systems(FixedUpdate, user::drive_users.in_set(SimulatedUserSystems));
+    }
+}

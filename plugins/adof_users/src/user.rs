@@ -1,0 +1,327 @@
+//! A simulated user: a task policy behind a person's limits.
+//!
+//! [`SimulatedUser`]: a task policy behind a person's limits. Every decision interval it
+//! looks at the scene and forms an intention (plus noise); after its reaction time the
+//! intention reaches its hands, which work the device of the control option in use:
+//! following that one planned direction (`expert`, `novice`) or, for the `arrow-` presets,
+//! reading the arrows ([`crate::reader`]: the input whose previewed pose makes the most
+//! progress on the task phase's cost-to-go).
+
+use std::collections::VecDeque;
+use std::sync::PoisonError;
+
+use adof_core::DofMap;
+use adof_gripper::{ControlOption, Controller, DeviceInput, DofControl};
+use adof_sim::frames::Pose2;
+use adof_sim::{
+    Completion, GripperState, InScene, SceneClock, SceneEntities, Spikes, TaskProgress,
+};
+use bevy::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::device::{Tapping, operate};
+use crate::field::FieldCache;
+use crate::oracle::SharedIntention;
+use crate::policy::{LOOP_GAIN, PolicyConfig, TaskPolicy, TaskView};
+use crate::reader::{Press, read_arrows};
+use crate::watch::PressWatch;
+
+/// How a simulated person behaves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UserProfile {
+    /// The preset's name.
+    pub name: String,
+    /// Time from seeing to acting, s.
+    pub reaction_s: f64,
+    /// Time between decisions, s (the input is held in between).
+    pub decision_interval_s: f64,
+    /// Uniform noise added to each component of the intention.
+    pub noise: f32,
+    /// Period of button taps for less than full speed, s (see [`crate::device::Tapping`]).
+    pub tap_period_s: f64,
+    /// The task policy's gains.
+    pub policy: PolicyConfig,
+    /// Whether the hands read the arrows (the input whose previewed pose makes the most
+    /// progress) rather than follow the one planned direction.
+    #[serde(default)]
+    pub reads_arrows: bool,
+}
+
+impl UserProfile {
+    /// A practised user: quick, steady.
+    pub fn expert() -> Self {
+        Self {
+            name: "expert".into(),
+            reaction_s: 0.2,
+            decision_interval_s: 0.1,
+            noise: 0.05,
+            tap_period_s: 0.2,
+            policy: PolicyConfig::default(),
+            reads_arrows: false,
+        }
+        .with_gains_for_its_delay()
+    }
+
+    /// A new user: slower and noisier.
+    pub fn novice() -> Self {
+        Self {
+            name: "novice".into(),
+            reaction_s: 0.5,
+            decision_interval_s: 0.3,
+            noise: 0.2,
+            tap_period_s: 0.4,
+            policy: PolicyConfig::default(),
+            reads_arrows: false,
+        }
+        .with_gains_for_its_delay()
+    }
+
+    /// The time from seeing to acting on average: the reaction time plus half the
+    /// decision interval.
+    pub fn delay_s(&self) -> f64 {
+        self.reaction_s + self.decision_interval_s / 2.0
+    }
+
+    /// How long a person takes to close in on a target near by: the delay over the loop
+    /// gain that keeps a delayed loop from overshooting ([`PolicyConfig::for_delay`]).
+    pub fn settle_s(&self) -> f32 {
+        self.delay_s() as f32 / LOOP_GAIN
+    }
+
+    /// This profile with the policy's gains set for its delay ([`PolicyConfig::for_delay`]).
+    pub fn with_gains_for_its_delay(self) -> Self {
+        Self {
+            policy: PolicyConfig::for_delay(self.delay_s()),
+            ..self
+        }
+    }
+
+    /// This profile's person reading the arrows, named `arrow-<name>`, with the
+    /// attention to the boxes that goes with it ([`PolicyConfig::attentive`]).
+    pub fn reading_arrows(self) -> Self {
+        Self {
+            name: format!("arrow-{}", self.name),
+            reads_arrows: true,
+            policy: PolicyConfig {
+                attentive: true,
+                ..self.policy
+            },
+            ..self
+        }
+    }
+
+    /// The preset names [`UserProfile::preset`] knows.
+    pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
+
+    /// A preset by name, or an error that lists the presets.
+    pub fn named(name: &str) -> Result<Self, UnknownUser> {
+        Self::preset(name).ok_or_else(|| UnknownUser(name.to_string()))
+    }
+
+    /// A preset by name (one of [`UserProfile::PRESETS`]).
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "expert" => Some(Self::expert()),
+            "novice" => Some(Self::novice()),
+            "arrow-expert" => Some(Self::expert().reading_arrows()),
+            "arrow-novice" => Some(Self::novice().reading_arrows()),
+            _ => None,
+        }
+    }
+}
+
+/// A user name that is none of [`UserProfile::PRESETS`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown user `{0}` (the presets: {presets})", presets = UserProfile::PRESETS.join(", "))]
+pub struct UnknownUser(pub String);
+
+/// What a user decided: the intended motion and, for a user reading the arrows, the
+/// press it chose for it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Decision {
+    /// The intended gripper command (forward, sideways, rotation, grasp), with noise.
+    pub intention: [f32; 4],
+    /// The device input chosen from the arrows, if the user reads them (not for the
+    /// gamepad, which takes the intention as it is).
+    pub press: Option<Press>,
+}
+
+/// A simulated user at one gripper.
+#[derive(Component, Debug, Clone, Reflect)]
+#[reflect(opaque)]
+#[reflect(Component, Debug, Clone)]
+pub struct SimulatedUser {
+    profile: UserProfile,
+    policy: TaskPolicy,
+    rng: ChaCha8Rng,
+    /// Decisions on their way to the hands: (step due, decision).
+    pending: VecDeque<(u64, Decision)>,
+    /// The decision the hands act on now.
+    acting: Decision,
+    next_decision: u64,
+    /// Where the newest intention is published (for an oracle DoF source).
+    shared: SharedIntention,
+    /// What the arrow reader's hands have pressed since when, and whether it works.
+    watch: PressWatch,
+    /// The route field of the arrow reader's last goal.
+    fields: FieldCache,
+}
+
+impl SimulatedUser {
+    /// A user with `profile`, its noise drawn from `seed`.
+    pub fn new(profile: UserProfile, seed: u64) -> Self {
+        Self {
+            policy: TaskPolicy::new(profile.policy),
+            profile,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            pending: VecDeque::new(),
+            acting: Decision::default(),
+            next_decision: 0,
+            shared: SharedIntention::default(),
+            watch: PressWatch::default(),
+            fields: FieldCache::default(),
+        }
+    }
+
+    /// A handle on the newest intention the user formed (give it to an
+    /// [`crate::OracleSource`]).
+    pub fn shared_intention(&self) -> SharedIntention {
+        self.shared.clone()
+    }
+
+    /// The task policy (its phase).
+    pub fn policy(&self) -> &TaskPolicy {
+        &self.policy
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &UserProfile {
+        &self.profile
+    }
+
+    /// One step at `step` (the scene's clock, `step_s` seconds a step) with `option`
+    /// offering `offered`: decide when due, pass decisions on after the reaction time;
+    /// returns the decision acted on.
+    pub fn step(
+        &mut self,
+        step: u64,
+        step_s: f64,
+        state: &GripperState,
+        view: &TaskView,
+        (option, offered): (ControlOption, &DofMap),
+    ) -> Decision {
+        let steps = |s: f64| (s / step_s).round().max(0.0) as u64;
+        if step >= self.next_decision {
+            let noise = self.profile.noise;
+            let intention = self
+                .policy
+                .intend(state, view)
+                .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
+            let press =
+                (self.profile.reads_arrows && option != ControlOption::Gamepad).then(|| {
+                    let goal = self.policy.goal(state, view);
+                    let goal = goal.map(|g| g.with_route_field(&mut self.fields));
+                    goal.map_or(Press::rest(), |goal| {
+                        let settle_s = self.profile.settle_s();
+                        let free = self.watch.look(
+                            self.acting.press.unwrap_or_default().input,
+                            (self.policy.phase(), goal.cost_now(state.fingers)),
+                            (step, offered),
+                            steps,
+                        );
+                        if free.wait {
+                            return Press::rest();
+                        }
+                        read_arrows(
+                            option,
+                            offered,
+                            &goal,
+                            state.fingers,
+                            (noise, settle_s),
+                            &free.futile,
+                            &mut self.rng,
+                        )
+                    })
+                });
+            self.pending.push_back((
+                step + steps(self.profile.reaction_s),
+                Decision { intention, press },
+            ));
+            *self.shared.lock().unwrap_or_else(PoisonError::into_inner) = Some(intention);
+            self.next_decision = step + steps(self.profile.decision_interval_s).max(1);
+        }
+        while self.pending.front().is_some_and(|(due, _)| *due <= step) {
+            if let Some((_, decision)) = self.pending.pop_front() {
+                self.acting = decision;
+            }
+        }
+        self.acting
+    }
+}
+
+/// Each step every simulated user looks, decides and works its device.
+pub(crate) fn drive_users(
+    time: Res<Time<Fixed>>,
+    completion: Res<Completion>,
+    scenes: Query<(&SceneClock, &TaskProgress, &Spikes, &SceneEntities)>,
+    transforms: Query<&Transform>,
+    mut users: Query<(
+        &mut SimulatedUser,
+        &GripperState,
+        &Controller,
+        &DofControl,
+        &mut DeviceInput,
+        &InScene,
+    )>,
+) {
+    let step_s = time.timestep().as_secs_f64();
+    for (mut user, state, controller, control, mut input, in_scene) in &mut users {
+        let Ok((clock, progress, spikes, parts)) = scenes.get(in_scene.0) else {
+            continue;
+        };
+        let finger = |i: usize| {
+            transforms
+                .get(parts.fingers[i])
+                .map(|t| t.translation.truncate())
+        };
+        let finger_gap_px = match (finger(0), finger(1)) {
+            (Ok(a), Ok(b)) => a.distance(b),
+            _ => 0.0,
+        };
+        let Ok(gripper) = transforms.get(parts.gripper) else {
+            continue;
+        };
+        let view = TaskView {
+            held: progress.held,
+            delivered: progress.done,
+            spikes: spikes.0,
+            finger_gap_px,
+            gripper: Pose2::from_transform(gripper),
+            completion: *completion,
+        };
+        let offered = control.offered();
+        let decision = user.step(
+            clock.steps,
+            step_s,
+            state,
+            &view,
+            (controller.option(), &offered),
+        );
+        let tapping = Tapping {
+            step: clock.steps,
+            period_steps: (user.profile.tap_period_s / step_s).round().max(1.0) as u64,
+        };
+        match decision.press {
+            Some(press) => press.apply(tapping.pressed(press.share), &mut input),
+            None => operate(
+                controller.option(),
+                &offered,
+                decision.intention,
+                tapping,
+                &mut input,
+            ),
+        }
+    }
+}
