@@ -25,6 +25,7 @@ fn main() -> Result<(), rayon::ThreadPoolBuildError> {
                 source: AdaptiveSource::Oracle,
                 completion: Completion::default(),
                 update_policy: adof_core::UpdatePolicy::default(),
+                person: None,
             })
         })
         .collect();

@@ -38,7 +38,8 @@ pub enum Command {
     Demo(crate::demo::DemoOptions),
     /// Train a covariance model on recorded demonstrations.
     Train(TrainOptions),
-    /// Cross-validate a training setup by whole files: one model per fold, figures per fold.
+    /// Cross-validate a training setup by whole files or by person: one model per fold,
+    /// figures per fold.
     Crossval(crate::crossval::CrossvalOptions),
     /// L, C1, C2 of a model on CSV files or folders, next to the baselines.
     Score(ScoreOptions),
@@ -47,8 +48,11 @@ pub enum Command {
     /// How demonstrations move (combined motions, turning in place, speed, grasp timing),
     /// one line per file or folder: people's files beside `adof eval --record` folders.
     Motion(crate::motion::MotionOptions),
-    /// Join the folders of a sharded `adof eval` run into one report.
+    /// Join the folders of a sharded `adof eval` run into one report (`--pool`: people
+    /// runs of several folders).
     EvalMerge(crate::eval::MergeOptions),
+    /// People runs over the path weight lambda: options 4 and 5 against 2, and a PNG.
+    LambdaCurve(crate::eval::LambdaCurveOptions),
     /// Play a recorded session log back and check that its poses are reproduced.
     Replay(crate::replay::ReplayOptions),
     /// The user study protocol for one participant (a person, or simulated headless).
@@ -156,6 +160,7 @@ pub fn run() -> ExitCode {
         Some(Command::Fuzz(options)) => crate::fuzz::run_fuzz(&options),
         Some(Command::Motion(options)) => crate::motion::run_motion(&options),
         Some(Command::EvalMerge(options)) => crate::eval::run_merge(&options),
+        Some(Command::LambdaCurve(options)) => crate::eval::run_lambda_curve(&options),
         Some(Command::Replay(options)) => crate::replay::run_replay(&options),
         Some(Command::Study(options)) => crate::study::run_study(&options),
         Some(Command::StudyReport(options)) => crate::study::run_report(&options),

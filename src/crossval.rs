@@ -1,13 +1,15 @@
-//! `adof crossval`: k-fold cross-validation of a training recipe by whole files.
+//! `adof crossval`: cross-validation of a training recipe by whole files or people.
 //!
-//! `adof crossval`: k-fold cross-validation by whole files. One model per fold is trained
-//! on the other folds and scored on every row of its own, and the spread of L, C1 and C2
-//! over the folds shows how much a single held-out split's figures depend on its files.
+//! `adof crossval`: k-fold cross-validation by whole files (`--by files`) or one fold per
+//! demonstrator (`--by person`). One model per fold is trained on the other folds and
+//! scored on every row of its own, and the spread of L, C1 and C2 over the folds shows how
+//! much a single held-out split's figures depend on its files, or how well a model serves
+//! a person it never saw.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use adof_data::dataset::Fold;
-use adof_data::reference_data::read_paths;
+use adof_data::reference_data::{DataFile, read_paths};
 use adof_eval::stats::{mean, sample_sd};
 use adof_learn::Scores;
 use serde::Serialize;
@@ -22,6 +24,11 @@ pub struct CrossvalOptions {
     /// Number of folds (2 up to the number of files); the files are shuffled with `--seed`.
     #[arg(long, default_value_t = 5)]
     pub folds: usize,
+    /// What a fold is: `files` (`--folds` seeded folds of whole files) or `person` (one fold
+    /// per demonstrator, the folder a file lies in: each model is trained on everybody
+    /// else and scored on every row of that person's; `--folds` does not apply).
+    #[arg(long, value_enum, default_value_t = FoldBy::Files)]
+    pub by: FoldBy,
     /// Score the held-out rows under this dead zone instead of the training's
     /// (`--score-dead-zone 0.2`: only rows with stick input beyond 0.2 or a grasp).
     #[arg(long)]
@@ -32,11 +39,24 @@ pub struct CrossvalOptions {
     pub train: TrainOptions,
 }
 
+/// What the folds of `adof crossval` are.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FoldBy {
+    /// Seeded folds of whole files.
+    Files,
+    /// One fold per demonstrator (the folder its files lie in).
+    Person,
+}
+
 /// One fold's held-out figures.
 #[derive(Debug, Clone, Serialize)]
 pub struct FoldResult {
     /// Which fold (from 1).
     pub fold: usize,
+    /// The person held out (`--by person`): the folder of its files.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub person: Option<String>,
     /// Its held-out files, relative to the data sources.
     pub test_files: Vec<String>,
     /// The model's L, C1, C2 on every labelled row of those files (under the scoring
@@ -86,6 +106,8 @@ impl Spread {
 /// What `crossval.json` holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct CrossvalReport {
+    /// What a fold is.
+    pub by: FoldBy,
     /// Number of folds.
     pub folds: usize,
     /// Seed of the file shuffle (and of training).
@@ -113,56 +135,15 @@ pub fn run_crossval(options: &CrossvalOptions) -> AppResult<()> {
         ));
     }
     let files = read_paths(&options.train.data)?;
-    if options.folds < 2 || options.folds > files.len() {
-        return Err(AppError::Arguments(format!(
-            "--folds {} needs 2 up to the {} files found",
-            options.folds,
-            files.len()
-        )));
-    }
     let score_dead_zone = options.score_dead_zone.unwrap_or(options.train.dead_zone);
     let root = &options.train.out;
-    adof_data::files::create_folder(root)?;
-    let mut results = Vec::new();
-    for index in 0..options.folds {
-        println!("== fold {} of {}", index + 1, options.folds);
-        let out = root.join(format!("fold-{}", index + 1));
-        let train = TrainOptions {
-            fold: Some(Fold {
-                index,
-                count: options.folds,
-            }),
-            out: out.clone(),
-            ..options.train.clone()
-        };
-        let in_fold = |error: AppError| AppError::Fold {
-            fold: index + 1,
-            folds: options.folds,
-            error: Box::new(error),
-        };
-        let card = train_on(&train, files.clone()).map_err(in_fold)?;
-        let report = score_report(&ScoreOptions {
-            model: out.display().to_string(),
-            data: options.train.data.clone(),
-            held_out: true,
-            dead_zone: score_dead_zone,
-            json: false,
-        })
-        .map_err(in_fold)?;
-        let cardinal = report
-            .baselines
-            .map(|b| b.cardinal)
-            .ok_or_else(|| AppError::Input(format!("{}: the model has no card", out.display())))?;
-        results.push(FoldResult {
-            fold: index + 1,
-            test_files: card.data.test_files,
-            scores: report.scores,
-            cardinal,
-            training_seconds: card.training_seconds,
-        });
-    }
+    let results = match options.by {
+        FoldBy::Files => file_folds(options, files, score_dead_zone)?,
+        FoldBy::Person => person_folds(options, files, score_dead_zone)?,
+    };
     let report = CrossvalReport {
-        folds: options.folds,
+        by: options.by,
+        folds: results.len(),
         seed: options.train.seed,
         score_dead_zone,
         loss: Spread::of(&results, |s| s.loss),
@@ -177,6 +158,136 @@ pub fn run_crossval(options: &CrossvalOptions) -> AppResult<()> {
     Ok(())
 }
 
+/// The error of fold `fold` of `folds`.
+fn in_fold(fold: usize, folds: usize) -> impl Fn(AppError) -> AppError {
+    move |error| AppError::Fold {
+        fold,
+        folds,
+        error: Box::new(error),
+    }
+}
+
+/// Trains the model of one fold on `train_files` into `out` and scores it on the rows
+/// of `scored` (only the card's held-out files with `held_out`).
+fn train_and_score(
+    train: TrainOptions,
+    train_files: Vec<DataFile>,
+    (scored, held_out, dead_zone): (Vec<PathBuf>, bool, f64),
+) -> AppResult<(adof_learn::ModelCard, Scores, Scores)> {
+    let out = train.out.clone();
+    let card = train_on(&train, train_files)?;
+    let report = score_report(&ScoreOptions {
+        model: out.display().to_string(),
+        data: scored,
+        held_out,
+        dead_zone,
+        json: false,
+    })?;
+    let cardinal = report
+        .baselines
+        .map(|b| b.cardinal)
+        .ok_or_else(|| AppError::Input(format!("{}: the model has no card", out.display())))?;
+    Ok((card, report.scores, cardinal))
+}
+
+/// `--by files`: `--folds` seeded folds of whole files.
+fn file_folds(
+    options: &CrossvalOptions,
+    files: Vec<DataFile>,
+    dead_zone: f64,
+) -> AppResult<Vec<FoldResult>> {
+    if options.folds < 2 || options.folds > files.len() {
+        return Err(AppError::Arguments(format!(
+            "--folds {} needs 2 up to the {} files found",
+            options.folds,
+            files.len()
+        )));
+    }
+    let root = &options.train.out;
+    adof_data::files::create_folder(root)?;
+    let mut results = Vec::new();
+    for index in 0..options.folds {
+        println!("== fold {} of {}", index + 1, options.folds);
+        let train = TrainOptions {
+            fold: Some(Fold {
+                index,
+                count: options.folds,
+            }),
+            out: root.join(format!("fold-{}", index + 1)),
+            ..options.train.clone()
+        };
+        let scored = (options.train.data.clone(), true, dead_zone);
+        let (card, scores, cardinal) = train_and_score(train, files.clone(), scored)
+            .map_err(in_fold(index + 1, options.folds))?;
+        results.push(FoldResult {
+            fold: index + 1,
+            person: None,
+            test_files: card.data.test_files,
+            scores,
+            cardinal,
+            training_seconds: card.training_seconds,
+        });
+    }
+    Ok(results)
+}
+
+/// The demonstrator of a file: the name of the folder it lies in.
+pub fn person_of(path: &Path) -> String {
+    path.parent()
+        .and_then(Path::file_name)
+        .map_or_else(String::new, |name| name.to_string_lossy().into_owned())
+}
+
+/// `--by person`: one fold per demonstrator, its model (`fold-PERSON`) trained on all the
+/// others' files and scored on every row of the person's.
+fn person_folds(
+    options: &CrossvalOptions,
+    files: Vec<DataFile>,
+    dead_zone: f64,
+) -> AppResult<Vec<FoldResult>> {
+    let mut people: Vec<String> = files.iter().map(|f| person_of(&f.path)).collect();
+    people.sort();
+    people.dedup();
+    if people.len() < 2 {
+        return Err(AppError::Arguments(format!(
+            "--by person needs files of 2 or more people (folders); found {}",
+            people.join(", ")
+        )));
+    }
+    let root = &options.train.out;
+    adof_data::files::create_folder(root)?;
+    let mut results = Vec::new();
+    for (index, person) in people.iter().enumerate() {
+        println!(
+            "== fold {} of {}: {person} left out",
+            index + 1,
+            people.len()
+        );
+        let (theirs, others): (Vec<DataFile>, Vec<DataFile>) = files
+            .iter()
+            .cloned()
+            .partition(|f| &person_of(&f.path) == person);
+        let train = TrainOptions {
+            test_fraction: 0.0,
+            out: root.join(format!("fold-{person}")),
+            ..options.train.clone()
+        };
+        let scored: Vec<PathBuf> = theirs.iter().map(|f| f.path.clone()).collect();
+        let (card, scores, cardinal) =
+            train_and_score(train, others, (scored.clone(), false, dead_zone))
+                .map_err(in_fold(index + 1, people.len()))?;
+        results.push(FoldResult {
+            fold: index + 1,
+            person: Some(person.clone()),
+            test_files: scored.iter().map(|p| p.display().to_string()).collect(),
+            scores,
+            cardinal,
+            training_seconds: card.training_seconds,
+        });
+    }
+    Ok(results)
+}
+
 fn print_report(report: &CrossvalReport) {
     println!("fold  rows     L      C1     C2     cardinal C2  held out");
     for fold in &report.results {
@@ -188,7 +299,9 @@ fn print_report(report: &CrossvalReport) {
             fold.scores.c1,
             fold.scores.c2,
             fold.cardinal.c2,
-            fold.test_files.join(", ")
+            fold.person
+                .clone()
+                .unwrap_or_else(|| fold.test_files.join(", "))
         );
     }
     for (name, spread) in [("L", report.loss), ("C1", report.c1), ("C2", report.c2)] {

@@ -111,6 +111,7 @@ fn mixed_specs() -> Vec<EpisodeSpec> {
                 source: source.clone(),
                 completion: Completion::EachDelivered,
                 update_policy: adof_core::UpdatePolicy::default(),
+                person: None,
             });
         }
     }
@@ -351,6 +352,7 @@ fn the_update_policy_of_a_spec_reaches_its_episodes_controller() {
                 source: AdaptiveSource::Oracle,
                 completion: Completion::EachDelivered,
                 update_policy,
+                person: None,
             })
             .collect()
     };

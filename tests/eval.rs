@@ -45,6 +45,7 @@ fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::Episode
         source: adof_eval::AdaptiveSource::from_setting(source, &crate::common::shipped_catalog()),
         completion: adof_sim::Completion::EachDelivered,
         update_policy: adof_core::UpdatePolicy::default(),
+        person: None,
     })
 }
 

@@ -22,6 +22,7 @@ mod learn;
 #[cfg(feature = "window")]
 mod model_assets;
 mod motion;
+mod people;
 mod policy;
 mod recording;
 mod reference_data;

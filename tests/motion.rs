@@ -177,6 +177,11 @@ fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result
         assert!(a.frames.is_empty());
         let without_frames = adof_eval::EpisodeResult {
             frames: Vec::new(),
+            file: None,
+            sequence: None,
+            off_intent_s: None,
+            switch_wait_share: None,
+            first_dof_share: None,
             ..b.clone()
         };
         assert_eq!(*a, without_frames, "recording changed a result");

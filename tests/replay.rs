@@ -4,9 +4,8 @@
 //! the plugins reproduces the goal's relative position step by step.
 
 use adof_data::reference_data::{ReferenceRow, read_file};
-use adof_sim::constants::ROTATION_SPEED;
-use adof_sim::frames::Pose2;
-use adof_sim::{ARENA_LIMIT, GripperState, Layout, SimPlugin};
+use adof_sim::{GripperState, Layout, SimPlugin};
+use adof_users::people::start_pose;
 use bevy::prelude::*;
 
 use crate::common::*;
@@ -14,41 +13,6 @@ use crate::common::*;
 /// The fixture file's frame time: 1/31 s exactly (checked on its pure-forward rows: the
 /// goal's relative x drops by 50 px/s times 0.032258 s).
 const FIXTURE_STEP_HZ: f64 = 31.0;
-
-/// A start pose of the gripper for which its recorded path stays inside the arena (the
-/// goal never collides and walls do not stop a kinematic body, but the arena clamp would).
-/// The absolute pose is not recorded: try start angles and centre the path's bounding box.
-fn start_pose(rows: &[ReferenceRow], dt: f32) -> Pose2 {
-    let path = |start_angle: f32| -> Vec<Vec2> {
-        let mut angle = start_angle;
-        rows.iter()
-            .map(|row| {
-                let relative = Vec2::new(row.target[0] as f32, -(row.target[1] as f32));
-                let position = -Vec2::from_angle(angle).rotate(relative);
-                angle -= row.command[2].clamp(-1.0, 1.0) as f32 * ROTATION_SPEED * dt;
-                position
-            })
-            .collect()
-    };
-    let (angle, min, max) = (0..72)
-        .map(|i| i as f32 * std::f32::consts::TAU / 72.0)
-        .map(|angle| {
-            let points = path(angle);
-            let min = points.iter().fold(Vec2::MAX, |a, p| a.min(*p));
-            let max = points.iter().fold(Vec2::MIN, |a, p| a.max(*p));
-            (angle, min, max)
-        })
-        .min_by(|a, b| {
-            let overflow = |(_, min, max): &(f32, Vec2, Vec2)| {
-                ((*max - *min) - 2.0 * ARENA_LIMIT).max(Vec2::ZERO).length()
-            };
-            overflow(a).total_cmp(&overflow(b))
-        })
-        .unwrap();
-    let goal = -(min + max) / 2.0;
-    let first = path(angle)[0] + goal;
-    Pose2::new(first, angle)
-}
 
 /// Worst allowed distance between simulated and recorded goal position, px. The recorded
 /// values come from Box2D's f32 state written as f64; ours is f32 in a frame centred on the

@@ -107,6 +107,11 @@ fn a_run_with_several_users_reports_each_user_beside_the_pool() {
         release_switches: 0,
         back_off_switches: 0,
         frames: Vec::new(),
+        file: None,
+        sequence: None,
+        off_intent_s: None,
+        switch_wait_share: None,
+        first_dof_share: None,
     };
     let mut rows = Vec::new();
     for seed in 1..=4 {
@@ -161,6 +166,11 @@ fn failed_runs_are_counted_by_the_phase_they_ended_in() {
         release_switches: 0,
         back_off_switches: 0,
         frames: Vec::new(),
+        file: None,
+        sequence: None,
+        off_intent_s: None,
+        switch_wait_share: None,
+        first_dof_share: None,
     };
     let rows = [
         row(1, false, "Approach(0)"),

@@ -33,6 +33,11 @@ fn episode(user: &str, final_phase: &str, time_s: f64) -> EpisodeResult {
         release_switches: 0,
         back_off_switches: u64::MAX,
         frames: Vec::new(),
+        file: None,
+        sequence: None,
+        off_intent_s: None,
+        switch_wait_share: None,
+        first_dof_share: None,
     }
 }
 

@@ -25,6 +25,11 @@ pub struct MergeOptions {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Pool the folders of different people runs (one per held-out person, each with its
+    /// own model) instead of joining shards: their episodes, in the order given, pair by
+    /// the recorded run they followed.
+    #[arg(long)]
+    pub pool: bool,
 }
 
 fn read_info(dir: &std::path::Path) -> AppResult<RunInfo> {
@@ -101,9 +106,49 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> 
     Ok((whole, merged))
 }
 
+/// The folders of people runs pooled (`--pool`): every folder a whole run with people
+/// users, on the same scene; the run's description lists every folder's users and model.
+pub fn pool_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> {
+    let mut pooled: Option<RunInfo> = None;
+    let mut results = Vec::new();
+    for dir in dirs {
+        let info = read_info(dir)?;
+        let rows = read_csv(&dir.join("episodes.csv"))?;
+        if info.shard.is_some() || rows.iter().any(|r| r.file.is_none()) {
+            return Err(AppError::Input(format!(
+                "{}: --pool joins whole people runs (merge a sharded run first)",
+                dir.display()
+            )));
+        }
+        match &mut pooled {
+            None => pooled = Some(info),
+            Some(all) if all.scene != info.scene => {
+                return Err(AppError::Input(format!(
+                    "{}: the {} scene, but {} before it",
+                    dir.display(),
+                    info.scene,
+                    all.scene
+                )));
+            }
+            Some(all) => {
+                all.users.extend(info.users);
+                all.model = format!("{}, {}", all.model, info.model);
+                all.model_hash = None;
+            }
+        }
+        results.extend(rows);
+    }
+    let info = pooled.ok_or_else(|| AppError::Input("no folders to pool".into()))?;
+    Ok((info, results))
+}
+
 /// Runs `adof eval-merge`.
 pub fn run_merge(options: &MergeOptions) -> AppResult<()> {
-    let (info, results) = merge_dirs(&options.dirs)?;
+    let (info, results) = if options.pool {
+        pool_dirs(&options.dirs)?
+    } else {
+        merge_dirs(&options.dirs)?
+    };
     let summary = summarize(&results);
     if let Some(dir) = &options.out {
         write_outputs(dir, &info, &results, &summary)?;

@@ -11,7 +11,9 @@
 
 use crate::error::{AppError, AppResult};
 
+mod lambda;
 mod merge;
+pub mod people;
 mod report;
 
 use std::path::{Path, PathBuf};
@@ -27,7 +29,8 @@ use adof_users::UserProfile;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-pub use merge::{MergeOptions, merge_dirs, run_merge};
+pub use lambda::{CurvePoint, LambdaCurveOptions, curve_point, run_lambda_curve};
+pub use merge::{MergeOptions, merge_dirs, pool_dirs, run_merge};
 pub use report::{
     EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary, episode_columns,
     parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
@@ -76,14 +79,20 @@ pub struct EvalOptions {
     /// Control options to compare, e.g. `2,4`.
     #[arg(long, value_delimiter = ',', default_value = "2,4")]
     pub options: Vec<u8>,
-    /// User presets, e.g. `expert,novice` (`arrow-expert` and `arrow-novice` read the arrows).
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "expert",
-        value_parser = clap::builder::PossibleValuesParser::new(UserProfile::PRESETS)
-    )]
+    /// Simulated users, e.g. `expert,novice`: presets (`expert`, `novice`, and
+    /// `arrow-expert`, `arrow-novice`, who read the arrows), or `people:PATH` (one episode
+    /// per recorded run under PATH, started from its layout, with the primary people user;
+    /// `people:PATH@LAMBDA` for another path weight; `--episodes` does not apply).
+    #[arg(long, value_delimiter = ',', default_value = "expert", value_parser = people::user_setting)]
     pub users: Vec<String>,
+    /// People users' hands: seconds without input after each change of task phase (a
+    /// person planning the next move; the presets do not pause).
+    #[arg(long, default_value_t = 0.0, value_parser = parse_share_or_seconds)]
+    pub phase_pause: f32,
+    /// People users' hands: forward, sideways and rotation commands below this share of
+    /// the largest of them are given as 0 (0 to 1).
+    #[arg(long, default_value_t = 0.0, value_parser = parse_share_or_seconds)]
+    pub single_axis: f32,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
     #[arg(long, default_value_t = 20)]
     pub episodes: u64,
@@ -201,6 +210,13 @@ pub struct RunInfo {
     /// oracle), so that only shards run on the same model merge, wherever it was read from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_hash: Option<String>,
+    /// For runs with people users: the path weight (lambda) of the primary prediction,
+    /// fixed before any run ([`adof_users::PRIMARY_PATH_WEIGHT`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub primary_path_weight: Option<f32>,
+    /// For runs with people users: their hands.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub people_hands: Option<adof_users::Hands>,
 }
 
 impl RunInfo {
@@ -218,8 +234,37 @@ impl RunInfo {
             update_policy: options.update_policy.clone(),
             shard: options.shard,
             model_hash: scene_model(options).map(|location| location.content_hash()),
+            primary_path_weight: has_people(options).then_some(adof_users::PRIMARY_PATH_WEIGHT),
+            people_hands: has_people(options).then(|| people_hands(options)),
         }
     }
+}
+
+/// Whether `options` run people users.
+fn has_people(options: &EvalOptions) -> bool {
+    options
+        .users
+        .iter()
+        .any(|u| u.starts_with(people::PEOPLE_PREFIX))
+}
+
+/// The hands of `options`' people users: the people's dead zone of 0.1, the pause and
+/// single-axis share given.
+pub fn people_hands(options: &EvalOptions) -> adof_users::Hands {
+    adof_users::Hands {
+        dead_zone: adof_users::PEOPLE_DEAD_ZONE,
+        single_axis: options.single_axis,
+        phase_pause_s: options.phase_pause,
+    }
+}
+
+/// A number 0 or above (seconds, or a share up to 1 where that is what it is).
+fn parse_share_or_seconds(text: &str) -> Result<f32, String> {
+    text.trim()
+        .parse::<f32>()
+        .ok()
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .ok_or_else(|| format!("`{text}` is not a number 0 or above"))
 }
 
 fn default_update_policy() -> String {
@@ -252,22 +297,36 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
         ))
     })?;
     let source = AdaptiveSource::from_setting(&options.model, &crate::models::catalog());
+    // Each user with its episodes' people runs (none for a preset), read once.
+    let mut users = Vec::new();
+    for name in &options.users {
+        users.push(match people::parse_user(name, people_hands(options))? {
+            Some(people) => {
+                let runs = people::load_runs(&people, spikes)?;
+                (people.profile, runs.into_iter().map(Some).collect())
+            }
+            None => (
+                UserProfile::named(name)?,
+                vec![None; options.episodes as usize],
+            ),
+        });
+    }
     let mut specs = Vec::new();
     for &number in &options.options {
         let option = ControlOption::from_number(number)
             .ok_or_else(|| AppError::Arguments(format!("no control option {number} (1-5)")))?;
-        for name in &options.users {
-            let user = UserProfile::named(name)?;
-            for i in 0..options.episodes {
+        for (user, runs) in &users {
+            for (i, person) in runs.iter().enumerate() {
                 specs.push(EpisodeSpec {
                     option,
                     user: user.clone(),
-                    seed: options.seed + i,
+                    seed: options.seed + i as u64,
                     spikes,
                     time_limit_s: options.time_limit,
                     source: source.clone(),
                     completion,
                     update_policy,
+                    person: person.clone(),
                 });
             }
         }

@@ -48,14 +48,39 @@ fn print_by_phase(indent: &str, title: &str, figures: &BTreeMap<String, f64>, un
     }
 }
 
+/// The columns `episodes.csv` adds for people runs ([`EpisodeResult::file`], ...).
+pub const PEOPLE_COLUMNS: [&str; 5] = [
+    "file",
+    "sequence",
+    "off_intent_s",
+    "switch_wait_share",
+    "first_dof_share",
+];
+
 /// Writes one CSV row per episode (numbers in full, so reading them back is exact; text
-/// quoted where it needs it).
+/// quoted where it needs it), with [`PEOPLE_COLUMNS`] when the episodes followed people's
+/// runs.
 pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
+    let people = results.iter().any(|r| r.file.is_some());
+    if people && results.iter().any(|r| r.file.is_none()) {
+        return Err(crate::error::AppError::Arguments(
+            "one run cannot mix people users with presets: run them apart".into(),
+        ));
+    }
     Ok(adof_data::table::write_table(
         path,
-        &episode_columns(),
+        &columns_for(people),
         results,
     )?)
+}
+
+/// [`episode_columns`], and [`PEOPLE_COLUMNS`] after them for people runs.
+fn columns_for(people: bool) -> Vec<&'static str> {
+    let mut columns = episode_columns();
+    if people {
+        columns.extend(PEOPLE_COLUMNS);
+    }
+    columns
 }
 
 /// The columns of `episodes.csv`, its header: the results, each phase's time, each
@@ -78,7 +103,11 @@ pub fn read_csv(path: &Path) -> Result<Vec<EpisodeResult>, TableError> {
 /// Parses the text of an `episodes.csv` as [`read_csv`] does (`path` names it in errors).
 pub fn parse_csv(path: &Path, text: &[u8]) -> Result<Vec<EpisodeResult>, TableError> {
     use adof_data::table::finite;
-    adof_data::table::parse_table(path, text, &episode_columns(), &|row: &EpisodeResult| {
+    let header = text.split(|b| *b == b'\n').next().unwrap_or_default();
+    let people = String::from_utf8_lossy(header)
+        .trim_end()
+        .ends_with(&PEOPLE_COLUMNS.join(","));
+    adof_data::table::parse_table(path, text, &columns_for(people), &|row: &EpisodeResult| {
         finite("time_s", row.time_s)?;
         finite("first_delivery_s", row.first_delivery_s.unwrap_or(0.0))?;
         finite("idle_share", row.idle_share)?;
@@ -186,6 +215,15 @@ fn print_options(
             s.mode_switches,
             100.0 * s.idle_share
         );
+        if let (Some(off), Some(wait), Some(first)) =
+            (s.off_intent_s, s.switch_wait_share, s.first_dof_share)
+        {
+            println!(
+                "{indent}  people: {off:.1} s off the person's path, {:.1} % of the time waiting for an idle switch, {:.0} % of the DoF input on the first DoF",
+                100.0 * wait,
+                100.0 * first
+            );
+        }
         if !s.failed_final_phases.is_empty() {
             let phases: Vec<String> = s
                 .failed_final_phases

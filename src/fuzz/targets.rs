@@ -290,6 +290,11 @@ fn sample_episodes() -> Vec<EpisodeResult> {
         release_switches: 1,
         back_off_switches: 0,
         frames: Vec::new(),
+        file: None,
+        sequence: None,
+        off_intent_s: None,
+        switch_wait_share: None,
+        first_dof_share: None,
     };
     vec![
         episode(2, "expert", true),

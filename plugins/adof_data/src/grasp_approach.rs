@@ -98,8 +98,23 @@ fn off_a_side(angle: f64) -> f64 {
     (angle + quarter / 2.0).rem_euclid(quarter) - quarter / 2.0
 }
 
-/// The grasps that held in `rows` (one run), looking `window` frames on for the carry.
-fn grasps_of(rows: &[ReferenceRow], window: usize, frame_s: f64) -> Vec<Grasp> {
+/// A grasp that held in one run, by row index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct HeldGrasp {
+    /// The row on which the fingers began to close.
+    pub close_row: usize,
+    /// The box held (0 small, 1 large).
+    pub box_index: usize,
+    /// The last row before it where the box lay [`LOOK_BACK_PX`] or more from the grasp
+    /// point, if one did (the way in).
+    pub way_in_row: Option<usize>,
+}
+
+/// The grasps that held in `rows` (one run, frames `frame_s` apart), in order: each close
+/// command with a box between the open fingers that still lies within 12 px of the grasp
+/// point once the gripper has moved or turned [`CARRIED_PX`] within 10 s.
+pub fn held_grasps(rows: &[ReferenceRow], frame_s: f64) -> Vec<HeldGrasp> {
+    let window = (CARRIED_WITHIN_S / frame_s).round().max(1.0) as usize;
     let closes = |row: &ReferenceRow| row.command[3] > ACTIVE_COMPONENT;
     (1..rows.len())
         .filter(|&t| closes(&rows[t]) && !closes(&rows[t - 1]) && rows[t].fingers < OPEN_BELOW)
@@ -114,25 +129,38 @@ fn grasps_of(rows: &[ReferenceRow], window: usize, frame_s: f64) -> Vec<Grasp> {
             if dx.hypot(dy) > HELD_WITHIN_PX {
                 return None;
             }
-            let way_in = (0..t)
-                .rev()
-                .find(|&s| {
-                    let [x, y] = from_grasp_point(&rows[s], b);
-                    x.hypot(y) >= LOOK_BACK_PX
-                })
-                .map(|s| {
-                    let [x, y] = from_grasp_point(&rows[s], b);
-                    let side = off_a_side(box_pose(&rows[s], b)[2]);
-                    WayIn {
-                        bearing_deg: y.atan2(x).abs().to_degrees(),
-                        side_angle_deg: side.abs().to_degrees(),
-                        move_in_s: (t - s) as f64 * frame_s,
-                    }
-                });
-            Some(Grasp {
+            let way_in_row = (0..t).rev().find(|&s| {
+                let [x, y] = from_grasp_point(&rows[s], b);
+                x.hypot(y) >= LOOK_BACK_PX
+            });
+            Some(HeldGrasp {
+                close_row: t,
+                box_index: b,
+                way_in_row,
+            })
+        })
+        .collect()
+}
+
+/// The grasps that held in `rows` (one run) with their figures.
+fn grasps_of(rows: &[ReferenceRow], frame_s: f64) -> Vec<Grasp> {
+    held_grasps(rows, frame_s)
+        .into_iter()
+        .map(|grasp| {
+            let (t, b) = (grasp.close_row, grasp.box_index);
+            let way_in = grasp.way_in_row.map(|s| {
+                let [x, y] = from_grasp_point(&rows[s], b);
+                let side = off_a_side(box_pose(&rows[s], b)[2]);
+                WayIn {
+                    bearing_deg: y.atan2(x).abs().to_degrees(),
+                    side_angle_deg: side.abs().to_degrees(),
+                    move_in_s: (t - s) as f64 * frame_s,
+                }
+            });
+            Grasp {
                 offset: from_grasp_point(&rows[t], b),
                 way_in,
-            })
+            }
         })
         .collect()
 }
@@ -146,9 +174,8 @@ pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
     let mut grasps = Vec::new();
     for file in files {
         let frame_s = estimate_frame_time(&file.sequences).unwrap_or(NOMINAL_FRAME_S);
-        let window = (CARRIED_WITHIN_S / frame_s).round().max(1.0) as usize;
         for sequence in &file.sequences {
-            grasps.extend(grasps_of(&sequence.rows, window, frame_s));
+            grasps.extend(grasps_of(&sequence.rows, frame_s));
         }
     }
     let of = |f: &dyn Fn(&Grasp) -> Option<f64>| {

@@ -11,7 +11,7 @@ use adof_sim::Completion;
 
 use serde::{Deserialize, Serialize};
 
-use adof_users::UserProfile;
+use adof_users::{PersonRun, UserProfile};
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,6 +32,8 @@ pub struct EpisodeSpec {
     pub completion: Completion,
     /// How the adaptive options take in new DoFs.
     pub update_policy: UpdatePolicy,
+    /// A person's recorded run to start from and follow (`None`: the layout of `seed`).
+    pub person: Option<PersonRun>,
 }
 
 /// The DoF source of the adaptive options (4, 5) in an episode.
@@ -205,6 +207,23 @@ pub struct EpisodeResult {
     /// them; empty otherwise. Not a column of the results table.
     #[serde(skip)]
     pub frames: Vec<[f32; 12]>,
+    /// The person's file the episode started from and followed (people runs only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Which run of that file (from 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sequence: Option<usize>,
+    /// Seconds the user spent off the person's path (more than
+    /// [`adof_users::follow::OFF_PATH_PX`] from it, or a box that far from the person's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_intent_s: Option<f64>,
+    /// Share of the time spent without input before an idle mode switch (people runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switch_wait_share: Option<f64>,
+    /// Share of the steps with a DoF input (DoF buttons or stick) that press the first
+    /// offered DoF at least as much as the second (people runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_dof_share: Option<f64>,
 }
 
 /// How [`crate::run_episodes`] spreads its work.

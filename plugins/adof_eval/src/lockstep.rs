@@ -100,6 +100,13 @@ struct EpisodeTracker {
     switches_seen: u64,
     /// Steps on which the offered DoFs were near cardinal axes.
     cardinal_steps: u64,
+    /// Steps without input since the last input or mode switch.
+    idle_run: u64,
+    /// Steps without input that ended in a mode switch: waiting for the idle switch.
+    switch_wait_steps: u64,
+    /// Steps with a DoF input (the DoF buttons or the stick), and those among them that
+    /// press the first offered DoF at least as much as the second.
+    dof_steps: (u64, u64),
 }
 
 /// How far from a cardinal axis an offered DoF may lie and still count as one, rad.
@@ -118,6 +125,14 @@ impl EpisodeTracker {
                 .any(|&v| v != 0.0);
             self.presses += u64::from(pressed && !self.was_pressed);
             self.was_pressed = pressed;
+            self.idle_run = if pressed { 0 } else { self.idle_run + 1 };
+            // The DoF input: the DoF buttons, else the stick; the first DoF counts where it
+            // is pressed as much as the second or more.
+            let [a, b] = [0, 1].map(|k| input.dof_buttons[k].abs().max(input.axes[k].abs()));
+            let any = a > 0.0 || b > 0.0;
+            let first = a > 0.0 && a >= b;
+            self.dof_steps.0 += u64::from(any);
+            self.dof_steps.1 += u64::from(any && first);
         }
         if let Some(frames) = &mut self.frames {
             frames.after_step(world, parts);
@@ -128,6 +143,10 @@ impl EpisodeTracker {
         if let Some(k) = phase.and_then(|u| timed_phase(u.policy().phase())) {
             self.phase_steps[k] += 1;
             self.phase_switches[k] += switches.saturating_sub(self.switches_seen);
+        }
+        if switches > self.switches_seen {
+            self.switch_wait_steps += self.idle_run;
+            self.idle_run = 0;
         }
         self.switches_seen = switches;
         if control.is_some_and(|c| c.offered().is_near_cardinal(NEAR_CARDINAL_RAD)) {
@@ -185,6 +204,21 @@ impl EpisodeTracker {
             carry_switches: switches[3],
             release_switches: switches[4],
             back_off_switches: switches[5],
+            file: spec.person.as_ref().map(|p| p.file.clone()),
+            sequence: spec.person.as_ref().map(|p| p.sequence),
+            off_intent_s: spec.person.as_ref().map(|_| {
+                world
+                    .get::<SimulatedUser>(gripper)
+                    .map_or(0.0, |u| u.off_path_steps() as f64 * step_s)
+            }),
+            switch_wait_share: spec
+                .person
+                .as_ref()
+                .map(|_| self.switch_wait_steps as f64 / self.steps.max(1) as f64),
+            first_dof_share: spec
+                .person
+                .as_ref()
+                .map(|_| self.dof_steps.1 as f64 / self.dof_steps.0.max(1) as f64),
         }
     }
 }
@@ -344,18 +378,25 @@ pub(crate) fn run_lockstep_shared(
     (finished, stats)
 }
 
-/// After a new scene's first update: its layout from the seed, the user on its gripper
+/// After a new scene's first update: its layout from the seed (or the person's run), the user on its gripper
 /// and, for the oracle, the user's intention as DoF source.
 fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
     let parts = *app
         .world()
         .get::<SceneEntities>(scene)
         .expect("a scene is populated when it is spawned");
+    let layout = spec
+        .person
+        .as_ref()
+        .map_or_else(|| Layout::random(spec.seed), |p| p.layout);
     app.world_mut().trigger(adof_sim::ResetScene {
         entity: scene,
-        layout: Layout::random(spec.seed),
+        layout,
     });
-    let user = SimulatedUser::new(spec.user.clone(), spec.seed);
+    let mut user = SimulatedUser::new(spec.user.clone(), spec.seed);
+    if let Some(person) = &spec.person {
+        user = user.following(person.intent.clone());
+    }
     let intention = user.shared_intention();
     let mut gripper = app.world_mut().entity_mut(parts.gripper);
     gripper.insert(user);

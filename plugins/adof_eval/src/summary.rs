@@ -6,13 +6,13 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::EpisodeResult;
 use crate::stats::{PairedTest, mean, mean_interval_95, median, paired_t_test};
 
 /// The figures of one option.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct OptionSummary {
     /// Episodes run.
     pub episodes: usize,
@@ -44,6 +44,15 @@ pub struct OptionSummary {
     /// Mean share of the steps on which every offered DoF lay near a cardinal axis
     /// ([`EpisodeResult::cardinal_dof_share`]).
     pub cardinal_dof_share: f64,
+    /// People runs: mean seconds off the person's path ([`EpisodeResult::off_intent_s`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_intent_s: Option<f64>,
+    /// People runs: mean share of the time waiting for an idle mode switch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switch_wait_share: Option<f64>,
+    /// People runs: mean share of the DoF input on the first offered DoF.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_dof_share: Option<f64>,
 }
 
 /// The name of a `final_phase` without its box: `Approach(1)` -> `Approach`.
@@ -52,7 +61,7 @@ fn phase_name(final_phase: &str) -> &str {
 }
 
 /// One paired comparison (`a` against `b` on the same seeds and users).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PairedComparison {
     /// The option tested.
     pub a: String,
@@ -77,7 +86,7 @@ pub struct PairedComparison {
 }
 
 /// How fast a run went (wall clock, this machine).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Throughput {
     /// Episodes run.
     pub episodes: usize,
@@ -106,7 +115,7 @@ pub struct Throughput {
 }
 
 /// The figures of one user preset (a run with several users pools them above).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct UserSummary {
     /// Keyed by option number.
     pub options: BTreeMap<String, OptionSummary>,
@@ -115,14 +124,14 @@ pub struct UserSummary {
 }
 
 /// The report: per option and the paired tests.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EvalSummary {
     /// Keyed by option number.
     pub options: BTreeMap<String, OptionSummary>,
     /// Each adaptive option against option 2 (and against option 3 where it ran).
     pub paired: Vec<PairedComparison>,
     /// The same per user preset, when the run had more than one.
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub users: BTreeMap<String, UserSummary>,
     /// How fast the run went (absent for merged shards).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -162,16 +171,35 @@ fn option_summary(rows: &[&EpisodeResult]) -> OptionSummary {
         phase_time_s: per_phase(&|r, k| r.phase_times_s()[k]),
         phase_switches: per_phase(&|r, k| r.phase_switches()[k] as f64),
         cardinal_dof_share: share(&|r| r.cardinal_dof_share),
+        off_intent_s: people_mean(rows, |r| r.off_intent_s),
+        switch_wait_share: people_mean(rows, |r| r.switch_wait_share),
+        first_dof_share: people_mean(rows, |r| r.first_dof_share),
     }
 }
 
-/// The paired test of option `a` against `b` over the (user, seed) pairs both ran.
+/// The mean of a people column over the rows that have it (`None` without any).
+fn people_mean(
+    rows: &[&EpisodeResult],
+    column: impl Fn(&EpisodeResult) -> Option<f64>,
+) -> Option<f64> {
+    let values: Vec<f64> = rows.iter().filter_map(|r| column(r)).collect();
+    (!values.is_empty()).then(|| mean(&values))
+}
+
+/// What pairs two episodes: the user, the seed and, for people runs, the recorded run.
+type PairKey = (String, u64, Option<String>, Option<usize>);
+
+/// The paired test of option `a` against `b` over the (user, seed, recorded run) pairs
+/// both ran.
 fn compare(results: &[EpisodeResult], a: u8, b: u8) -> Option<PairedComparison> {
-    let time_of = |option: u8| -> BTreeMap<(String, u64), f64> {
+    let time_of = |option: u8| -> BTreeMap<PairKey, f64> {
         results
             .iter()
             .filter(|r| r.option == option)
-            .map(|r| ((r.user.clone(), r.seed), r.time_s))
+            .map(|r| {
+                let key = (r.user.clone(), r.seed, r.file.clone(), r.sequence);
+                (key, r.time_s)
+            })
             .collect()
     };
     let baseline = time_of(b);

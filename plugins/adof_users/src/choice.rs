@@ -23,6 +23,9 @@ impl TaskPolicy {
     /// or that faces a wall; more for a box just pushed on the way in), keeping the box
     /// it is after unless the other is clearly cheaper; else the nearest undelivered one.
     pub(crate) fn next_box(&self, state: &GripperState, view: &TaskView) -> Option<usize> {
+        if let Some(b) = self.person_next_box(view) {
+            return Some(b);
+        }
         let open = (0..2).filter(|&b| !view.delivered[b]);
         if !self.config.attentive {
             // The original policy: the nearest box.
@@ -54,6 +57,9 @@ impl TaskPolicy {
     /// The heading (relative) to grasp box `b` from: the cheapest of its graspable sides,
     /// keeping the side chosen before unless another is clearly cheaper.
     pub(crate) fn choose_side(&mut self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
+        if let Some(heading) = self.person_heading(state, b) {
+            return heading;
+        }
         let headings = grasp_headings(state, b, view.spikes);
         let costs = self.side_costs(state, view, b);
         let best = (0..costs.len())
@@ -78,6 +84,9 @@ impl TaskPolicy {
 
     /// The heading of the side chosen for box `b` (its first side if none was chosen).
     pub(crate) fn side_heading(&self, state: &GripperState, view: &TaskView, b: usize) -> f32 {
+        if let Some(heading) = self.person_heading(state, b) {
+            return heading;
+        }
         let k = match self.side {
             Some((sb, k)) if sb == b => k,
             _ => 0,

@@ -19,6 +19,12 @@ use bevy::math::Vec2;
 
 use crate::navigate::{Obstacle, distance_to_segment};
 
+/// Cost of a radian of heading error, in pixels of route.
+pub const HEADING_PX_PER_RAD: f32 = 60.0;
+
+/// Cost of the fingers' whole travel, in pixels of route.
+pub const FINGER_PX: f32 = 100.0;
+
 /// Half the larger box's side, px: how close a held box comes to a wall.
 pub const HELD_BOX_HALF_PX: f32 = 15.0;
 

@@ -27,6 +27,7 @@ impl TaskPolicy {
             tolerance,
             gripper: view.gripper,
             route_field: None,
+            pull: None,
         };
         let line_up = (c.line_up_px, c.line_up_rad);
         let exact = (0.0, 0.0);
@@ -37,7 +38,7 @@ impl TaskPolicy {
                 let mut obstacles = box_obstacles(state, 1 - b, view.spikes);
                 obstacles.extend(box_obstacles(state, b, view.spikes));
                 gripper_goal(
-                    grasp_pose(state, b, heading, self.standoff_px(state, view, b, heading)),
+                    self.standoff_pose(state, view, b, heading),
                     obstacles,
                     Some((0.0, 0.0)),
                     line_up,
@@ -52,9 +53,9 @@ impl TaskPolicy {
             Phase::Grasp(_) => gripper_goal(stay, Vec::new(), Some((1.0, 1.0)), exact),
             Phase::Carry(b) | Phase::PlaceIn(b) => {
                 let aim = if self.phase() == Phase::PlaceIn(b) {
-                    Pose2::new(Self::drop_point(state, view, b), 0.0)
+                    Pose2::new(self.drop_point(state, view, b), 0.0)
                 } else {
-                    Self::carry_aim(state, view, b)
+                    self.carry_aim(state, view, b)
                 };
                 let other = 1 - b;
                 let obstacles = if view.delivered[other] {
@@ -72,6 +73,7 @@ impl TaskPolicy {
                     tolerance: (c.release_px, c.line_up_rad),
                     gripper: view.gripper,
                     route_field: None,
+                    pull: None,
                 }
             }
             Phase::Release(_) if self.steps_in_phase <= SETTLE_STEPS => {

@@ -4,9 +4,13 @@ mod attention;
 mod choice;
 pub mod device;
 pub mod field;
+pub mod follow;
 mod goal;
+mod hands;
+mod intent;
 pub mod navigate;
 mod oracle;
+pub mod people;
 pub mod policy;
 pub mod preview;
 pub mod reader;
@@ -16,9 +20,11 @@ mod watch;
 use adof_gripper::ControlSystems;
 use bevy::prelude::*;
 
+pub use hands::{Hands, PEOPLE_DEAD_ZONE};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
+pub use people::{PersonRun, person_runs};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
-pub use user::{Decision, SimulatedUser, UnknownUser, UserProfile};
+pub use user::{Decision, PRIMARY_PATH_WEIGHT, SimulatedUser, UnknownUser, UserProfile};
 
 /// What a host needs to put simulated users on its grippers.
 pub mod prelude {

@@ -10,6 +10,7 @@
 //! (forward, sideways, rotation, grasp) in [-1, 1], in the data's gripper frame.
 
 use std::f32::consts::PI;
+use std::sync::Arc;
 
 use adof_core::scene::{
     FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE, ROTATION_SPEED, TRANSLATION_SPEED,
@@ -22,6 +23,7 @@ use serde::{Deserialize, Serialize};
 use crate::navigate::{
     FINE_TURN_RAD, box_obstacles, escape, grasp_pose, obstacles_from, route, to_world,
 };
+use crate::people::Intent;
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
@@ -144,6 +146,11 @@ pub struct TaskPolicy {
     /// The gripper's world pose when it last moved away and the steps it has kept in place since
     /// (attentive users).
     pub(crate) still: (Pose2, u32),
+    /// The person's run whose choices the policy takes ([`TaskPolicy::with_intent`]).
+    pub(crate) intent: Option<Arc<Intent>>,
+    /// Per box, whether the person's way to it was tried and lost (the box pushed off, a
+    /// grasp that failed, no way to the person's standoff): the policy's own way then.
+    pub(crate) persons_way_lost: [bool; 2],
 }
 
 /// What the user sees besides the poses.
@@ -179,6 +186,8 @@ impl TaskPolicy {
             pushed: None,
             caught_at: [None; 2],
             still: (Pose2::default(), 0),
+            intent: None,
+            persons_way_lost: [false; 2],
         }
     }
 
@@ -191,12 +200,16 @@ impl TaskPolicy {
     /// once, so the first goes a little past the goal (seen from the gripper), and the
     /// second on the other side of the goal, far enough from the first that the finger
     /// tips (15 px past the held box's centre) stay clear of it.
-    pub(crate) fn drop_point(state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
+    /// A policy following a person lets the box go where the person did.
+    pub(crate) fn drop_point(&self, state: &GripperState, view: &TaskView, b: usize) -> Vec2 {
         const FIRST_PAST_PX: f32 = 10.0;
         const SPACING_PX: f32 = 36.0;
         const SECOND_WITHIN_PX: f32 = 20.0;
         let other = state.boxes[1 - b].position;
         if !Self::placing_beside(view, b) {
+            if let Some(drop) = self.person_drop(state, view, b) {
+                return drop;
+            }
             return state.target + state.target.normalize_or(Vec2::X) * FIRST_PAST_PX;
         }
         let away = (state.target - other).normalize_or(Vec2::X);
@@ -208,8 +221,8 @@ impl TaskPolicy {
     /// (relative): to its drop point facing the goal (the box rides ahead of the
     /// gripper; straight on once the goal is near), or, when it goes beside the delivered
     /// box, to a point beyond the drop point facing the other box.
-    pub(crate) fn carry_aim(state: &GripperState, view: &TaskView, b: usize) -> Pose2 {
-        let drop = Self::drop_point(state, view, b);
+    pub(crate) fn carry_aim(&self, state: &GripperState, view: &TaskView, b: usize) -> Pose2 {
+        let drop = self.drop_point(state, view, b);
         if Self::placing_beside(view, b) {
             let away = (state.target - state.boxes[1 - b].position).normalize_or(Vec2::X);
             return Pose2::new(drop + away * BEYOND_PX, (-away).to_angle());
@@ -255,6 +268,7 @@ impl TaskPolicy {
 
     pub(crate) fn enter(&mut self, phase: Phase) {
         if phase != self.phase {
+            self.note_a_lost_way(phase);
             self.phase = phase;
             self.steps_in_phase = 0;
         }
@@ -293,10 +307,10 @@ impl TaskPolicy {
         }
         match self.phase {
             Phase::Approach(b) => {
+                self.keep_patience_with_the_persons_way(b);
                 let open = Self::open_command(view);
                 let heading = self.choose_side(state, view, b);
-                let standoff =
-                    grasp_pose(state, b, heading, self.standoff_px(state, view, b, heading));
+                let standoff = self.standoff_pose(state, view, b, heading);
                 // The standoff keeps every box's clearance, so the gripper may turn there
                 // and the final stretch is a straight move in.
                 let mut obstacles = box_obstacles(state, 1 - b, view.spikes);
@@ -335,6 +349,11 @@ impl TaskPolicy {
                 } else if waited {
                     // Not getting in: back out and line up again.
                     self.enter(Phase::Approach(b));
+                } else if self.comes_in_as_the_person(b) {
+                    // The person's way in need not be straight: only drifting off it counts.
+                    if self.off_the_way_in(target) {
+                        self.enter(Phase::Approach(b));
+                    }
                 } else if target.position.y.abs() > FINGER_SIZE[1] || target.angle.abs() > 0.3 {
                     // Knocked off the line: line up again.
                     self.enter(Phase::Approach(b));
@@ -354,7 +373,7 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let aim = Self::carry_aim(state, view, b);
+                let aim = self.carry_aim(state, view, b);
                 let other = 1 - b;
                 let to_aim = aim.position - state.boxes[b].position;
                 if Self::placing_beside(view, b) {
@@ -387,7 +406,7 @@ impl TaskPolicy {
                     self.enter(Phase::Approach(b));
                     return [0.0, 0.0, 0.0, 1.0];
                 }
-                let to_drop = Self::drop_point(state, view, b) - state.boxes[b].position;
+                let to_drop = self.drop_point(state, view, b) - state.boxes[b].position;
                 if to_drop.length() < c.release_px {
                     self.enter(Phase::Release(b));
                 }

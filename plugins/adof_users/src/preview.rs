@@ -16,7 +16,9 @@ use bevy::math::Vec2;
 
 use std::sync::Arc;
 
+pub use crate::field::{FINGER_PX, HEADING_PX_PER_RAD};
 use crate::field::{FieldCache, HELD_BOX_HALF_PX, INTRUSION_COST, PUSHING_PX, RouteField};
+use crate::follow::PathPull;
 use crate::navigate::{Obstacle, distance_to_segment, obstacles_from, route, to_gripper, to_world};
 
 /// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
@@ -38,12 +40,6 @@ pub const AIM_INSIDE: (f32, f32) = (1.0, 0.02);
 /// holds a box's half diagonal and the open fingers' reach, so only a corner pointing
 /// straight at the gripper comes that close.
 pub const TURN_FREE_PX: f32 = 5.0;
-
-/// Cost of a radian of heading error, in pixels of route.
-pub const HEADING_PX_PER_RAD: f32 = 60.0;
-
-/// Cost of the fingers' whole travel, in pixels of route.
-pub const FINGER_PX: f32 = 100.0;
 
 /// What the current task phase aims for, seen from the gripper now.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +65,8 @@ pub struct CostToGo {
     /// The route lengths around all the obstacles at once ([`CostToGo::with_route_field`]);
     /// without it the route goes round the first obstacle in the way only.
     pub route_field: Option<Arc<RouteField>>,
+    /// A pull towards a person's path (users following one with a lambda above 0).
+    pub pull: Option<PathPull>,
 }
 
 /// A pose the gripper would reach, relative to where it is now, with its fingers.
@@ -119,6 +117,7 @@ impl CostToGo {
             tolerance: (0.0, 0.0),
             gripper,
             route_field: None,
+            pull: None,
         }
     }
 
@@ -229,10 +228,14 @@ impl CostToGo {
         let fingers = self.fingers.map_or(0.0, |(low, high)| {
             (low - preview.fingers).max(preview.fingers - high).max(0.0)
         });
+        let pull = self
+            .pull
+            .map_or(0.0, |pull| pull.cost(preview.pose, preview.fingers));
         length
             + heading * self.heading_px_per_rad
             + fingers * FINGER_PX
             + INTRUSION_COST * self.intrusion(preview)
+            + pull
     }
 
     /// Whether the gripper at `now` lies so deep inside a clearance that turning would

@@ -8,7 +8,7 @@
 //! progress on the task phase's cost-to-go).
 
 use std::collections::VecDeque;
-use std::sync::PoisonError;
+use std::sync::{Arc, PoisonError};
 
 use adof_core::DofMap;
 use adof_gripper::{ControlOption, Controller, DeviceInput, DofControl};
@@ -23,8 +23,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::device::{Tapping, operate};
 use crate::field::FieldCache;
+use crate::follow::{PathFollower, PathPull, blend, track};
+use crate::hands::{Hands, PEOPLE_DEAD_ZONE};
+use crate::navigate::to_world;
 use crate::oracle::SharedIntention;
-use crate::policy::{LOOP_GAIN, PolicyConfig, TaskPolicy, TaskView};
+use crate::people::{Intent, PathPoint};
+use crate::policy::{LOOP_GAIN, Phase, PolicyConfig, TaskPolicy, TaskView};
+use crate::preview::CostToGo;
 use crate::reader::{Press, read_arrows};
 use crate::watch::PressWatch;
 
@@ -47,7 +52,26 @@ pub struct UserProfile {
     /// progress) rather than follow the one planned direction.
     #[serde(default)]
     pub reads_arrows: bool,
+    /// For a user following a person's run ([`SimulatedUser::following`]): how much a
+    /// pixel of deviation from the person's path costs against a pixel of the task's
+    /// cost-to-go (lambda). 0 takes only the person's box order and key poses; a large
+    /// weight follows the person's path through the device.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub path_weight: f32,
+    /// How the hands shape each command: dead zone, single axes, pauses (as intended
+    /// for the presets).
+    #[serde(default, skip_serializing_if = "Hands::is_as_intended")]
+    pub hands: Hands,
 }
+
+fn is_zero(value: &f32) -> bool {
+    *value == 0.0
+}
+
+/// The path weight (lambda) of the primary people user, fixed before any run of options
+/// 2, 4 and 5: 0, the time-optimal user towards the person's goals (box order, grasp and
+/// release poses), as Herlant et al.'s model of mode switching is.
+pub const PRIMARY_PATH_WEIGHT: f32 = 0.0;
 
 impl UserProfile {
     /// A practised user: quick, steady.
@@ -60,6 +84,8 @@ impl UserProfile {
             tap_period_s: 0.2,
             policy: PolicyConfig::default(),
             reads_arrows: false,
+            path_weight: 0.0,
+            hands: Hands::default(),
         }
         .with_gains_for_its_delay()
     }
@@ -74,6 +100,8 @@ impl UserProfile {
             tap_period_s: 0.4,
             policy: PolicyConfig::default(),
             reads_arrows: false,
+            path_weight: 0.0,
+            hands: Hands::default(),
         }
         .with_gains_for_its_delay()
     }
@@ -110,6 +138,34 @@ impl UserProfile {
             },
             ..self
         }
+    }
+
+    /// A user who follows a person's run ([`SimulatedUser::following`]) with path weight
+    /// `path_weight` (lambda): an `arrow-expert`'s limits and arrow reading, the task's
+    /// cost-to-go plus lambda times the deviation from the person's path, and, like the
+    /// people recorded, no command below a dead zone of 0.1 (other [`Hands`]:
+    /// [`UserProfile::with_hands`]). Named `people` at [`PRIMARY_PATH_WEIGHT`], else
+    /// `people-l<lambda>`.
+    pub fn person(path_weight: f32) -> Self {
+        let name = if path_weight == PRIMARY_PATH_WEIGHT {
+            "people".to_string()
+        } else {
+            format!("people-l{path_weight}")
+        };
+        Self {
+            name,
+            path_weight,
+            hands: Hands {
+                dead_zone: PEOPLE_DEAD_ZONE,
+                ..Hands::default()
+            },
+            ..Self::expert().reading_arrows()
+        }
+    }
+
+    /// This profile with `hands`.
+    pub fn with_hands(self, hands: Hands) -> Self {
+        Self { hands, ..self }
     }
 
     /// The preset names [`UserProfile::preset`] knows.
@@ -167,6 +223,13 @@ pub struct SimulatedUser {
     watch: PressWatch,
     /// The route field of the arrow reader's last goal.
     fields: FieldCache,
+    /// Where along a person's path the user is ([`SimulatedUser::following`]).
+    follower: Option<PathFollower>,
+    /// Steps spent off the person's path.
+    off_path_steps: u64,
+    /// The phase at the last decision and the step until which the hands pause after a
+    /// change of phase ([`Hands::phase_pause_s`]).
+    pause: (Option<Phase>, u64),
 }
 
 impl SimulatedUser {
@@ -182,7 +245,60 @@ impl SimulatedUser {
             shared: SharedIntention::default(),
             watch: PressWatch::default(),
             fields: FieldCache::default(),
+            follower: None,
+            off_path_steps: 0,
+            pause: (None, 0),
         }
+    }
+
+    /// Whether the hands pause at `step`: within [`Hands::phase_pause_s`] of the last
+    /// change of task phase (`steps` turns seconds into steps).
+    fn pauses_at(&mut self, step: u64, steps: impl Fn(f64) -> u64) -> bool {
+        let pause_s = self.profile.hands.phase_pause_s;
+        if pause_s <= 0.0 {
+            return false;
+        }
+        let phase = self.policy.phase();
+        if self.pause.0 != Some(phase) {
+            self.pause = (Some(phase), step + steps(f64::from(pause_s)));
+        }
+        step < self.pause.1
+    }
+
+    /// This user following a person's run: the task policy takes the person's choices
+    /// ([`TaskPolicy::with_intent`]) and, with a path weight above 0, the hands keep to
+    /// the person's path.
+    pub fn following(mut self, intent: Arc<Intent>) -> Self {
+        self.policy = self.policy.with_intent(intent.clone());
+        self.follower = Some(PathFollower::new(intent));
+        self
+    }
+
+    /// Steps the user spent off the person's path it follows (0 without one).
+    pub fn off_path_steps(&self) -> u64 {
+        self.off_path_steps
+    }
+
+    /// Where along the person's path the user is, if it follows one.
+    pub fn follower(&self) -> Option<&PathFollower> {
+        self.follower.as_ref()
+    }
+
+    /// The person's pose ahead to keep to, when the user follows a path with a weight
+    /// above 0 and is on it.
+    fn path_ahead(
+        &mut self,
+        state: &GripperState,
+        view: &TaskView,
+        elapsed_s: f64,
+    ) -> Option<PathPoint> {
+        let follower = self.follower.as_mut()?;
+        let boxes = state.boxes.map(|b| to_world(view.gripper, b.position));
+        let ahead = follower.look(
+            (view.gripper, state.fingers, boxes),
+            (elapsed_s as f32, self.profile.delay_s() as f32),
+        );
+        ahead.filter(|_| self.profile.path_weight > 0.0)
     }
 
     /// A handle on the newest intention the user formed (give it to an
@@ -215,14 +331,31 @@ impl SimulatedUser {
         let steps = |s: f64| (s / step_s).round().max(0.0) as u64;
         if step >= self.next_decision {
             let noise = self.profile.noise;
-            let intention = self
-                .policy
-                .intend(state, view)
-                .map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
+            let weight = self.profile.path_weight;
+            let ahead = self.path_ahead(state, view, step as f64 * step_s);
+            let mut intention = self.policy.intend(state, view);
+            if let Some(point) = &ahead {
+                let path = track(point, view.gripper, &self.profile.policy);
+                intention = blend(intention, path, weight);
+            }
+            let noisy =
+                intention.map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
+            let pausing = self.pauses_at(step, steps);
+            let intention = if pausing {
+                [0.0; 4]
+            } else {
+                self.profile.hands.shape(noisy)
+            };
             let press =
                 (self.profile.reads_arrows && option != ControlOption::Gamepad).then(|| {
+                    if pausing {
+                        return Press::rest();
+                    }
                     let goal = self.policy.goal(state, view);
-                    let goal = goal.map(|g| g.with_route_field(&mut self.fields));
+                    let goal = goal.map(|g| CostToGo {
+                        pull: ahead.map(|p| PathPull::towards(&p, view.gripper, weight)),
+                        ..g.with_route_field(&mut self.fields)
+                    });
                     goal.map_or(Press::rest(), |goal| {
                         let settle_s = self.profile.settle_s();
                         let free = self.watch.look(
@@ -251,6 +384,9 @@ impl SimulatedUser {
             ));
             *self.shared.lock().unwrap_or_else(PoisonError::into_inner) = Some(intention);
             self.next_decision = step + steps(self.profile.decision_interval_s).max(1);
+        }
+        if self.follower.as_ref().is_some_and(|f| !f.on_path()) {
+            self.off_path_steps += 1;
         }
         while self.pending.front().is_some_and(|(due, _)| *due <= step) {
             if let Some((_, decision)) = self.pending.pop_front() {

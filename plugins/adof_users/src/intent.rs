@@ -1,0 +1,129 @@
+//! The task policy's choices taken from a person's run where it has them.
+//!
+//! A policy with a person's [`Intent`] ([`TaskPolicy::with_intent`]) takes the boxes in
+//! the person's order, grasps each from the person's heading towards it, lines up where
+//! the person stood [`adof_data::grasp_approach::LOOK_BACK_PX`] out (so it comes in at
+//! the person's angle, not squarely) and lets each box go where the person did. Where the
+//! run has no such pose (a box the person never held) the policy chooses as it always does.
+
+use std::sync::Arc;
+
+use adof_sim::GripperState;
+use adof_sim::frames::{Pose2, wrap_angle};
+use bevy::math::Vec2;
+
+use crate::navigate::{grasp_pose, to_gripper, to_world};
+use crate::people::{GraspPoses, Intent};
+use crate::policy::{Phase, TaskPolicy, TaskView};
+
+/// How far beyond the person's standoff the gripper may drift while moving in before it
+/// lines up again, px.
+const WAY_IN_SLACK_PX: f32 = 30.0;
+
+/// Steps a user lines up at the person's standoff before it takes its own way, 20 s.
+const APPROACH_PATIENCE_STEPS: u32 = 600;
+
+impl TaskPolicy {
+    /// This policy taking its choices from `intent` where the run has them.
+    pub fn with_intent(mut self, intent: Arc<Intent>) -> Self {
+        self.intent = Some(intent);
+        self
+    }
+
+    /// The person's intent, if the policy follows one.
+    pub fn intent(&self) -> Option<&Arc<Intent>> {
+        self.intent.as_ref()
+    }
+
+    /// The person's grasp of box `b`, if the policy follows a person who held it and the
+    /// person's way to it is not lost.
+    fn person_grasp(&self, b: usize) -> Option<GraspPoses> {
+        let grasp = self.intent.as_ref().and_then(|intent| intent.grasps[b]);
+        grasp.filter(|_| !self.persons_way_lost[b])
+    }
+
+    /// Before the policy moves to `next`: a box lined up for again after moving in,
+    /// grasping or carrying it (pushed off, a failed grasp, a lost box) loses the person's
+    /// way to it.
+    pub(crate) fn note_a_lost_way(&mut self, next: Phase) {
+        let again = match (self.phase, next) {
+            (
+                Phase::Enter(a) | Phase::Grasp(a) | Phase::Carry(a) | Phase::PlaceIn(a),
+                Phase::Approach(b),
+            ) => a == b,
+            _ => false,
+        };
+        if let (Phase::Approach(b), true) = (next, again) {
+            self.persons_way_lost[b] |= self.person_grasp(b).is_some();
+        }
+    }
+
+    /// Lining up for box `b`: the person's standoff not reached in
+    /// [`APPROACH_PATIENCE_STEPS`] (no way there, or none the DoFs give) loses the
+    /// person's way to it, and the policy lines up its own way.
+    pub(crate) fn keep_patience_with_the_persons_way(&mut self, b: usize) {
+        if self.steps_in_phase > APPROACH_PATIENCE_STEPS && self.person_grasp(b).is_some() {
+            self.persons_way_lost[b] = true;
+            self.steps_in_phase = 0;
+        }
+    }
+
+    /// The first undelivered box in the person's order, if the person held one.
+    pub(crate) fn person_next_box(&self, view: &TaskView) -> Option<usize> {
+        let intent = self.intent.as_ref()?;
+        intent
+            .box_order
+            .iter()
+            .copied()
+            .find(|&b| !view.delivered[b])
+    }
+
+    /// The heading (relative) the person grasped box `b` from, if it did.
+    pub(crate) fn person_heading(&self, state: &GripperState, b: usize) -> Option<f32> {
+        let grasp = self.person_grasp(b)?;
+        Some(wrap_angle(state.boxes[b].angle + grasp.close.angle))
+    }
+
+    /// Whether the way in to box `b` is the person's (not straight behind the grasp).
+    pub(crate) fn comes_in_as_the_person(&self, b: usize) -> bool {
+        self.person_grasp(b).is_some_and(|g| g.way_in.is_some())
+    }
+
+    /// Where the gripper lines up before moving in to box `b` at `heading` (relative):
+    /// the person's pose towards the box on its way in, or the standoff straight behind
+    /// the grasp.
+    pub(crate) fn standoff_pose(
+        &self,
+        state: &GripperState,
+        view: &TaskView,
+        b: usize,
+        heading: f32,
+    ) -> Pose2 {
+        let box_now = state.boxes[b];
+        match self.person_grasp(b).and_then(|g| g.way_in) {
+            Some(way_in) => Pose2::new(
+                box_now.transform_point(way_in.position),
+                wrap_angle(box_now.angle + way_in.angle),
+            ),
+            None => grasp_pose(state, b, heading, self.standoff_px(state, view, b, heading)),
+        }
+    }
+
+    /// Whether a gripper moving in to box `b` on the person's way in has drifted off it:
+    /// further from the grasp than the standoff was, with some slack.
+    pub(crate) fn off_the_way_in(&self, target: Pose2) -> bool {
+        target.position.length() > self.config.standoff_px + WAY_IN_SLACK_PX
+    }
+
+    /// Where the person let box `b` go (relative), if it did within the delivery radius.
+    pub(crate) fn person_drop(
+        &self,
+        state: &GripperState,
+        view: &TaskView,
+        b: usize,
+    ) -> Option<Vec2> {
+        let offset = self.intent.as_ref()?.releases[b]?;
+        let goal = to_world(view.gripper, state.target);
+        Some(to_gripper(view.gripper, goal + offset))
+    }
+}

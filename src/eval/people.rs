@@ -1,0 +1,108 @@
+//! `--users people:PATH`: simulated users that start from and follow people's runs.
+//!
+//! A user setting `people:PATH` runs one episode per recorded run under `PATH` (a
+//! reference CSV file or a folder of them) with the primary people user
+//! ([`UserProfile::person`] at [`adof_users::PRIMARY_PATH_WEIGHT`]);
+//! `people:PATH@LAMBDA` picks another path weight. The run's scene is the folder's: a
+//! path through a `Dataset_boxes_with_poles` (or `spikes`) folder is the spikes scene, one
+//! through `Dataset_square_boxes` (or `square`) the square one.
+
+use std::path::{Path, PathBuf};
+
+use adof_users::{Hands, PersonRun, UserProfile, person_runs};
+
+use crate::error::{AppError, AppResult};
+
+/// The prefix of a people user setting.
+pub const PEOPLE_PREFIX: &str = "people:";
+
+/// A parsed `people:PATH[@LAMBDA]` setting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeopleUsers {
+    /// Where the runs are read from.
+    pub path: PathBuf,
+    /// The simulated user that follows them.
+    pub profile: UserProfile,
+}
+
+/// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands`).
+pub fn parse_user(setting: &str, hands: Hands) -> AppResult<Option<PeopleUsers>> {
+    let Some(rest) = setting.strip_prefix(PEOPLE_PREFIX) else {
+        UserProfile::named(setting)?;
+        return Ok(None);
+    };
+    let (path, weight) = match rest.rsplit_once('@') {
+        Some((path, weight)) => {
+            let lambda = weight
+                .trim()
+                .parse::<f32>()
+                .ok()
+                .filter(|w| w.is_finite() && *w >= 0.0);
+            let lambda = lambda.ok_or_else(|| {
+                AppError::Arguments(format!(
+                    "`{setting}`: the path weight after @ must be a number 0 or above, not `{weight}`"
+                ))
+            })?;
+            (path, lambda)
+        }
+        None => (rest, adof_users::PRIMARY_PATH_WEIGHT),
+    };
+    if path.is_empty() {
+        return Err(AppError::Arguments(format!(
+            "`{setting}`: name a file or folder of people's runs after `people:`"
+        )));
+    }
+    Ok(Some(PeopleUsers {
+        path: PathBuf::from(path),
+        profile: UserProfile::person(weight).with_hands(hands),
+    }))
+}
+
+/// A `--users` entry checked as the command line is read: a preset's name or
+/// `people:PATH[@LAMBDA]`; the error names what is allowed.
+pub fn user_setting(text: &str) -> Result<String, String> {
+    match parse_user(text, Hands::default()) {
+        Ok(_) => Ok(text.to_string()),
+        Err(AppError::User(unknown)) => Err(format!("{unknown}, or people:PATH[@LAMBDA]")),
+        Err(error) => Err(error.to_string()),
+    }
+}
+
+/// Whether `path` names the spikes scene's data (`Some(true)`), the square one's
+/// (`Some(false)`), or neither.
+pub fn scene_of_path(path: &Path) -> Option<bool> {
+    path.components().find_map(|part| {
+        let name = part.as_os_str().to_string_lossy().to_lowercase();
+        if name.contains("poles") || name.contains("spikes") {
+            Some(true)
+        } else if name.contains("square") {
+            Some(false)
+        } else {
+            None
+        }
+    })
+}
+
+/// The runs of `users`, checked against the scene the run is for (`spikes`).
+pub fn load_runs(users: &PeopleUsers, spikes: bool) -> AppResult<Vec<PersonRun>> {
+    if let Some(folder_spikes) = scene_of_path(&users.path).filter(|s| *s != spikes) {
+        let (folder, asked) = if folder_spikes {
+            ("spikes", "square")
+        } else {
+            ("square", "spikes")
+        };
+        return Err(AppError::Arguments(format!(
+            "{}: these are runs of the {folder} scene, but the run is for the {asked} scene \
+             (set --scene {folder})",
+            users.path.display()
+        )));
+    }
+    let runs = person_runs(&users.path)?;
+    if runs.is_empty() {
+        return Err(AppError::Input(format!(
+            "{}: no recorded runs in the reference CSV format",
+            users.path.display()
+        )));
+    }
+    Ok(runs)
+}
