@@ -120,7 +120,10 @@ fn goal_offset(row: &ReferenceRow, angle: f32) -> Vec2 {
 
 /// The gripper's world pose at the first of `rows` (frames `frame_s` apart) for which its
 /// recorded path stays inside the arena, the goal fixed in the world: of 72 start angles
-/// the one whose path's bounding box overflows the arena least, the path centred in it.
+/// those whose path's bounding box overflows the arena least, and of the places that keep
+/// the path inside, the one that centres the first row's gripper, boxes and goal as far
+/// as it can; of those angles, the one that leaves these the most room to the walls (a
+/// box against a wall with its only graspable side towards it cannot be taken).
 pub fn start_pose(rows: &[ReferenceRow], frame_s: f32) -> Pose2 {
     let path = |start_angle: f32| -> Vec<Vec2> {
         rows.iter()
@@ -128,17 +131,42 @@ pub fn start_pose(rows: &[ReferenceRow], frame_s: f32) -> Pose2 {
             .map(|(row, angle)| -goal_offset(row, angle))
             .collect()
     };
-    let overflow = |points: &[Vec2]| {
+    // The first row's gripper, boxes and goal, relative to the goal, at `angle`.
+    let objects = |points: &[Vec2], angle: f32| -> Vec<Vec2> {
+        let gripper = Pose2::new(points[0], angle);
+        let placed = Layout::from_reference_row(&rows[0], gripper);
+        vec![gripper.position, placed.boxes[0].position, placed.boxes[1].position, Vec2::ZERO]
+    };
+    let bounds = |points: &[Vec2]| {
         let min = points.iter().fold(Vec2::MAX, |a, p| a.min(*p));
         let max = points.iter().fold(Vec2::MIN, |a, p| a.max(*p));
-        let over = ((max - min) - 2.0 * ARENA_LIMIT).max(Vec2::ZERO).length();
-        (over, -(min + max) / 2.0)
+        (min, max)
     };
-    let (angle, (_, goal)) = (0..72)
+    // (overflow, goal position, room left to the walls) at `angle`.
+    let placement = |angle: f32| {
+        let points = path(angle);
+        let (min, max) = bounds(&points);
+        let overflow = ((max - min) - 2.0 * ARENA_LIMIT).max(Vec2::ZERO).length();
+        let (low, high) = (-ARENA_LIMIT - min, ARENA_LIMIT - max);
+        let things = objects(&points, angle);
+        let (omin, omax) = bounds(&things);
+        let centred = -(omin + omax) / 2.0;
+        let goal = if overflow > 0.0 {
+            -(min + max) / 2.0
+        } else {
+            centred.clamp(low, high)
+        };
+        let room = things
+            .iter()
+            .map(|o| (ARENA_LIMIT - (*o + goal).abs()).min_element())
+            .fold(f32::INFINITY, f32::min);
+        (overflow, goal, room)
+    };
+    let (angle, (_, goal, _)) = (0..72)
         .map(|i| i as f32 * std::f32::consts::TAU / 72.0)
-        .map(|angle| (angle, overflow(&path(angle))))
-        .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
-        .unwrap_or((0.0, (0.0, Vec2::ZERO)));
+        .map(|angle| (angle, placement(angle)))
+        .min_by(|a, b| a.1.0.total_cmp(&b.1.0).then(b.1.2.total_cmp(&a.1.2)))
+        .unwrap_or((0.0, (0.0, Vec2::ZERO, 0.0)));
     Pose2::new(path(angle)[0] + goal, angle)
 }
 
