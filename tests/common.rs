@@ -57,6 +57,26 @@ pub fn app<M>(plugins: impl Plugins<M>) -> App {
     app
 }
 
+/// A headless scene under `option` with the simulated-user plugin, moved to `layout`
+/// (applied at the next step): the app, the scene and its parts.
+pub fn user_app(
+    option: adof_gripper::ControlOption,
+    layout: Layout,
+) -> (App, Entity, SceneEntities) {
+    let settings = adof_gripper::ControlSettings {
+        option,
+        ..default()
+    };
+    let mut app = app((
+        SimPlugin::original_rate(),
+        adof_gripper::ControlPlugin::headless(settings),
+        adof_users::SimulatedUserPlugin,
+    ));
+    let (scene, parts) = first_scene(&mut app);
+    reset(&mut app, scene, layout);
+    (app, scene, parts)
+}
+
 /// An app with one scene from `seed`.
 pub fn one_scene_app(seed: u64) -> App {
     app(SimPlugin {

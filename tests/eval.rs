@@ -8,30 +8,16 @@
 
 use adof_core::{DMatrix, DofMap};
 use adof_eval::{EpisodeSpec, run_episode};
-use adof_gripper::{ControlOption, ControlPlugin, ControlSettings};
-use adof_sim::{Layout, SimPlugin};
+use adof_gripper::ControlOption;
+use adof_sim::Layout;
 use adof_users::device::{best_buttons, stick};
-use adof_users::{
-    OracleSource, SimulatedUser, SimulatedUserPlugin, UserProfile, cardinal_oracle_set, oracle_set,
-};
+use adof_users::{OracleSource, SimulatedUser, UserProfile, cardinal_oracle_set, oracle_set};
 use bevy::prelude::*;
-
-use crate::common::*;
 
 /// A headless scene under `option` with the simulated-user plugin, moved to the layout of
 /// `seed`.
 fn user_app(option: ControlOption, seed: u64) -> (App, adof_sim::SceneEntities) {
-    let settings = ControlSettings {
-        option,
-        ..default()
-    };
-    let mut app = app((
-        SimPlugin::original_rate(),
-        ControlPlugin::headless(settings),
-        SimulatedUserPlugin,
-    ));
-    let (scene, parts) = first_scene(&mut app);
-    reset(&mut app, scene, Layout::random(seed));
+    let (app, _, parts) = crate::common::user_app(option, Layout::random(seed));
     (app, parts)
 }
 

@@ -8,10 +8,10 @@
 use std::sync::Arc;
 
 use adof_eval::{AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, run_episodes};
-use adof_gripper::{ControlOption, ControlPlugin, ControlSettings, DeviceInput};
-use adof_sim::{GripperState, SimPlugin, TaskProgress};
+use adof_gripper::{ControlOption, DeviceInput};
+use adof_sim::{GripperState, TaskProgress};
 use adof_users::people::Intent;
-use adof_users::{PersonRun, SimulatedUser, SimulatedUserPlugin, UserProfile, person_runs};
+use adof_users::{PersonRun, SimulatedUser, UserProfile, person_runs};
 use bevy::prelude::*;
 
 use crate::common::*;
@@ -23,17 +23,7 @@ fn fixture_runs() -> Vec<PersonRun> {
 /// A headless app on `option` with the scene laid out as `run` starts, and `user` (seed
 /// 1) following it.
 fn people_app(run: &PersonRun, option: ControlOption, user: UserProfile) -> (App, Entity, Entity) {
-    let settings = ControlSettings {
-        option,
-        ..default()
-    };
-    let mut app = app((
-        SimPlugin::original_rate(),
-        ControlPlugin::headless(settings),
-        SimulatedUserPlugin,
-    ));
-    let (scene, parts) = first_scene(&mut app);
-    reset(&mut app, scene, run.layout);
+    let (mut app, scene, parts) = user_app(option, run.layout);
     step(&mut app, 1);
     app.world_mut()
         .entity_mut(parts.gripper)

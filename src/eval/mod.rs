@@ -32,8 +32,8 @@ use serde::{Deserialize, Serialize};
 pub use lambda::{CurvePoint, LambdaCurveOptions, curve_point, run_lambda_curve};
 pub use merge::{MergeOptions, merge_dirs, pool_dirs, run_merge};
 pub use report::{
-    EvalSummary, OptionSummary, PairedComparison, Throughput, UserSummary, episode_columns,
-    parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
+    EvalSummary, OptionSummary, PEOPLE_COLUMNS, PairedComparison, Throughput, UserSummary,
+    episode_columns, parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
 };
 
 /// The scene an evaluation runs (`--scene`; `run.json` holds its name).

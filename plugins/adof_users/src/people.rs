@@ -135,7 +135,12 @@ pub fn start_pose(rows: &[ReferenceRow], frame_s: f32) -> Pose2 {
     let objects = |points: &[Vec2], angle: f32| -> Vec<Vec2> {
         let gripper = Pose2::new(points[0], angle);
         let placed = Layout::from_reference_row(&rows[0], gripper);
-        vec![gripper.position, placed.boxes[0].position, placed.boxes[1].position, Vec2::ZERO]
+        vec![
+            gripper.position,
+            placed.boxes[0].position,
+            placed.boxes[1].position,
+            Vec2::ZERO,
+        ]
     };
     let bounds = |points: &[Vec2]| {
         let min = points.iter().fold(Vec2::MAX, |a, p| a.min(*p));
