@@ -92,13 +92,13 @@ impl PathFollower {
         let rows = |s: f32| (s / self.intent.frame_s.max(1e-3)).round() as usize;
         let last = path.len().saturating_sub(1);
         let end = (self.index + rows(SEARCH_S)).min(last);
-        let nearest = (self.index..=end)
+        let distances: Vec<f32> = (self.index..=end)
             .map(|k| self.distance(k, gripper, fingers))
-            .fold(f32::INFINITY, f32::min);
-        self.index = (self.index..=end)
-            .rev()
-            .find(|&k| self.distance(k, gripper, fingers) <= nearest + TIE_PX)
-            .unwrap_or(self.index);
+            .collect();
+        let nearest = distances.iter().copied().fold(f32::INFINITY, f32::min);
+        if let Some(k) = distances.iter().rposition(|d| *d <= nearest + TIE_PX) {
+            self.index += k;
+        }
         let here = &path[self.index];
         let boxes_kept = (0..2).all(|b| here.boxes[b].distance(boxes[b]) <= OFF_PATH_PX);
         self.on_path =
