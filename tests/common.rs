@@ -19,6 +19,29 @@ pub fn shipped_catalog() -> adof_learn::ModelCatalog {
     adof_learn::ModelCatalog::folder(shipped(""))
 }
 
+/// The original study's data beside this checkout (`../shared/datasets/reference-2d`).
+/// Without it `test` is skipped with a line on the terminal (written past the harness's
+/// capture, so a person running the tests sees it); with `ADOF_REQUIRE_SHARED` set its
+/// absence fails the test instead.
+pub fn shared_dataset(test: &str) -> Option<PathBuf> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/reference-2d");
+    if path.is_dir() {
+        return Some(path);
+    }
+    assert!(
+        std::env::var_os("ADOF_REQUIRE_SHARED").is_none(),
+        "{test}: {} is missing, and ADOF_REQUIRE_SHARED says it must be there",
+        path.display()
+    );
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped {test}: {} is not beside this checkout",
+        path.display()
+    );
+    None
+}
+
 /// The committed fixture folder of reference data.
 pub fn fixture(relative: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

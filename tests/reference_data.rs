@@ -64,13 +64,6 @@ fn folders_are_walked_recursively_for_csv_files_sorted_by_path() {
     let _ = std::fs::remove_dir_all(&root);
 }
 
-/// The original study's files, where this checkout has them beside it.
-fn original_dataset() -> Option<std::path::PathBuf> {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/reference-2d");
-    path.is_dir().then_some(path)
-}
-
 /// A digest of everything the reader makes of the files (FNV-1a, stable across
 /// platforms): paths, sequence starts, every value's bits and the estimated finger closure.
 fn digest_of(
@@ -99,8 +92,7 @@ fn digest_of(
 
 #[test]
 fn the_original_files_read_as_pinned() {
-    let Some(root) = original_dataset() else {
-        eprintln!("skipped: ../shared/datasets/reference-2d is not beside this checkout");
+    let Some(root) = crate::common::shared_dataset("the_original_files_read_as_pinned") else {
         return;
     };
     let files = adof_data::reference_data::read_paths(std::slice::from_ref(&root)).unwrap();

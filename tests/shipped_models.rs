@@ -4,7 +4,7 @@
 //! beats the uninformed S on the fixture, scores with the documented keys, and reads the
 //! fingers' closure.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use adof_data::reference_data::ReferenceRow;
 use adof_learn::data::is_held_out;
@@ -87,11 +87,11 @@ fn shipped_models_beat_their_baselines_on_the_fixture() {
 
 #[test]
 fn shipped_models_reproduce_the_readmes_held_out_figures() {
-    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/datasets/reference-2d");
-    if !data.is_dir() {
-        eprintln!("skipped: ../shared/datasets/reference-2d is not beside this checkout");
+    let Some(data) =
+        crate::common::shared_dataset("shipped_models_reproduce_the_readmes_held_out_figures")
+    else {
         return;
-    }
+    };
     // The README's table "Held-out figures of the shipped models": rows, L, C1, C2 as
     // recorded, printed to three decimals.
     for (name, folder, rows, figures) in [
