@@ -11,11 +11,11 @@ use std::path::{Path, PathBuf};
 use adof_data::dataset::Fold;
 use adof_data::reference_data::{DataFile, read_paths};
 use adof_eval::stats::{mean, sample_sd};
-use adof_learn::Scores;
+use adof_learn::{OrderFlips, Scores};
 use serde::Serialize;
 
 use crate::error::{AppError, AppResult};
-use crate::score::{ScoreOptions, score_report};
+use crate::score::{ScoreOptions, ScoreReport, score_report};
 use crate::train::{TrainOptions, train_on};
 
 /// Options of `adof crossval`.
@@ -65,6 +65,9 @@ pub struct FoldResult {
     pub scores: Scores,
     /// The best fixed cardinal pair on the same rows.
     pub cardinal: Scores,
+    /// How often the model's first two DoFs swap between consecutive frames of those
+    /// files, and C1 under `track-permutation`.
+    pub order: Option<OrderFlips>,
     /// Seconds the fold's training took.
     pub training_seconds: f64,
 }
@@ -173,7 +176,7 @@ fn train_and_score(
     train: TrainOptions,
     train_files: Vec<DataFile>,
     (scored, held_out, dead_zone): (Vec<PathBuf>, bool, f64),
-) -> AppResult<(adof_learn::ModelCard, Scores, Scores)> {
+) -> AppResult<(adof_learn::ModelCard, ScoreReport, Scores)> {
     let out = train.out.clone();
     let card = train_on(&train, train_files)?;
     let report = score_report(&ScoreOptions {
@@ -182,12 +185,14 @@ fn train_and_score(
         held_out,
         dead_zone,
         json: false,
+        symmetric: None,
+        order: true,
     })?;
     let cardinal = report
         .baselines
         .map(|b| b.cardinal)
         .ok_or_else(|| AppError::Input(format!("{}: the model has no card", out.display())))?;
-    Ok((card, report.scores, cardinal))
+    Ok((card, report, cardinal))
 }
 
 /// `--by files`: `--folds` seeded folds of whole files.
@@ -217,14 +222,15 @@ fn file_folds(
             ..options.train.clone()
         };
         let scored = (options.train.data.clone(), true, dead_zone);
-        let (card, scores, cardinal) = train_and_score(train, files.clone(), scored)
+        let (card, report, cardinal) = train_and_score(train, files.clone(), scored)
             .map_err(in_fold(index + 1, options.folds))?;
         results.push(FoldResult {
             fold: index + 1,
             person: None,
             test_files: card.data.test_files,
-            scores,
+            scores: report.scores,
             cardinal,
+            order: report.order,
             training_seconds: card.training_seconds,
         });
     }
@@ -273,15 +279,16 @@ fn person_folds(
             ..options.train.clone()
         };
         let scored: Vec<PathBuf> = theirs.iter().map(|f| f.path.clone()).collect();
-        let (card, scores, cardinal) =
+        let (card, report, cardinal) =
             train_and_score(train, others, (scored.clone(), false, dead_zone))
                 .map_err(in_fold(index + 1, people.len()))?;
         results.push(FoldResult {
             fold: index + 1,
             person: Some(person.clone()),
             test_files: scored.iter().map(|p| p.display().to_string()).collect(),
-            scores,
+            scores: report.scores,
             cardinal,
+            order: report.order,
             training_seconds: card.training_seconds,
         });
     }
@@ -289,16 +296,20 @@ fn person_folds(
 }
 
 fn print_report(report: &CrossvalReport) {
-    println!("fold  rows     L      C1     C2     cardinal C2  held out");
+    println!("fold  rows     L      C1     C2     cardinal C1 / C2  flips   tracked C1  held out");
     for fold in &report.results {
+        let order = fold.order.unwrap_or_default();
         println!(
-            "{:>4}  {:>6}  {:.3}  {:.3}  {:.3}  {:.3}        {}",
+            "{:>4}  {:>6}  {:.3}  {:.3}  {:.3}  {:.3} / {:.3}     {:>5.2} %  {:.3}       {}",
             fold.fold,
             fold.scores.rows,
             fold.scores.loss,
             fold.scores.c1,
             fold.scores.c2,
+            fold.cardinal.c1,
             fold.cardinal.c2,
+            100.0 * order.rate,
+            order.tracked_c1,
             fold.person
                 .clone()
                 .unwrap_or_else(|| fold.test_files.join(", "))

@@ -10,7 +10,7 @@ use adof_data::reference_data::{ReferenceRow, read_paths};
 use adof_learn::card::BaselineScores;
 use adof_learn::data::is_held_out;
 use adof_learn::inference::CARD_FILE;
-use adof_learn::{ModelCard, Scores, TrainedModel, score_rows};
+use adof_learn::{ModelCard, OrderFlips, Scores, TrainedModel, order_flips, score_rows};
 use serde::Serialize;
 
 use crate::error::{AppError, AppResult};
@@ -34,6 +34,14 @@ pub struct ScoreOptions {
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Enforce the scene's mirror symmetry at inference (`true`) or not (`false`),
+    /// whatever the model was saved with (default: as saved).
+    #[arg(long)]
+    pub symmetric: Option<bool>,
+    /// Also measure how often the first two DoFs swap between consecutive frames, and the
+    /// C1 left under `track-permutation` (every row's prediction, not only the labelled).
+    #[arg(long)]
+    pub order: bool,
 }
 
 /// What `adof score --json` prints.
@@ -48,6 +56,11 @@ pub struct ScoreReport {
     pub scores: Scores,
     /// The baselines on the same rows (absent without a model card).
     pub baselines: Option<BaselineScores>,
+    /// Whether the mirror symmetry was enforced.
+    pub symmetric: bool,
+    /// The order flips over the runs (with `--order`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order: Option<OrderFlips>,
 }
 
 /// Runs `adof score`.
@@ -64,7 +77,8 @@ pub fn run_score(options: &ScoreOptions) -> AppResult<()> {
         println!("  {name:<12} L {l:.3}  C1 {c1:.3}  C2 {c2:.3}");
     };
     let own = report.scores;
-    line("model", own.loss, own.c1, own.c2);
+    let symmetry = if report.symmetric { ", symmetric" } else { "" };
+    line(&format!("model{symmetry}"), own.loss, own.c1, own.c2);
     if let Some(b) = &report.baselines {
         let mut rows = vec![("cardinal", b.cardinal), ("static", b.static_labels)];
         rows.extend(b.static_root.map(|s| ("static root", s)));
@@ -72,13 +86,24 @@ pub fn run_score(options: &ScoreOptions) -> AppResult<()> {
             line(name, s.loss, s.c1, s.c2);
         }
     }
+    if let Some(order) = report.order {
+        println!(
+            "  order flips {:.2} % of {} frame pairs; C1 under track-permutation {:.3}",
+            100.0 * order.rate,
+            order.pairs,
+            order.tracked_c1
+        );
+    }
     Ok(())
 }
 
 /// Computes what `adof score` prints.
 pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
     let location = crate::models::catalog().resolve(&options.model);
-    let model = TrainedModel::load_from(&location)?;
+    let mut model = TrainedModel::load_from(&location)?;
+    if let Some(symmetric) = options.symmetric {
+        model = model.with_symmetry(symmetric);
+    }
     let card = ModelCard::of_model(&location)?;
     let mut files = read_paths(&options.data)?;
     if options.held_out {
@@ -96,16 +121,25 @@ pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
             ));
         }
     }
-    let rows: Vec<ReferenceRow> = files
+    let runs: Vec<Vec<ReferenceRow>> = files
         .iter()
         .flat_map(|f| &f.sequences)
-        .flat_map(|s| {
+        .map(|s| {
             s.rows
                 .iter()
                 .map(|row| row.with_dead_zone(options.dead_zone))
+                .collect()
         })
         .collect();
+    let rows: Vec<ReferenceRow> = runs.iter().flatten().copied().collect();
     let scores = score_rows(&model, &rows)?;
+    let order = options
+        .order
+        .then(|| {
+            let runs: Vec<&[ReferenceRow]> = runs.iter().map(Vec::as_slice).collect();
+            order_flips(&model, &runs)
+        })
+        .transpose()?;
     let baselines = card
         .as_ref()
         .map(|c| c.baseline_covariances.scores_on(&rows, &c.label_weighting))
@@ -115,5 +149,7 @@ pub fn score_report(options: &ScoreOptions) -> AppResult<ScoreReport> {
         files: files.len(),
         scores,
         baselines,
+        symmetric: model.spec().model.symmetric,
+        order,
     })
 }

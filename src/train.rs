@@ -105,6 +105,14 @@ pub struct TrainOptions {
     /// judged by the slowest epoch so far (0: no limit).
     #[arg(long, default_value_t = 540.0)]
     pub time_limit: f64,
+    /// Give every demonstrator (the folder its files lie in) the same share of the
+    /// training examples, repeating the examples of those who recorded less.
+    #[arg(long)]
+    pub balance_people: bool,
+    /// Enforce the scene's mirror symmetry at inference: S is the mean of the input's and
+    /// its mirror's mapped back (saved in `model.json`; training is unchanged).
+    #[arg(long)]
+    pub symmetric: bool,
     /// L2 weight decay added to Adam's gradients (0: none).
     #[arg(long, default_value_t = 0.0)]
     pub weight_decay: f64,
@@ -156,7 +164,8 @@ impl TrainOptions {
             .with_hidden(self.hidden.clone())
             .with_conv_channels(self.conv_channels.clone())
             .with_members(self.members)
-            .with_fingers(self.fingers);
+            .with_fingers(self.fingers)
+            .with_symmetric(self.symmetric);
         TrainingConfig::new(model)
             .with_max_epochs(self.epochs)
             .with_batch_size(self.batch_size)
@@ -251,6 +260,7 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<Model
         seed: options.seed,
         step: options.step,
         dead_zone: options.dead_zone,
+        balance_people: options.balance_people,
     };
     let split = DataSplit::new(files, &split_options, &config.weighting);
     if let Some(fold) = options.fold.filter(|_| split.test_files.is_empty()) {

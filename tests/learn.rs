@@ -67,9 +67,9 @@ proptest! {
 
 /// burn's random initialisation draws from one seeded generator per process: tests that
 /// train take turns so a parallel test cannot draw between another's seed and init.
-static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+pub static TRAINING: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn quick_config(input: InputKind) -> TrainingConfig {
+pub fn quick_config(input: InputKind) -> TrainingConfig {
     let model = ModelConfig::new(input)
         .with_image_size(32)
         .with_conv_channels(vec![4, 8])
@@ -81,7 +81,7 @@ fn quick_config(input: InputKind) -> TrainingConfig {
         .with_time_limit_s(0.0)
 }
 
-fn fixture_split(step: usize) -> DataSplit {
+pub fn fixture_split(step: usize) -> DataSplit {
     let files = read_paths(&[fixture("square")]).unwrap();
     let options = SplitOptions {
         test_fraction: 0.5,
@@ -90,6 +90,7 @@ fn fixture_split(step: usize) -> DataSplit {
         seed: 3,
         step,
         dead_zone: 0.0,
+        balance_people: false,
     };
     DataSplit::new(files, &options, &LabelWeighting::ORIGINAL)
 }
@@ -199,7 +200,7 @@ fn an_ensemble_averages_its_separately_trained_members() {
     assert!(ensemble_loss.scores().loss <= members_loss.scores().loss + 1e-9);
 }
 
-fn spec_model(config: &TrainingConfig, network: adof_learn::CovarianceNet) -> TrainedModel {
+pub fn spec_model(config: &TrainingConfig, network: adof_learn::CovarianceNet) -> TrainedModel {
     let spec = ModelSpec {
         format: adof_learn::inference::FORMAT,
         model: config.model.clone(),

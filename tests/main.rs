@@ -33,6 +33,7 @@ mod settings;
 mod shipped_models;
 mod stats;
 mod study;
+mod symmetry;
 mod tables;
 #[cfg(feature = "window")]
 mod vision;

@@ -240,6 +240,9 @@ fn crossval_by_person_leaves_each_person_out_once() {
     // each, so that a model trained on one person has a run to validate on).
     let data = scratch_dir("people-data");
     let root = data.as_ref().join("Dataset_square_boxes");
+    // The dataset's root holds its README: cards name their data from there.
+    std::fs::create_dir_all(&root).unwrap();
+    std::fs::write(data.as_ref().join("README.md"), "two people\n").unwrap();
     let spikes = fixture("spikes").join("FmP-2020.10.09_10.10.51.064-first-run.csv");
     for (person, file) in [("Ann", "sDJRPFA_100-0.csv"), ("Bob", "sDJRPFA_100-72.csv")] {
         std::fs::create_dir_all(root.join(person)).unwrap();
@@ -296,6 +299,14 @@ fn crossval_by_person_leaves_each_person_out_once() {
             adof_learn::ModelCard::load(&out.as_ref().join(format!("fold-{person}/card.json")))
                 .unwrap();
         assert_eq!((card.data.files, card.data.train_files), (2, 2), "{person}");
+        let root_name = data.as_ref().file_name().unwrap().to_string_lossy();
+        assert_eq!(
+            card.data.sources,
+            [format!("{root_name}/Dataset_square_boxes")],
+            "{person}"
+        );
+        // The held-out person's order flips were measured on all their frames.
+        assert!(result["order"]["pairs"].as_u64().unwrap() > 100, "{result}");
         assert!(result["rows"].as_u64().unwrap() > 100);
     }
 }

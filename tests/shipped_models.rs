@@ -60,6 +60,8 @@ fn score_shipped(name: &str, data: PathBuf, held_out: bool) -> adof::score::Scor
         held_out,
         dead_zone: 0.0,
         json: true,
+        symmetric: None,
+        order: false,
     })
     .unwrap()
 }
@@ -144,6 +146,8 @@ fn score_report_has_the_documented_keys() {
         held_out: false,
         dead_zone: 0.0,
         json: true,
+        symmetric: None,
+        order: false,
     };
     let report = adof::score::score_report(&options).unwrap();
     let json: serde_json::Value = serde_json::to_value(&report).unwrap();

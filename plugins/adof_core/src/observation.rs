@@ -52,6 +52,21 @@ impl Observation {
             .all(|(a, b)| a.iter().zip(b).fold(true, |same, (x, y)| same & (x == y)))
     }
 
+    /// The picture mirrored across the gripper's forward axis (the image's middle row):
+    /// row `r` becomes row `size - 1 - r` in every channel. The rasterizer's pixel centres
+    /// lie symmetrically about that axis, so the mirror of a rendered scene is the
+    /// rendering of the mirrored scene.
+    pub fn mirrored(&self) -> Self {
+        let size = self.size;
+        let mut data = Vec::with_capacity(self.data.len());
+        for plane in self.data.chunks(size * size) {
+            for row in plane.chunks(size).rev() {
+                data.extend_from_slice(row);
+            }
+        }
+        Self { size, data }
+    }
+
     /// Number of lit pixels in channel `c`.
     pub fn lit(&self, c: usize) -> usize {
         let plane = self.size * self.size;

@@ -90,6 +90,22 @@ impl ReferenceRow {
         Self { command, ..*self }
     }
 
+    /// The row mirrored across the gripper's forward axis (y -> -y): the goal's and boxes'
+    /// y and angles negated, and the command's sideways and rotation parts. The task is
+    /// symmetric under this mirror (spikes included: a spike along a box's +x mirrors with
+    /// the box); mirroring twice gives the row back exactly.
+    pub fn mirrored(&self) -> Self {
+        let flip = |p: [f64; 3]| [p[0], -p[1], -p[2]];
+        let [forward, sideways, rotation, grasp] = self.command;
+        Self {
+            command: [forward, -sideways, -rotation, grasp],
+            target: [self.target[0], -self.target[1]],
+            box1: flip(self.box1),
+            box2: flip(self.box2),
+            fingers: self.fingers,
+        }
+    }
+
     /// Whether the user gave input in this frame (rows without input carry no label).
     pub fn is_labelled(&self) -> bool {
         self.command.iter().any(|&c| c != 0.0)

@@ -27,23 +27,13 @@ pub struct Example {
 }
 
 impl Example {
-    /// The example mirrored across the gripper's forward axis (y -> -y): positions and
-    /// angles mirrored, the sideways and rotation parts of command and label negated. The
-    /// task is symmetric under this mirror (spikes included: a spike along a box's +x
-    /// mirrors with the box), so it doubles the training data.
+    /// The example mirrored across the gripper's forward axis ([`ReferenceRow::mirrored`],
+    /// the label's sideways and rotation parts negated too): the task is symmetric under
+    /// this mirror, so it doubles the training data.
     pub fn mirrored(&self) -> Self {
-        let row = &self.row;
-        let flip = |p: [f64; 3]| [p[0], -p[1], -p[2]];
-        let [forward, sideways, rotation, grasp] = row.command;
         let [l0, l1, l2, l3] = self.label;
         Self {
-            row: ReferenceRow {
-                command: [forward, -sideways, -rotation, grasp],
-                target: [row.target[0], -row.target[1]],
-                box1: flip(row.box1),
-                box2: flip(row.box2),
-                fingers: row.fingers,
-            },
+            row: self.row.mirrored(),
             label: [l0, -l1, -l2, l3],
         }
     }
@@ -92,6 +82,11 @@ pub struct SplitOptions {
     /// input (gamepad drift; 0: the commands as recorded). Applies to all three parts.
     #[serde(default)]
     pub dead_zone: f64,
+    /// Give every demonstrator (the folder a file lies in) the same share of the training
+    /// examples: each person's examples are repeated (whole copies, then a seeded draw of
+    /// the rest) up to the most prolific person's count.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub balance_people: bool,
 }
 
 /// Train, validation and test examples, and which files were held out.
@@ -117,14 +112,24 @@ impl DataSplit {
             Some(fold) => split_by_fold(files, fold, options.seed),
             None => split_by_seed(files, options.test_fraction, options.seed),
         };
-        let sequences: Vec<&Sequence> = train_files.iter().flat_map(|f| &f.sequences).collect();
+        let sequences: Vec<(&Path, &Sequence)> = train_files
+            .iter()
+            .flat_map(|f| f.sequences.iter().map(|s| (f.path.as_path(), s)))
+            .collect();
         let (train, validation) = split_by_seed(
             sequences,
             options.validation_fraction,
             options.seed.wrapping_add(1),
         );
+        let validation = validation.into_iter().map(|(_, s)| s);
+        let train_examples = if options.balance_people {
+            balanced_by_person(&train, options, weighting)
+        } else {
+            let train = train.into_iter().map(|(_, s)| s);
+            examples(train, options.step, options.dead_zone, weighting)
+        };
         Self {
-            train: examples(train, options.step, options.dead_zone, weighting),
+            train: train_examples,
             validation: examples(validation, options.step, options.dead_zone, weighting),
             test: examples(
                 test_files.iter().flat_map(|f| &f.sequences),
@@ -136,6 +141,48 @@ impl DataSplit {
             train_files: train_files.len(),
         }
     }
+}
+
+/// The examples of the training `sequences` (each with its file), every person's (the
+/// folder of the file) repeated up to the most prolific person's count: whole copies, then
+/// a draw of the remainder seeded by `options.seed`. People in order of their folders.
+fn balanced_by_person(
+    sequences: &[(&Path, &Sequence)],
+    options: &SplitOptions,
+    weighting: &LabelWeighting,
+) -> Vec<Example> {
+    let person = |path: &Path| path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut people: Vec<PathBuf> = sequences.iter().map(|(path, _)| person(path)).collect();
+    people.sort();
+    people.dedup();
+    let per_person: Vec<Vec<Example>> = people
+        .iter()
+        .map(|who| {
+            let theirs = sequences
+                .iter()
+                .filter(|(path, _)| &person(path) == who)
+                .map(|(_, s)| *s);
+            examples(theirs, options.step, options.dead_zone, weighting)
+        })
+        .collect();
+    let most = per_person.iter().map(Vec::len).max().unwrap_or(0);
+    let mut out = Vec::with_capacity(most * per_person.len());
+    for (index, theirs) in per_person.iter().enumerate() {
+        if theirs.is_empty() {
+            continue;
+        }
+        for _ in 0..most / theirs.len() {
+            out.extend_from_slice(theirs);
+        }
+        let seed = options.seed.wrapping_add(2 + index as u64);
+        let (_, rest) = split_by_seed(
+            theirs.clone(),
+            (most % theirs.len()) as f64 / theirs.len() as f64,
+            seed,
+        );
+        out.extend(rest);
+    }
+    out
 }
 
 /// Whether `file` is one of `held_out` (compared by path suffix, so a card written on one
@@ -217,5 +264,58 @@ pub fn batch(encoder: &InputEncoder, examples: &[&Example], device: &Device) -> 
     Batch {
         inputs: encoder.encode_batch(&rows, device),
         labels: Tensor::from_data(TensorData::new(labels, [examples.len(), DOFS]), device),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file of `person` with one run of `rows` labelled frames whose goal lies at `x`.
+    fn file(person: &str, name: &str, rows: usize, x: f64) -> DataFile {
+        let row = ReferenceRow {
+            command: [1.0, 0.0, 0.0, 0.0],
+            target: [x, 0.0],
+            ..Default::default()
+        };
+        DataFile {
+            path: PathBuf::from(format!("data/{person}/{name}.csv")),
+            sequences: vec![Sequence {
+                first_line: 2,
+                rows: vec![row; rows],
+            }],
+        }
+    }
+
+    #[test]
+    fn balanced_people_have_equal_shares_of_the_training_examples() {
+        let files = vec![
+            file("Ann", "a", 12, 1.0),
+            file("Bob", "b1", 25, 2.0),
+            file("Bob", "b2", 25, 2.0),
+        ];
+        let options = SplitOptions {
+            test_fraction: 0.0,
+            fold: None,
+            validation_fraction: 0.0,
+            seed: 7,
+            step: 1,
+            dead_zone: 0.0,
+            balance_people: true,
+        };
+        let count =
+            |split: &DataSplit, x: f64| split.train.iter().filter(|e| e.row.target[0] == x).count();
+        let weighting = LabelWeighting::UNIT;
+        let balanced = DataSplit::new(files.clone(), &options, &weighting);
+        assert_eq!((count(&balanced, 1.0), count(&balanced, 2.0)), (50, 50));
+        let plain = SplitOptions {
+            balance_people: false,
+            ..options
+        };
+        let as_recorded = DataSplit::new(files, &plain, &weighting);
+        assert_eq!(
+            (count(&as_recorded, 1.0), count(&as_recorded, 2.0)),
+            (12, 50)
+        );
     }
 }

@@ -104,6 +104,20 @@ pub enum ModelInput {
     },
 }
 
+impl ModelInput {
+    /// The input mirrored across the gripper's forward axis: the mirrored state, or the
+    /// image flipped about its middle row (the fingers unchanged).
+    pub fn mirrored(&self) -> Self {
+        match self {
+            Self::State(row) => Self::State(row.mirrored()),
+            Self::Image { image, fingers } => Self::Image {
+                image: Arc::new(image.mirrored()),
+                fingers: *fingers,
+            },
+        }
+    }
+}
+
 /// A loaded model: network on the CPU device, its input encoder and label space.
 #[derive(Debug, Clone)]
 pub struct TrainedModel {
@@ -220,6 +234,13 @@ impl TrainedModel {
             .clone()
             .save_file(&weights)
             .map_err(|e| FileError::unwritable(&weights, e.to_string()))
+    }
+
+    /// This model with [`ModelConfig::symmetric`] set to `symmetric`: the mirror symmetry
+    /// enforced at inference or not, whatever the model was saved with.
+    pub fn with_symmetry(mut self, symmetric: bool) -> Self {
+        self.spec.model.symmetric = symmetric;
+        self
     }
 
     /// The architecture and label space.

@@ -12,6 +12,7 @@ pub mod location;
 pub mod metrics;
 pub mod model;
 pub mod observation;
+pub mod order;
 mod prediction;
 pub mod scoring;
 pub mod training;
@@ -25,6 +26,7 @@ pub use inference::{ModelInput, ModelSpec, TrainedModel, parse_spec};
 pub use location::{BuiltInModel, CatalogEntry, ModelCatalog, ModelLocation};
 pub use metrics::{BaselineCovariances, ScoreSum, Scores};
 pub use model::{CovarianceNet, InputKind, ModelConfig};
+pub use order::{OrderFlips, order_flips};
 pub use scoring::{SCORE_WEIGHTING, TrainingRun, score_rows};
 pub use training::{
     EpochRecord, MemberRun, StopReason, TrainingConfig, TrainingObserver, TrainingOutcome, train,

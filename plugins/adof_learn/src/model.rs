@@ -71,6 +71,11 @@ pub struct ModelConfig {
     /// the image or the features, and fed to the dense layers).
     #[config(default = false)]
     pub fingers: bool,
+    /// Whether predictions are exactly symmetric under the scene's mirror across the
+    /// gripper's forward axis: S is the mean of the input's S and its mirror's mapped back
+    /// (M S' M, M = diag(1, -1, -1, 1)). Applied at inference; training is unchanged.
+    #[config(default = false)]
+    pub symmetric: bool,
 }
 
 impl ModelConfig {

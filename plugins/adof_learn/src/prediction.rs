@@ -18,6 +18,20 @@ use crate::model::{DOFS, InputKind};
 impl TrainedModel {
     /// Predicted covariances of `rows`' states in the model's label space, in batches.
     pub fn covariances(&self, rows: &[ReferenceRow]) -> Result<Vec<Covariance>, ModelError> {
+        if !self.spec.model.symmetric {
+            return self.network_covariances(rows);
+        }
+        let mirrors: Vec<ReferenceRow> = rows.iter().map(ReferenceRow::mirrored).collect();
+        let own = self.network_covariances(rows)?;
+        let mirrored = self.network_covariances(&mirrors)?;
+        own.iter()
+            .zip(&mirrored)
+            .map(|(s, m)| symmetrized(s, m))
+            .collect()
+    }
+
+    /// The network's covariances of `rows`, in batches of 256 (no symmetry enforced).
+    fn network_covariances(&self, rows: &[ReferenceRow]) -> Result<Vec<Covariance>, ModelError> {
         let mut out = Vec::with_capacity(rows.len());
         for chunk in rows.chunks(256) {
             let refs: Vec<&ReferenceRow> = chunk.iter().collect();
@@ -190,7 +204,25 @@ impl TrainedModel {
     /// the model run together, `[batch <= 256, input_len]` a forward pass; one that does
     /// not fit gets its own error. Each row's result is the same as that input alone
     /// gives (the network has no operation across the batch in validation mode).
+    /// With [`crate::ModelConfig::symmetric`] each input's S is the mean of its own and its
+    /// mirror's mapped back ([`symmetrized`]).
     pub fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
+        if !self.spec.model.symmetric {
+            return self.network_batch(inputs);
+        }
+        let mut both: Vec<ModelInput> = inputs.to_vec();
+        both.extend(inputs.iter().map(ModelInput::mirrored));
+        let mut results = self.network_batch(&both);
+        let mirrored = results.split_off(inputs.len());
+        results
+            .into_iter()
+            .zip(mirrored)
+            .map(|(own, mirror)| symmetrized(&own?, &mirror?))
+            .collect()
+    }
+
+    /// [`Self::predict_batch`] on the network alone (no symmetry enforced).
+    fn network_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
         let mut results: Vec<Option<Result<Covariance, ModelError>>> = Vec::new();
         let mut encoded: Vec<(usize, EncodedInput)> = Vec::new();
         for (index, input) in inputs.iter().enumerate() {
@@ -249,4 +281,18 @@ impl TrainedModel {
             }
         }
     }
+}
+
+/// The sign of each label component under the mirror across the gripper's forward axis:
+/// forward and grasp keep theirs, sideways and rotation change.
+const MIRROR_SIGNS: [f64; DOFS] = [1.0, -1.0, -1.0, 1.0];
+
+/// The mean of `own` (an input's S) and `mirror` (its mirror's S) mapped back, M S' M: a
+/// covariance that the mirror maps exactly onto its mirrored input's.
+pub fn symmetrized(own: &Covariance, mirror: &Covariance) -> Result<Covariance, ModelError> {
+    let (a, b) = (own.matrix(), mirror.matrix());
+    let mean = DMatrix::from_fn(DOFS, DOFS, |i, j| {
+        0.5 * (a[(i, j)] + MIRROR_SIGNS[i] * MIRROR_SIGNS[j] * b[(i, j)])
+    });
+    Covariance::new(mean).map_err(|e| ModelError::BadOutput(e.to_string()))
 }

@@ -86,11 +86,7 @@ impl ModelCard {
         Ok(Self {
             name: run.name.to_string(),
             data: DataSummary {
-                sources: run
-                    .sources
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect(),
+                sources: run.sources.iter().map(|p| dataset_relative(p)).collect(),
                 files: run.files,
                 train_files: run.split.train_files,
                 test_files: run
@@ -116,6 +112,24 @@ impl ModelCard {
             training: run.config.clone(),
         })
     }
+}
+
+/// `source` named from its dataset's root: the path from the nearest folder above it that
+/// holds a `README.md` (the dataset's description), that folder's name first
+/// (`reference-2d/Dataset_square_boxes`), so that a card names its data the same on every
+/// machine; the path as given where no such folder is found.
+pub fn dataset_relative(source: &Path) -> String {
+    let absolute = std::fs::canonicalize(source).unwrap_or_else(|_| source.to_path_buf());
+    absolute
+        .ancestors()
+        .skip(1)
+        .find(|folder| folder.join("README.md").is_file())
+        .and_then(|root| {
+            let name = root.file_name()?;
+            let relative = absolute.strip_prefix(root).ok()?;
+            Some(Path::new(name).join(relative).display().to_string())
+        })
+        .unwrap_or_else(|| source.display().to_string())
 }
 
 /// `file` relative to the source folder it was found under (as the card lists held-out
