@@ -116,18 +116,45 @@ proptest! {
             2 => m[(0, 0)] = f64::INFINITY,
             _ => {}
         }
-        match Covariance::new(m) {
-            Ok(s) => {
+        if let Ok(s) = Covariance::new(m) {
+            let set = s.dof_set(SignRule::default(), None);
+            prop_assert!(set.matrix().iter().all(|v| v.is_finite()));
+            prop_assert!(set.weights().iter().all(|&w| w > 0.0));
+        }
+    }
+
+    /// Symmetric positive-definite matrices are accepted; each way of failing that is
+    /// rejected with its own error, naming the entry at fault.
+    #[test]
+    fn matrices_are_accepted_exactly_when_finite_symmetric_and_positive_definite(
+        (a, kind) in (1usize..6).prop_flat_map(|n| (matrix(n, n), 0usize..5))
+    ) {
+        let n = a.nrows();
+        let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.01;
+        let mut m = spd.clone();
+        match kind {
+            1 => m = -spd.clone(),
+            2 => m[(0, n - 1)] += 1.0 + spd.amax(),
+            3 => m[(0, 0)] = f64::NAN,
+            4 => m[(0, 0)] = f64::INFINITY,
+            _ => {}
+        }
+        match (kind, Covariance::new(m)) {
+            (0, Ok(s)) => {
+                prop_assert!((s.matrix() - &spd).amax() < 1e-12);
                 let set = s.dof_set(SignRule::default(), None);
-                prop_assert!(set.matrix().iter().all(|v| v.is_finite()));
                 prop_assert!(set.weights().iter().all(|&w| w > 0.0));
             }
-            Err(error) => {
-                if poison == 1 || poison == 2 {
-                    let is_not_finite = matches!(error, CovarianceError::NotFinite { .. });
-                    prop_assert!(is_not_finite);
-                }
+            (1, Err(CovarianceError::NotPositiveDefinite { smallest_eigenvalue })) => {
+                prop_assert!(smallest_eigenvalue < 0.0);
             }
+            (2, Err(CovarianceError::NotSymmetric { row, col, .. })) => {
+                prop_assert_eq!((row, col), (0, n - 1));
+            }
+            // A 1 x 1 matrix is symmetric whatever its entry: the larger entry stays valid.
+            (2, Ok(_)) if n == 1 => {}
+            (3 | 4, Err(CovarianceError::NotFinite { row: 0, col: 0, .. })) => {}
+            (kind, other) => prop_assert!(false, "case {kind} of n = {n}: {other:?}"),
         }
     }
 

@@ -238,8 +238,9 @@ fn panel_rows_step_through_every_value_and_come_back() {
         idle = step(PanelRow::IdleTime, &idle, true);
         seen.push(idle.control.idle_switch_s);
     }
-    assert_eq!(seen.len(), adof::panel::IDLE_TIMES_S.len());
-    assert!(seen.contains(&start.control.idle_switch_s));
+    // From the default 5 s: each longer time in turn, then the shortest, back to 5 s.
+    assert_eq!(start.control.idle_switch_s, 5.0);
+    assert_eq!(seen, [7.5, 10.0, 15.0, 2.0, 3.0, 5.0]);
 }
 
 #[test]

@@ -67,12 +67,21 @@ fn keys_drive_the_cardinal_pairs_and_e_switches() {
     step(&mut app, 1);
     assert_eq!(command_of(&app, &parts), [0.0; 4]);
     // E: the next pair (rotation, grasp); one press is one switch however long it is held.
+    let switches = |app: &App| {
+        app.world()
+            .get::<adof_control::DofControl>(parts.gripper)
+            .unwrap()
+            .mode_switches()
+    };
+    assert_eq!(switches(&app), 0);
     KeyCode::KeyE.press(app.world_mut());
     step(&mut app, 3);
+    assert_eq!(switches(&app), 1, "held for 3 steps, E switches once");
     KeyCode::KeyE.release(app.world_mut());
     KeyCode::KeyD.press(app.world_mut());
     step(&mut app, 1);
     assert_eq!(command_of(&app, &parts), [0.0, 0.0, 0.0, 1.0]);
+    assert_eq!(switches(&app), 1);
 }
 
 #[test]

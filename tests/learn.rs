@@ -83,17 +83,20 @@ pub fn quick_config(input: InputKind) -> TrainingConfig {
 
 pub fn fixture_split(step: usize) -> DataSplit {
     let files = read_paths(&[fixture("square")]).unwrap();
-    let options = SplitOptions {
-        test_fraction: 0.5,
-        fold: None,
-        validation_fraction: 0.2,
-        seed: 3,
-        step,
-        dead_zone: 0.0,
-        balance_people: false,
-    };
+    let options = SplitOptions { step, ..SPLIT };
     DataSplit::new(files, &options, &LabelWeighting::ORIGINAL)
 }
+
+/// The tests' split: half the files held out, a fifth of the rest's runs validating.
+const SPLIT: SplitOptions = SplitOptions {
+    test_fraction: 0.5,
+    fold: None,
+    validation_fraction: 0.2,
+    seed: 3,
+    step: 1,
+    dead_zone: 0.0,
+    balance_people: false,
+};
 
 #[test]
 fn split_holds_out_whole_files_and_is_seeded() {
@@ -113,6 +116,24 @@ fn split_holds_out_whole_files_and_is_seeded() {
     let expected = examples(&held_file[0].sequences, 10, 0.0, &LabelWeighting::ORIGINAL);
     assert_eq!(split.test, expected);
     assert_eq!(fixture_split(10).train, split.train);
+    // On enough files the seed picks the files: another seed, another split.
+    let many: Vec<adof_data::reference_data::DataFile> = (0..20)
+        .map(|i| adof_data::reference_data::DataFile {
+            path: format!("data/run-{i}.csv").into(),
+            sequences: Vec::new(),
+        })
+        .collect();
+    let held_with = |seed: u64| {
+        let options = SplitOptions {
+            seed,
+            step: 10,
+            ..SPLIT
+        };
+        DataSplit::new(many.clone(), &options, &LabelWeighting::ORIGINAL).test_files
+    };
+    assert_eq!(held_with(3), held_with(3));
+    assert_ne!(held_with(3), held_with(4));
+    assert_eq!(held_with(4).len(), 10);
     assert!(split.train.iter().all(|e| {
         let n: f32 = e.label.iter().map(|v| v * v).sum();
         (n - 1.0).abs() < 1e-5

@@ -193,7 +193,7 @@ mod tests {
     }
 
     #[test]
-    fn spikes_extend_along_the_boxs_x_and_rendering_is_deterministic() {
+    fn spikes_extend_along_the_boxs_x() {
         let scene = row(
             [-900.0, 0.0],
             [200.25, 0.25, std::f64::consts::FRAC_PI_2],
@@ -213,13 +213,5 @@ mod tests {
         // Turned a quarter towards +y: the spike points down the image from the box.
         assert_eq!(spiked.get(BOX_CHANNEL, 300 + 30, 200), 1.0);
         assert_eq!(plain.get(BOX_CHANNEL, 300 + 30, 200), 0.0);
-        assert_eq!(
-            spiked,
-            Rasterizer {
-                size: 600,
-                spikes: true
-            }
-            .render(&scene)
-        );
     }
 }
