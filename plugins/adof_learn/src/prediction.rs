@@ -205,7 +205,7 @@ impl TrainedModel {
     /// not fit gets its own error. Each row's result is the same as that input alone
     /// gives (the network has no operation across the batch in validation mode).
     /// With [`crate::ModelConfig::symmetric`] each input's S is the mean of its own and its
-    /// mirror's mapped back ([`symmetrized`]).
+    /// mirror's mapped back (M S' M, M = diag(1, -1, -1, 1)).
     pub fn predict_batch(&self, inputs: &[ModelInput]) -> Vec<Result<Covariance, ModelError>> {
         if !self.spec.model.symmetric {
             return self.network_batch(inputs);
