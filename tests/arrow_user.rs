@@ -101,52 +101,82 @@ fn with_cardinal_dofs_and_an_axis_aligned_target_it_presses_that_axis() {
     assert!(press.share > 0.0 && press.share < 1.0, "{press:?}");
 }
 
-proptest::proptest! {
-    #[test]
-    fn it_never_presses_an_input_whose_preview_loses_ground(
-        a in proptest::array::uniform4(-1.0f64..1.0),
-        b in proptest::array::uniform4(-1.0f64..1.0),
-        x in -250.0f32..250.0,
-        y in -250.0f32..250.0,
-        angle in -3.0f32..3.0,
-        fingers in 0.0f32..1.0,
-        wanted in proptest::option::of(0.0f32..1.0),
-        box_at in proptest::option::of((-150.0f32..150.0, -150.0f32..150.0)),
-        seed in 0u64..1000,
-    ) {
-        let dofs = offered(&[a, b]);
-        let mut goal = goal_at(Pose2::new(Vec2::new(x, y), angle));
-        goal.fingers = wanted.map(|f| (f, f));
-        goal.obstacles = box_at
-            .map(|(bx, by)| adof_users::navigate::Obstacle {
-                position: Vec2::new(bx, by),
-                clearance: 74.0,
-            })
-            .into_iter()
-            .collect();
-        let start_inside = goal.obstacles.iter().any(|o| o.position.length() < o.clearance);
-        let cost_now = goal.cost(&Preview::now(fingers), start_inside);
-        for option in [
-            ControlOption::CardinalPairs,
-            ControlOption::AdaptiveButtons,
-            ControlOption::AdaptiveStick,
-        ] {
-            let press = read_arrows(
-                option,
-                &dofs,
-                &goal,
-                fingers,
-                EXPERT,
-                &[],
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            );
-            if press != Press::rest() {
-                let gain = press_gain(option, &dofs, &goal, fingers, &press);
-                proptest::prop_assert!(gain.px > 0.0, "{option:?} {press:?} {gain:?}");
-                proptest::prop_assert!(gain.left_px < cost_now, "{gain:?} from {cost_now}");
+/// Over random offered DoFs, goals, fingers and a box in the way, a press never loses
+/// ground, and the reader does press in a share of the cases (a reader that always
+/// rested would pass the first check alone).
+#[test]
+fn it_never_presses_an_input_whose_preview_loses_ground() {
+    use proptest::prelude::*;
+    let cases = std::cell::Cell::new(0usize);
+    let pressed = std::cell::Cell::new(0usize);
+    let scenes = (
+        proptest::array::uniform4(-1.0f64..1.0),
+        proptest::array::uniform4(-1.0f64..1.0),
+        -250.0f32..250.0,
+        -250.0f32..250.0,
+        -3.0f32..3.0,
+        0.0f32..1.0,
+        proptest::option::of(0.0f32..1.0),
+        proptest::option::of((-150.0f32..150.0, -150.0f32..150.0)),
+        0u64..1000,
+    );
+    // The cases this file's earlier failures recorded are replayed first, as the macro does.
+    let config = ProptestConfig {
+        source_file: Some(file!()),
+        ..ProptestConfig::with_cases(256)
+    };
+    let mut runner = proptest::test_runner::TestRunner::new(config);
+    let outcome = runner.run(
+        &scenes,
+        |(a, b, x, y, angle, fingers, wanted, box_at, seed)| {
+            let dofs = offered(&[a, b]);
+            let mut goal = goal_at(Pose2::new(Vec2::new(x, y), angle));
+            goal.fingers = wanted.map(|f| (f, f));
+            goal.obstacles = box_at
+                .map(|(bx, by)| adof_users::navigate::Obstacle {
+                    position: Vec2::new(bx, by),
+                    clearance: 74.0,
+                })
+                .into_iter()
+                .collect();
+            let start_inside = goal
+                .obstacles
+                .iter()
+                .any(|o| o.position.length() < o.clearance);
+            let cost_now = goal.cost(&Preview::now(fingers), start_inside);
+            for option in [
+                ControlOption::CardinalPairs,
+                ControlOption::AdaptiveButtons,
+                ControlOption::AdaptiveStick,
+            ] {
+                let press = read_arrows(
+                    option,
+                    &dofs,
+                    &goal,
+                    fingers,
+                    EXPERT,
+                    &[],
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                );
+                cases.set(cases.get() + 1);
+                if press != Press::rest() {
+                    pressed.set(pressed.get() + 1);
+                    let gain = press_gain(option, &dofs, &goal, fingers, &press);
+                    prop_assert!(gain.px > 0.0, "{option:?} {press:?} {gain:?}");
+                    prop_assert!(gain.left_px < cost_now, "{gain:?} from {cost_now}");
+                }
             }
-        }
-    }
+            Ok(())
+        },
+    );
+    outcome.unwrap();
+    // Most random targets lie off the goal: the reader presses in at least a third.
+    assert!(
+        pressed.get() * 3 >= cases.get(),
+        "pressed in {} of {} cases",
+        pressed.get(),
+        cases.get()
+    );
 }
 
 #[test]

@@ -481,11 +481,21 @@ fn a_gripper_runs_its_own_models_and_loading_others_swaps_every_marked_gripper()
     app.update();
     assert_eq!(source_name(&app, &parts), "model square-cnn");
     assert_eq!(source_name(&app, &other), "model square-mlp");
-    // The app's models change: the gripper without its own takes them up; the other
-    // keeps its own.
-    app.world_mut().trigger(adof_infer::LoadSceneModels(mlp));
+    // The app's models change to a third model: the gripper without its own takes it up;
+    // the other keeps its own.
+    let dir = crate::common::scratch_dir("infer-third-model");
+    let third = dir.as_ref().join("square-third");
+    std::fs::create_dir_all(&third).unwrap();
+    for file in adof_learn::inference::HASHED_FILES {
+        std::fs::copy(shipped("square-cnn").join(file), third.join(file)).unwrap();
+    }
+    app.world_mut()
+        .trigger(adof_infer::LoadSceneModels(SceneModelLocations {
+            square: ModelLocation::Folder(third),
+            ..cnn_models()
+        }));
     app.update();
-    assert_eq!(source_name(&app, &parts), "model square-mlp");
+    assert_eq!(source_name(&app, &parts), "model square-third");
     assert_eq!(source_name(&app, &other), "model square-mlp");
     app.world_mut()
         .entity_mut(other.gripper)
