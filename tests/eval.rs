@@ -238,8 +238,9 @@ fn eval_results_do_not_depend_on_the_thread_count() {
     let options = short_eval(&[2, 3, 4], &["expert", "novice"]);
     let specs = adof::eval::episode_specs(&options).unwrap();
     assert_eq!(specs.len(), 3 * 2 * 2);
+    // One batch of 12 on one thread against batches of 5, 5 and 2 on two threads.
     let one = run_on(&specs, 1, 64);
-    let two = run_on(&specs, 2, 64);
+    let two = run_on(&specs, 2, 5);
     assert_eq!(one, two);
     // The users moved, and the adaptive option used the model (no panic, real rows).
     assert!(
