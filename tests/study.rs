@@ -125,9 +125,21 @@ fn two_simulated_participants_give_the_report_and_their_recordings_train_a_model
     assert_eq!(report.methods[0].runs, 12);
     assert_eq!(report.tests.len(), 3);
     for hypothesis in &report.tests {
-        assert_eq!((hypothesis.test.pairs, hypothesis.test.df), (2, 1.0));
+        let test = &hypothesis.test;
+        assert_eq!((test.pairs, test.df), (2, 1.0));
+        // Student's t with one degree of freedom is the Cauchy distribution: the p-values
+        // from its closed-form CDF, independently of the crate's t distribution.
+        let below = 0.5 + test.t.atan() / std::f64::consts::PI;
+        assert!((test.p_less - below).abs() < 1e-9, "{hypothesis:?}");
         assert!(
-            (0.0..=1.0).contains(&hypothesis.p_one_sided),
+            (test.p - 2.0 * below.min(1.0 - below)).abs() < 1e-9,
+            "{hypothesis:?}"
+        );
+        let one_sided = [below, 1.0 - below];
+        assert!(
+            one_sided
+                .iter()
+                .any(|p| (hypothesis.p_one_sided - p).abs() < 1e-9),
             "{hypothesis:?}"
         );
     }
