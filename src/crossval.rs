@@ -6,10 +6,10 @@
 //! much a single held-out split's figures depend on its files, or how well a model serves
 //! a person it never saw.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use adof_data::dataset::Fold;
-use adof_data::reference_data::{DataFile, read_paths};
+use adof_data::reference_data::{DataFile, person_of, read_paths};
 use adof_eval::stats::{mean, sample_sd};
 use adof_learn::{OrderFlips, Scores};
 use serde::Serialize;
@@ -235,13 +235,6 @@ fn file_folds(
         });
     }
     Ok(results)
-}
-
-/// The demonstrator of a file: the name of the folder it lies in.
-pub fn person_of(path: &Path) -> String {
-    path.parent()
-        .and_then(Path::file_name)
-        .map_or_else(String::new, |name| name.to_string_lossy().into_owned())
 }
 
 /// `--by person`: one fold per demonstrator, its model (`fold-PERSON`) trained on all the

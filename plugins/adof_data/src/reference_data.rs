@@ -9,7 +9,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::fingers::{NOMINAL_FRAME_S, estimate_finger_closure, estimate_frame_time};
-pub use crate::reference_row::{COLUMNS, ReferenceRow, Sequence, csv_line};
+pub use crate::reference_row::{COLUMNS, MIRROR_SIGNS, ReferenceRow, Sequence, csv_line};
 
 /// What is wrong with a reference file, and where.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,6 +58,14 @@ pub struct DataFile {
     pub path: PathBuf,
     /// Its runs, in order.
     pub sequences: Vec<Sequence>,
+}
+
+/// The demonstrator of a file: the name of the folder it lies in (the datasets keep one
+/// folder per person).
+pub fn person_of(path: &Path) -> String {
+    path.parent()
+        .and_then(Path::file_name)
+        .map_or_else(String::new, |name| name.to_string_lossy().into_owned())
 }
 
 /// Reads every CSV file under each of `paths` (files or folders, recursively), in order.

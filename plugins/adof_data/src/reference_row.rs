@@ -26,6 +26,10 @@ pub fn csv_line(values: &[f32; 12]) -> String {
     fields.join(",")
 }
 
+/// The sign each command component (forward, sideways, rotation, grasp) takes under the
+/// mirror across the gripper's forward axis ([`ReferenceRow::mirrored`]).
+pub const MIRROR_SIGNS: [f64; 4] = [1.0, -1.0, -1.0, 1.0];
+
 /// One frame: the user's command on the four cardinal DoFs and the poses of goal and boxes
 /// relative to the gripper (pixels, gripper frame; angles in radians).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -96,9 +100,8 @@ impl ReferenceRow {
     /// the box); mirroring twice gives the row back exactly.
     pub fn mirrored(&self) -> Self {
         let flip = |p: [f64; 3]| [p[0], -p[1], -p[2]];
-        let [forward, sideways, rotation, grasp] = self.command;
         Self {
-            command: [forward, -sideways, -rotation, grasp],
+            command: std::array::from_fn(|i| MIRROR_SIGNS[i] * self.command[i]),
             target: [self.target[0], -self.target[1]],
             box1: flip(self.box1),
             box2: flip(self.box2),

@@ -4,12 +4,13 @@
 //! out by whole files (test) and whole sequences (validation), and the batcher that turns
 //! examples into input and label tensors.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use adof_data::dataset::{
     Fold, LabelWeighting, SampleOptions, sample_rows, split_by_fold, split_by_seed,
 };
-use adof_data::reference_data::{DataFile, ReferenceRow, Sequence};
+use adof_data::reference_data::{DataFile, MIRROR_SIGNS, ReferenceRow, Sequence, person_of};
 use burn::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -31,10 +32,9 @@ impl Example {
     /// the label's sideways and rotation parts negated too): the task is symmetric under
     /// this mirror, so it doubles the training data.
     pub fn mirrored(&self) -> Self {
-        let [l0, l1, l2, l3] = self.label;
         Self {
             row: self.row.mirrored(),
-            label: [l0, -l1, -l2, l3],
+            label: std::array::from_fn(|i| MIRROR_SIGNS[i] as f32 * self.label[i]),
         }
     }
 }
@@ -145,25 +145,19 @@ impl DataSplit {
 
 /// The examples of the training `sequences` (each with its file), every person's (the
 /// folder of the file) repeated up to the most prolific person's count: whole copies, then
-/// a draw of the remainder seeded by `options.seed`. People in order of their folders.
+/// a draw of the remainder seeded by `options.seed`. People in order of their names.
 fn balanced_by_person(
     sequences: &[(&Path, &Sequence)],
     options: &SplitOptions,
     weighting: &LabelWeighting,
 ) -> Vec<Example> {
-    let person = |path: &Path| path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut people: Vec<PathBuf> = sequences.iter().map(|(path, _)| person(path)).collect();
-    people.sort();
-    people.dedup();
+    let mut people: BTreeMap<String, Vec<&Sequence>> = BTreeMap::new();
+    for (path, sequence) in sequences {
+        people.entry(person_of(path)).or_default().push(*sequence);
+    }
     let per_person: Vec<Vec<Example>> = people
-        .iter()
-        .map(|who| {
-            let theirs = sequences
-                .iter()
-                .filter(|(path, _)| &person(path) == who)
-                .map(|(_, s)| *s);
-            examples(theirs, options.step, options.dead_zone, weighting)
-        })
+        .into_values()
+        .map(|theirs| examples(theirs, options.step, options.dead_zone, weighting))
         .collect();
     let most = per_person.iter().map(Vec::len).max().unwrap_or(0);
     let mut out = Vec::with_capacity(most * per_person.len());

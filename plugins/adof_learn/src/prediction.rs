@@ -5,7 +5,7 @@
 //! reuses the encoding of an image sent again) or on burn's.
 
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
-use adof_data::reference_data::ReferenceRow;
+use adof_data::reference_data::{MIRROR_SIGNS, ReferenceRow};
 use burn::prelude::*;
 
 use crate::compiled::NetInput;
@@ -282,10 +282,6 @@ impl TrainedModel {
         }
     }
 }
-
-/// The sign of each label component under the mirror across the gripper's forward axis:
-/// forward and grasp keep theirs, sideways and rotation change.
-const MIRROR_SIGNS: [f64; DOFS] = [1.0, -1.0, -1.0, 1.0];
 
 /// The mean of `own` (an input's S) and `mirror` (its mirror's S) mapped back, M S' M: a
 /// covariance that the mirror maps exactly onto its mirrored input's.
