@@ -5,7 +5,9 @@
 //! it); the original policy (`expert`, `novice`) chases it; a box that stays put is
 //! entered and grasped; an attentive user backs out of a box dragged between the fingers,
 //! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
-//! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp.
+//! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
+//! moving in straight (the people users), the other box behind does not pull the arrow
+//! reader sideways off the line.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -189,5 +191,71 @@ fn an_attentive_user_closes_the_fingers_once_the_box_lies_well_between_them() {
         plain.phase(),
         Phase::Enter(0),
         "the original policy moves in to 3 px"
+    );
+}
+
+/// Box 0 lined up 83 px ahead, spike away; box 1 behind the gripper's side with its spike
+/// reaching forward past the gripper's back (a people run's layout, GmP, where the arrow
+/// reader moving in drifted sideways and lined up again for 300 s).
+fn beside_a_spike() -> (GripperState, TaskView) {
+    let state = GripperState {
+        command: [0.0; 4],
+        target: Vec2::new(150.0, 100.0),
+        boxes: [
+            Pose2::new(Vec2::new(83.4, 0.0), -0.01),
+            Pose2::new(Vec2::new(-29.6, 66.8), 0.09),
+        ],
+        fingers: 0.0,
+    };
+    let view = TaskView {
+        spikes: true,
+        ..view()
+    };
+    (state, view)
+}
+
+/// The policy lined up and moving in to box 0 of [`beside_a_spike`] (the phase's goal
+/// read with box 1 where it lies).
+fn moving_in(straight_way_in: bool) -> (TaskPolicy, GripperState, TaskView) {
+    let (state, view) = beside_a_spike();
+    let mut policy = TaskPolicy::new(PolicyConfig {
+        straight_way_in,
+        ..attentive()
+    });
+    // Lined up with box 1 out of the way (so box 0 is the one taken); the goal is then
+    // read with box 1 where it lies.
+    let mut far = state;
+    far.boxes[1].position.y = 400.0;
+    policy.intend(&far, &view);
+    assert_eq!(policy.phase(), Phase::Enter(0));
+    (policy, state, view)
+}
+
+#[test]
+fn moving_in_straight_the_other_box_behind_does_not_pull_the_reader_sideways() {
+    use adof_users::preview::gain;
+    let forward = [1.0, 0.0, 0.0, 0.0];
+    let sideways = [[0.0, 1.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]];
+    let best_sideways = |policy: &TaskPolicy, state: &GripperState, view: &TaskView| {
+        let goal = policy.goal(state, view).unwrap();
+        let side = sideways.map(|c| gain(&goal, 0.0, c).rate());
+        (gain(&goal, 0.0, forward).rate(), side[0].max(side[1]))
+    };
+    // The presets' cost counts the spike's clearance: sliding out of it pays better than
+    // moving in (77 against 60 px/s), the drift that ends in lining up again.
+    let (policy, state, view) = moving_in(false);
+    assert!(!policy.goal(&state, &view).unwrap().obstacles.is_empty());
+    let (ahead, aside) = best_sideways(&policy, &state, &view);
+    // The people users' straight way in: the other box is no obstacle, forward is best.
+    let (policy, state, view) = moving_in(true);
+    assert!(policy.goal(&state, &view).unwrap().obstacles.is_empty());
+    let (straight_ahead, straight_aside) = best_sideways(&policy, &state, &view);
+    assert!(
+        straight_ahead > 2.0 * straight_aside,
+        "forward {straight_ahead} against sideways {straight_aside}"
+    );
+    assert!(
+        aside > ahead,
+        "with the clearance counted, sideways {aside} against forward {ahead}"
     );
 }

@@ -9,7 +9,7 @@ use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
 use bevy::math::Vec2;
 
-use crate::navigate::{box_obstacles, grasp_pose};
+use crate::navigate::{Obstacle, box_obstacles, grasp_pose};
 use crate::policy::{Phase, SETTLE_STEPS, TaskPolicy, TaskView};
 use crate::preview::{CostToGo, HEADING_PX_PER_RAD};
 
@@ -46,7 +46,7 @@ impl TaskPolicy {
             }
             Phase::Enter(b) => gripper_goal(
                 grasp_pose(state, b, self.side_heading(state, view, b), 0.0),
-                box_obstacles(state, 1 - b, view.spikes),
+                self.in_the_way_in(box_obstacles(state, 1 - b, view.spikes)),
                 Some((0.0, 0.0)),
                 (self.grasp_tolerance_px(), c.line_up_rad),
             ),
@@ -87,5 +87,16 @@ impl TaskPolicy {
             Phase::Done => return None,
         };
         Some(goal)
+    }
+
+    /// Of the other box's `obstacles`, those the cost of moving in counts: all of them,
+    /// or with [`crate::PolicyConfig::straight_way_in`] none, as the policy's own move in
+    /// is straight (the standoff was chosen clear of them).
+    fn in_the_way_in(&self, obstacles: Vec<Obstacle>) -> Vec<Obstacle> {
+        if self.config.straight_way_in {
+            Vec::new()
+        } else {
+            obstacles
+        }
     }
 }

@@ -92,6 +92,13 @@ pub struct PolicyConfig {
     /// settle after a while of moving in (see `choice.rs` and [`Phase::Enter`]).
     #[serde(default)]
     pub attentive: bool,
+    /// Moving in is straight, as [`TaskPolicy::intend`] drives it (the standoff was
+    /// chosen clear of the other box): the arrow-reading cost-to-go of [`Phase::Enter`]
+    /// leaves out the other box's clearances, whose edge otherwise draws the reader
+    /// sideways off the line until it lines up again, over and over (the people users
+    /// have it; the presets keep the cost they were published with).
+    #[serde(default)]
+    pub straight_way_in: bool,
 }
 
 impl Default for PolicyConfig {
@@ -104,6 +111,7 @@ impl Default for PolicyConfig {
             line_up_rad: 0.12,
             release_px: 4.0,
             attentive: false,
+            straight_way_in: false,
         }
     }
 }

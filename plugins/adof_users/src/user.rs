@@ -147,6 +147,11 @@ impl UserProfile {
     /// [`UserProfile::with_hands`]). Named `people` at [`PRIMARY_PATH_WEIGHT`], else
     /// `people-l<lambda>`.
     pub fn person(path_weight: f32) -> Self {
+        let arrow_expert = Self::expert().reading_arrows();
+        let policy = PolicyConfig {
+            straight_way_in: true,
+            ..arrow_expert.policy
+        };
         let name = if path_weight == PRIMARY_PATH_WEIGHT {
             "people".to_string()
         } else {
@@ -155,11 +160,12 @@ impl UserProfile {
         Self {
             name,
             path_weight,
+            policy,
             hands: Hands {
                 dead_zone: PEOPLE_DEAD_ZONE,
                 ..Hands::default()
             },
-            ..Self::expert().reading_arrows()
+            ..arrow_expert
         }
     }
 
