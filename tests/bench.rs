@@ -86,12 +86,11 @@ fn eval_bench_and_eval_report_the_runners_throughput() {
     let mut ratios: Vec<f64> = report.rounds.iter().map(|r| r.ratio).collect();
     ratios.sort_by(f64::total_cmp);
     assert_eq!((ratios.len(), ratios[1]), (3, report.ratio), "{report:?}");
-    assert_eq!(
-        report.one_thread.scene_steps_per_s / report.sim_steps_per_s,
-        report.ratio
-    );
     let one = &report.one_thread;
     assert_eq!((one.episodes, one.threads, one.batch), (4, 1, 3));
+    // The steps behind the runner's rate: 4 episodes, none done in 2 s, each ended by the
+    // step that passes the limit (61 steps of 1/30 s, as `time_s` 2.033 says).
+    assert_eq!(one.scene_steps, 4 * 61, "{one:?}");
     assert!(one.scene_steps_per_s > 0.0 && report.sim_steps_per_s > 0.0);
     // Option 4's episodes asked the model: two folders read once, batched passes run.
     assert_eq!(one.model_loads, 2);

@@ -71,10 +71,32 @@ fn crossval_holds_every_file_out_once_and_pools_the_folds() {
             .count();
         assert!(with_input < labelled, "{name}: the dead zone drops rows");
         assert_eq!(result["rows"].as_u64().unwrap() as usize, with_input);
-        let c2 = result["C2"].as_f64().unwrap();
-        assert!((0.0..=1.0).contains(&c2), "{result}");
-        // The fold's model folder names the same held-out file in its card.
+        // The fold's saved model, scored anew on its held-out file as `adof score` does,
+        // gives the figures the fold reports.
         let fold = result["fold"].as_u64().unwrap();
+        let rescored = adof::score::score_report(&adof::score::ScoreOptions {
+            model: out.join(format!("fold-{fold}")).display().to_string(),
+            data: vec![file.path.clone()],
+            held_out: false,
+            dead_zone: 0.3,
+            json: true,
+            symmetric: None,
+            order: false,
+        })
+        .unwrap()
+        .scores;
+        assert_eq!(rescored.rows, with_input, "{name}");
+        for (key, value) in [
+            ("L", rescored.loss),
+            ("C1", rescored.c1),
+            ("C2", rescored.c2),
+        ] {
+            let reported = result[key].as_f64().unwrap();
+            assert!(
+                (reported - value).abs() < 1e-9,
+                "{name} {key}: {reported} against {value}"
+            );
+        }
         let card = adof_learn::ModelCard::load(&out.join(format!("fold-{fold}/card.json")));
         let card = card.unwrap();
         assert_eq!(card.data.test_files, vec![name.clone()]);

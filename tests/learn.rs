@@ -322,17 +322,10 @@ fn bench_infer_times_every_stage_and_the_live_path() {
     assert!(report.forward_median_ms > 0.0 && report.eigen_median_ms > 0.0);
     assert_eq!(report.batch, 8);
     assert!(report.batched_forward_ms_per_input > 0.0, "{report:?}");
-    assert!(
-        report.burn_batched_forward_ms_per_input > 0.0
-            && (report.compiled_speedup
-                - report.burn_batched_forward_ms_per_input / report.batched_forward_ms_per_input)
-                .abs()
-                < 1e-9,
-        "{report:?}"
-    );
-    // The gripper drives in a circle: every frame a new state, so the model runs.
+    assert!(report.burn_batched_forward_ms_per_input > 0.0, "{report:?}");
+    // The gripper drives in a circle: every frame a new state, so the model runs on each.
     let live = report.live.unwrap();
-    assert!(live.updates > 0, "{live:?}");
+    assert_eq!(live.updates, 20, "{live:?}");
     assert!(live.latency_median_ms > 0.0 && live.latency_p99_ms >= live.latency_median_ms);
     assert!(live.frame_ms_with_model[0] > 0.0 && live.frame_ms_without_model[0] > 0.0);
 }

@@ -6,6 +6,7 @@
 use adof_data::motion::motion_statistics;
 use adof_data::reference_data::{DataFile, ReferenceRow, Sequence, read_file};
 use adof_eval::RunSettings;
+use bevy::math::Vec2;
 
 use crate::common::scratch_dir;
 use crate::eval::short_eval;
@@ -197,11 +198,32 @@ fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result
         let steps = (result.time_s * 30.0).round() as usize;
         assert_eq!(rows.len(), steps - 1, "{}", path.display());
         assert!(rows.iter().any(|r| r.command.iter().any(|&v| v != 0.0)));
-        // The goal lies where the scene puts it: inside the canvas, relative to the gripper.
-        assert!(
-            rows.iter()
-                .all(|r| r.target[0].abs() < 800.0 && r.target[1].abs() < 800.0)
-        );
+        // Until the user's first command the poses are the seed's layout, seen from the
+        // gripper in the data's frame (a sign flip, an axis swap or world coordinates
+        // would show here).
+        let layout = adof_sim::Layout::random(result.seed);
+        // By hand, not through the recorder's own conversion: the offset turned into the
+        // gripper's frame, y mirrored (the canvas's y points down).
+        let seen = |at: Vec2| {
+            let local =
+                Vec2::from_angle(-layout.gripper.angle).rotate(at - layout.gripper.position);
+            Vec2::new(local.x, -local.y)
+        };
+        let (goal, boxes) = (seen(layout.goal), layout.boxes.map(|b| seen(b.position)));
+        let still = rows.iter().take_while(|r| r.command == [0.0; 4]).count();
+        assert!(still >= 2, "a reaction time before the first command");
+        for row in &rows[..still] {
+            let target = Vec2::new(row.target[0] as f32, row.target[1] as f32);
+            assert!(target.distance(goal) < 1e-3, "{target} against {goal}");
+            for (k, recorded) in [row.box1, row.box2].into_iter().enumerate() {
+                let at = Vec2::new(recorded[0] as f32, recorded[1] as f32);
+                assert!(
+                    at.distance(boxes[k]) < 1.0,
+                    "box {k}: {at} against {}",
+                    boxes[k]
+                );
+            }
+        }
         files += 1;
     }
     assert_eq!(files, 2);

@@ -172,6 +172,52 @@ fn score_report_has_the_documented_keys() {
 }
 
 #[test]
+fn held_out_scores_only_the_files_the_card_holds_out() {
+    let listed_file = fixture("held-out/sDJRPFA_100/12.csv");
+    let other = fixture("square/sDJRPFA_100-72.csv");
+    for model in ["square-cnn", "square-mlp"] {
+        let card = adof_learn::ModelCard::load(&shipped(model).join("card.json")).unwrap();
+        let listed: Vec<PathBuf> = card.data.test_files.iter().map(PathBuf::from).collect();
+        assert!(
+            is_held_out(&listed_file, &listed),
+            "{model} holds out 12.csv"
+        );
+        assert!(!is_held_out(&other, &listed), "{model} trained on 72.csv");
+        let options = |data: Vec<PathBuf>, held_out: bool| adof::score::ScoreOptions {
+            model: model.into(),
+            data,
+            held_out,
+            dead_zone: 0.0,
+            json: true,
+            symmetric: None,
+            order: false,
+        };
+        // Given both, --held-out scores the held-out file alone: the same figures.
+        let both =
+            adof::score::score_report(&options(vec![listed_file.clone(), other.clone()], true))
+                .unwrap()
+                .scores;
+        let alone = adof::score::score_report(&options(vec![listed_file.clone()], false))
+            .unwrap()
+            .scores;
+        let all =
+            adof::score::score_report(&options(vec![listed_file.clone(), other.clone()], false))
+                .unwrap()
+                .scores;
+        assert_eq!(both.rows, alone.rows, "{model}");
+        assert_eq!(
+            (both.loss, both.c1, both.c2),
+            (alone.loss, alone.c1, alone.c2),
+            "{model}"
+        );
+        assert!(
+            all.rows > both.rows,
+            "{model}: without --held-out both files count"
+        );
+    }
+}
+
+#[test]
 fn shipped_models_take_the_fingers_and_the_mlps_offer_the_grasp_only_while_open() {
     // The small box between the fingers, the goal and the other box away from them.
     let state = |fingers: f64| ReferenceRow {
