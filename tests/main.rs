@@ -28,6 +28,7 @@ mod recording;
 mod reference_data;
 mod replay;
 mod report;
+mod resume;
 mod scene;
 mod settings;
 mod shipped_models;

@@ -2,8 +2,10 @@
 //!
 //! `adof eval-merge DIR...`: joins the folders of a sharded `adof eval` run into one
 //! report. Every folder must hold a shard of the same run (same `run.json` but for the
-//! shard) and together they must hold each shard exactly once; the episodes are put back
-//! in the order of the unsharded run, so the merged report equals the unsharded one.
+//! shard) and together they must hold each shard exactly once, each shard finished (a
+//! resumed one is as good as any) and holding exactly its episodes (one given twice or
+//! missing is named); the episodes are put back in the order of the unsharded run, so
+//! the merged report equals the unsharded one.
 
 use std::path::PathBuf;
 
@@ -43,7 +45,11 @@ fn read_info(dir: &std::path::Path) -> AppResult<RunInfo> {
 pub fn merge_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> {
     let mut parts = Vec::new();
     for dir in dirs {
-        parts.push((dir, read_info(dir)?, read_csv(&dir.join("episodes.csv"))?));
+        refuse_unfinished(dir)?;
+        let info = read_info(dir)?;
+        let rows = read_csv(&dir.join("episodes.csv"))?;
+        check_episodes(dir, &info, &rows)?;
+        parts.push((dir, info, rows));
     }
     let Some((first_dir, first, _)) = parts.first() else {
         return Err(AppError::Input("no folders to merge".into()));
@@ -106,12 +112,108 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> 
     Ok((whole, merged))
 }
 
+/// An error if `dir` holds a run that was stopped and not resumed to its end.
+fn refuse_unfinished(dir: &std::path::Path) -> AppResult<()> {
+    let partial = adof_record::sink::partial_path(&dir.join(super::journal::EPISODES));
+    if partial.exists() {
+        return Err(AppError::Input(format!(
+            "{}: an unfinished run ({} is still there): finish it with `adof eval ... --resume` first",
+            dir.display(),
+            partial.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The episodes of the whole run `info` describes (shard left out), as (option, user, seed),
+/// in its order; `None` for people runs written before `run.json` held their counts.
+fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
+    let mut users = Vec::new();
+    for (k, setting) in info.users.iter().enumerate() {
+        let hands = info.people_hands.unwrap_or_default();
+        let (name, count) = match super::people::parse_user(setting, hands)? {
+            Some(people) => match info.user_episodes.get(k) {
+                Some(&count) => (people.profile.name, count),
+                None => return Ok(None),
+            },
+            None => (setting.clone(), info.episodes),
+        };
+        users.push((name, count));
+    }
+    let mut keys = Vec::new();
+    for &option in &info.options {
+        for (name, count) in &users {
+            keys.extend((0..*count).map(|i| (option, name.clone(), info.seed + i)));
+        }
+    }
+    Ok(Some(keys))
+}
+
+/// An error naming the episodes a shard's `rows` hold more often than the run has them,
+/// lack, or should not hold (folders whose `run.json` predates the counts are not checked).
+fn check_episodes(dir: &std::path::Path, info: &RunInfo, rows: &[EpisodeResult]) -> AppResult<()> {
+    use std::collections::BTreeMap;
+    type Key = (u8, String, u64);
+    let Some(planned) = planned_keys(info)? else {
+        return Ok(());
+    };
+    let (index, count) = info.shard.map_or((0, 1), |s| (s.index, s.count));
+    let tally = |keys: &mut dyn Iterator<Item = Key>| {
+        let mut counts: BTreeMap<Key, usize> = BTreeMap::new();
+        for key in keys {
+            *counts.entry(key).or_default() += 1;
+        }
+        counts
+    };
+    let mine = tally(&mut planned.into_iter().skip(index).step_by(count));
+    let held = tally(&mut rows.iter().map(|r| (r.option, r.user.clone(), r.seed)));
+    let name = |(option, user, seed): &Key| format!("option {option}, user {user}, seed {seed}");
+    let listed = |keys: Vec<String>| match keys.len() {
+        0..=5 => keys.join("; "),
+        n => format!("{} and {} more", keys[..5].join("; "), n - 5),
+    };
+    let over = |a: &BTreeMap<Key, usize>, b: &BTreeMap<Key, usize>| -> Vec<String> {
+        a.iter()
+            .filter(|(k, n)| **n > b.get(*k).copied().unwrap_or(0))
+            .map(|(k, _)| name(k))
+            .collect()
+    };
+    let (extra, missing) = (over(&held, &mine), over(&mine, &held));
+    if !extra.is_empty() {
+        let (twice, foreign): (Vec<String>, Vec<String>) = extra
+            .into_iter()
+            .partition(|k| mine.keys().any(|m| name(m) == *k));
+        if !twice.is_empty() {
+            return Err(AppError::Input(format!(
+                "{}: episodes given more than once: {}",
+                dir.display(),
+                listed(twice)
+            )));
+        }
+        return Err(AppError::Input(format!(
+            "{}: episodes not of shard {index}/{count}: {}",
+            dir.display(),
+            listed(foreign)
+        )));
+    }
+    if !missing.is_empty() {
+        return Err(AppError::Input(format!(
+            "{}: shard {index}/{count} lacks {} episodes: {}",
+            dir.display(),
+            missing.len(),
+            listed(missing)
+        )));
+    }
+    Ok(())
+}
+
 /// The folders of people runs pooled (`--pool`): every folder a whole run with people
 /// users, on the same scene; the run's description lists every folder's users and model.
 pub fn pool_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> {
     let mut pooled: Option<RunInfo> = None;
     let mut results = Vec::new();
     for dir in dirs {
+        refuse_unfinished(dir)?;
         let info = read_info(dir)?;
         let rows = read_csv(&dir.join("episodes.csv"))?;
         if info.shard.is_some() || rows.iter().any(|r| r.file.is_none()) {

@@ -11,30 +11,32 @@
 
 use crate::error::{AppError, AppResult};
 
+pub mod journal;
 mod lambda;
 mod merge;
 pub mod people;
+mod progress;
 mod report;
+mod run;
+mod signals;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use adof_core::UpdatePolicy;
-use adof_eval::{
-    AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics, ModelLibrary, RunSettings,
-    run_episodes,
-};
+use adof_eval::{AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics};
 use adof_gripper::ControlOption;
 use adof_sim::Completion;
 use adof_users::UserProfile;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
 pub use lambda::{CurvePoint, LambdaCurveOptions, curve_point, run_lambda_curve};
 pub use merge::{MergeOptions, merge_dirs, pool_dirs, run_merge};
+pub use progress::{Progress, duration};
 pub use report::{
     EvalSummary, OptionSummary, PEOPLE_COLUMNS, PairedComparison, Throughput, UserSummary,
     episode_columns, parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
 };
+pub use run::{resident_mib, run_eval, run_specs, write_frames, write_outputs};
 
 /// The scene an evaluation runs (`--scene`; `run.json` holds its name).
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -139,6 +141,15 @@ pub struct EvalOptions {
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Go on with the run in `--out`: check that its `run.json` is this command's and run
+    /// only the episodes its `episodes.csv.partial` (or `episodes.csv`) does not hold yet
+    /// (with nothing there, the run starts).
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+    /// Without a terminal (a batch log), write a progress line every this many seconds
+    /// (0: none); on a terminal a bar is drawn instead.
+    #[arg(long, default_value_t = 30.0, value_parser = parse_share_or_seconds)]
+    pub log_every: f32,
 }
 
 impl Default for EvalOptions {
@@ -217,6 +228,11 @@ pub struct RunInfo {
     /// For runs with people users: their hands.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub people_hands: Option<adof_users::Hands>,
+    /// For runs with people users: the episodes per option of each user, in the order of
+    /// `users` (the recorded runs under its path; a preset has `episodes`), so that
+    /// `adof eval-merge` can name an episode a shard lacks.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub user_episodes: Vec<u64>,
 }
 
 impl RunInfo {
@@ -236,6 +252,7 @@ impl RunInfo {
             model_hash: scene_model(options).map(|location| location.content_hash()),
             primary_path_weight: has_people(options).then_some(adof_users::PRIMARY_PATH_WEIGHT),
             people_hands: has_people(options).then(|| people_hands(options)),
+            user_episodes: Vec::new(),
         }
     }
 }
@@ -282,6 +299,11 @@ pub fn scene_model(options: &EvalOptions) -> Option<adof_infer::ModelLocation> {
 
 /// The episodes `options` asks for, in a fixed order (only its shard's, with `--shard`).
 pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
+    Ok(planned_episodes(options)?.0)
+}
+
+/// [`episode_specs`], and the episodes per option of each user of the whole run.
+pub(crate) fn planned_episodes(options: &EvalOptions) -> AppResult<(Vec<EpisodeSpec>, Vec<u64>)> {
     let spikes = options.scene.spikes();
     let completion = Completion::from_name(&options.completion).ok_or_else(|| {
         AppError::Arguments(format!(
@@ -311,6 +333,7 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
             ),
         });
     }
+    let per_user = users.iter().map(|(_, runs)| runs.len() as u64).collect();
     let mut specs = Vec::new();
     for &number in &options.options {
         let option = ControlOption::from_number(number)
@@ -331,7 +354,7 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
             }
         }
     }
-    Ok(match options.shard {
+    let specs = match options.shard {
         Some(shard) => specs
             .into_iter()
             .enumerate()
@@ -339,7 +362,8 @@ pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
             .map(|(_, spec)| spec)
             .collect(),
         None => specs,
-    })
+    };
+    Ok((specs, per_user))
 }
 
 /// What a run of episodes gave: the results in the order of the specs, and how fast.
@@ -375,6 +399,8 @@ impl EpisodeRun {
                 self.stats.inference.reused_encodings,
                 self.stats.inference.inputs,
             ),
+            kept_episodes: 0,
+            resident_mib: None,
         }
     }
 }
@@ -386,102 +412,4 @@ fn share(part: u64, whole: u64) -> f64 {
     } else {
         0.0
     }
-}
-
-/// Runs the episodes as `settings` says (threads, episodes per app, frames kept), with a
-/// progress bar if `progress`; every model is loaded once.
-pub fn run_specs(
-    specs: &[EpisodeSpec],
-    settings: RunSettings,
-    progress: bool,
-) -> AppResult<EpisodeRun> {
-    let bar = if progress {
-        let bar = ProgressBar::new(specs.len() as u64);
-        bar.set_style(
-            ProgressStyle::with_template("episodes [{bar:30}] {pos}/{len} {elapsed}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
-    let models = ModelLibrary::default();
-    let start = std::time::Instant::now();
-    let (results, stats) = run_episodes(specs, settings, &models, &|_| bar.inc(1))?;
-    bar.finish_and_clear();
-    Ok(EpisodeRun {
-        results,
-        wall_s: start.elapsed().as_secs_f64(),
-        batch: settings.batch,
-        model_loads: models.loads(),
-        stats,
-    })
-}
-
-/// Writes a report folder: `episodes.csv`, `summary.json`, `run.json`, `times.png`.
-pub fn write_outputs(
-    dir: &Path,
-    info: &RunInfo,
-    results: &[EpisodeResult],
-    summary: &EvalSummary,
-) -> AppResult<()> {
-    adof_data::files::create_folder(dir)?;
-    write_csv(&dir.join("episodes.csv"), results)?;
-    adof_data::files::write_json(&dir.join("summary.json"), summary)?;
-    adof_data::files::write_json(&dir.join("run.json"), info)?;
-    let title = format!(
-        "{} scene, {}: completion times per option",
-        info.scene,
-        info.users.join(", ")
-    );
-    plot_times(&dir.join("times.png"), results, &title)
-}
-
-/// Writes each result's frames to `dir` as a reference CSV file,
-/// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
-pub fn write_frames(dir: &Path, scene: SceneChoice, results: &[EpisodeResult]) -> AppResult<()> {
-    adof_data::files::create_folder(dir)?;
-    for result in results {
-        let name = format!(
-            "{scene}-option{}-{}-seed{}.csv",
-            result.option, result.user, result.seed
-        );
-        let mut text = adof_data::reference_data::COLUMNS.join(",") + "\n";
-        for row in &result.frames {
-            text += &adof_data::reference_data::csv_line(row);
-            text.push('\n');
-        }
-        let path = dir.join(name);
-        adof_data::files::write_atomically(&path, text.as_bytes())?;
-    }
-    Ok(())
-}
-
-/// Runs `adof eval`.
-pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
-    let specs = episode_specs(options)?;
-    let settings = RunSettings {
-        threads: options.threads,
-        batch: options.batch as usize,
-        record_frames: options.record.is_some(),
-    };
-    let run = run_specs(&specs, settings, !options.json)?;
-    if let Some(dir) = &options.record {
-        write_frames(dir, options.scene, &run.results)?;
-    }
-    let mut summary = summarize(&run.results);
-    summary.throughput = Some(run.throughput());
-    let info = RunInfo::of(options);
-    if let Some(dir) = &options.out {
-        write_outputs(dir, &info, &run.results, &summary)?;
-    }
-    if options.json {
-        return crate::print_json(&summary);
-    }
-    if let (Some(location), Some(hash)) = (scene_model(options), &info.model_hash) {
-        println!("model: {location} (hash {hash})");
-    }
-    print_summary(&summary);
-    Ok(())
 }

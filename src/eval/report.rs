@@ -75,7 +75,7 @@ pub fn write_csv(path: &Path, results: &[EpisodeResult]) -> AppResult<()> {
 }
 
 /// [`episode_columns`], and [`PEOPLE_COLUMNS`] after them for people runs.
-fn columns_for(people: bool) -> Vec<&'static str> {
+pub(crate) fn columns_for(people: bool) -> Vec<&'static str> {
     let mut columns = episode_columns();
     if people {
         columns.extend(PEOPLE_COLUMNS);
@@ -194,6 +194,15 @@ pub fn print_summary(summary: &EvalSummary) {
             t.mean_forward_batch,
             t.reused_encoding_share * 100.0
         );
+        if t.kept_episodes > 0 {
+            println!(
+                "{} more episodes kept from the stopped run resumed",
+                t.kept_episodes
+            );
+        }
+        if let Some(mib) = t.resident_mib {
+            println!("resident memory at the end: {mib:.0} MiB");
+        }
     }
 }
 

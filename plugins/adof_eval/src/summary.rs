@@ -112,6 +112,17 @@ pub struct Throughput {
     /// Share of the inputs whose image's kept encoding stood in for the convs (the picture
     /// unchanged since the scene's last request, only the fingers moved).
     pub reused_encoding_share: f64,
+    /// Episodes of the report taken from an earlier, stopped run of it (`--resume`), not
+    /// run by this process.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub kept_episodes: usize,
+    /// The process's resident memory at the end of the run, MiB (where the system says).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resident_mib: Option<f64>,
+}
+
+fn is_zero(value: &usize) -> bool {
+    *value == 0
 }
 
 /// The figures of one user preset (a run with several users pools them above).

@@ -73,6 +73,25 @@ impl LineFile {
         }
     }
 
+    /// A file that goes on where the partial file of `path` (left by a stopped or killed
+    /// run) ends: its whole lines are kept, a torn last line is cut off at the first
+    /// write. Returns the file and the whole lines' bytes; an absent partial file starts
+    /// empty, as [`LineFile::new`] does.
+    pub fn continuing(path: PathBuf, retry_interval: Duration) -> std::io::Result<(Self, Vec<u8>)> {
+        let mut file = Self::new(path, retry_interval);
+        let mut bytes = match std::fs::read(&file.partial) {
+            Ok(bytes) => bytes,
+            Err(error) if error.kind() == std::io::ErrorKind::NotFound => {
+                return Ok((file, Vec::new()));
+            }
+            Err(error) => return Err(error),
+        };
+        bytes.truncate(bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1));
+        file.written = bytes.len() as u64;
+        file.opened_once = true;
+        Ok((file, bytes))
+    }
+
     /// The same file keeping at most `bytes` of unwritten lines in memory.
     pub fn with_pending_limit(self, bytes: usize) -> Self {
         Self {
@@ -397,6 +416,21 @@ mod tests {
         assert!(error.contains("c.csv.partial"), "{error}");
         // Within the retry interval nothing is tried: both lines wait.
         assert_eq!(file.pending_lines(), 2);
+    }
+
+    #[test]
+    fn a_continued_file_keeps_its_whole_lines_and_cuts_a_torn_one() {
+        let (_guard, dir) = folder("continue");
+        let path = dir.join("e.csv");
+        std::fs::write(partial_path(&path), "h\n1\n2\n3-torn").unwrap();
+        let (mut file, kept) = LineFile::continuing(path.clone(), Duration::ZERO).unwrap();
+        assert_eq!(kept, b"h\n1\n2\n");
+        file.push("3");
+        assert_eq!(file.finish().unwrap(), path);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "h\n1\n2\n3\n");
+        // Nothing to continue: an empty start.
+        let (_, kept) = LineFile::continuing(dir.join("f.csv"), Duration::ZERO).unwrap();
+        assert!(kept.is_empty());
     }
 
     #[test]
