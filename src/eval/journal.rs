@@ -64,12 +64,11 @@ pub fn describe(key: &EpisodeKey) -> String {
     }
 }
 
-/// The episodes a folder already holds: where they were read from and, per episode of
-/// the run, its result if it finished.
+/// The episodes a folder already holds, and a torn line dropped from it.
 #[derive(Debug, Default)]
 pub struct Finished {
-    /// One slot per spec of the run, in its order.
-    pub results: Vec<Option<EpisodeResult>>,
+    /// The finished episodes: their index in the run's specs and result, by index.
+    pub results: Vec<(usize, EpisodeResult)>,
     /// A torn last line that was dropped: the file and its line.
     pub torn: Option<(PathBuf, usize)>,
 }
@@ -77,7 +76,7 @@ pub struct Finished {
 impl Finished {
     /// How many episodes finished.
     pub fn count(&self) -> usize {
-        self.results.iter().filter(|r| r.is_some()).count()
+        self.results.len()
     }
 }
 
@@ -92,10 +91,7 @@ pub fn read_finished(dir: &Path, specs: &[EpisodeSpec]) -> AppResult<Finished> {
     } else if table.exists() {
         (table.clone(), adof_data::table::read_bytes(&table)?)
     } else {
-        return Ok(Finished {
-            results: vec![None; specs.len()],
-            torn: None,
-        });
+        return Ok(Finished::default());
     };
     let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let torn = (whole < bytes.len()).then(|| (path.clone(), line_count(&bytes[..whole]) + 1));
@@ -105,9 +101,12 @@ pub fn read_finished(dir: &Path, specs: &[EpisodeSpec]) -> AppResult<Finished> {
         .enumerate()
         .map(|(i, spec)| (spec_key(spec), i))
         .collect();
-    let mut results = vec![None; specs.len()];
+    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
     if bytes.is_empty() {
-        return Ok(Finished { results, torn });
+        return Ok(Finished {
+            results: Vec::new(),
+            torn,
+        });
     }
     for (row, result) in parse_csv(&path, &bytes)?.into_iter().enumerate() {
         // Row k of the table is on line k + 2 (after the header; no blank lines written).
@@ -128,6 +127,11 @@ pub fn read_finished(dir: &Path, specs: &[EpisodeSpec]) -> AppResult<Finished> {
             )));
         }
     }
+    let results = results
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.map(|r| (i, r)))
+        .collect();
     Ok(Finished { results, torn })
 }
 

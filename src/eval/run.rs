@@ -199,10 +199,19 @@ fn run_kept(
             specs.len() - kept
         );
     }
-    let todo: Vec<usize> = (0..specs.len())
-        .filter(|&i| finished.results[i].is_none())
-        .collect();
-    let todo_specs: Vec<EpisodeSpec> = todo.iter().map(|&i| specs[i].clone()).collect();
+    let mut done = vec![false; specs.len()];
+    for (i, _) in &finished.results {
+        done[*i] = true;
+    }
+    // A fresh run runs the specs as they are (no copy: long runs keep their memory flat).
+    let todo_specs: Vec<EpisodeSpec> = match kept {
+        0 => Vec::new(),
+        _ => (0..specs.len())
+            .filter(|&i| !done[i])
+            .map(|i| specs[i].clone())
+            .collect(),
+    };
+    let todo: &[EpisodeSpec] = if kept == 0 { specs } else { &todo_specs };
     let progress = Progress::new(
         todo.len(),
         kept,
@@ -212,7 +221,7 @@ fn run_kept(
     let watcher = StopOnSignal::watch(journal.clone(), resume_command());
     let told = AtomicBool::new(false);
     let record = options.record.as_deref();
-    let run = run_watched(&todo_specs, settings, &|result| {
+    let run = run_watched(todo, settings, &|result| {
         let frames = record.map(|d| write_frame_file(d, options.scene, result));
         let appended = journal.append(result);
         let error = frames
@@ -233,14 +242,21 @@ fn run_kept(
     })?;
     progress.finish();
     drop(watcher);
-    let mut slots = finished.results;
     let ran = run.results.len();
-    for (&slot, result) in todo.iter().zip(run.results.iter().cloned()) {
-        slots[slot] = Some(result);
-    }
-    let results: Vec<EpisodeResult> = slots.into_iter().flatten().collect();
-    let mut summary = summarize(&results);
     let mut throughput = run.throughput();
+    let mut results = run.results;
+    if kept > 0 {
+        // The kept episodes and the new ones, back in the run's order.
+        let mut new = std::mem::take(&mut results).into_iter();
+        let mut earlier = finished.results.into_iter().peekable();
+        for i in 0..specs.len() {
+            match earlier.next_if(|(k, _)| *k == i) {
+                Some((_, result)) => results.push(result),
+                None => results.extend(new.next()),
+            }
+        }
+    }
+    let mut summary = summarize(&results);
     throughput.episodes = ran;
     throughput.kept_episodes = kept;
     summary.throughput = Some(throughput);
@@ -259,10 +275,7 @@ fn earlier_episodes(
     specs: &[EpisodeSpec],
 ) -> AppResult<Finished> {
     let partial = adof_record::sink::partial_path(&dir.join(super::journal::EPISODES));
-    let fresh = Finished {
-        results: vec![None; specs.len()],
-        torn: None,
-    };
+    let fresh = Finished::default();
     if !options.resume {
         if partial.exists() {
             return Err(AppError::Input(format!(

@@ -263,8 +263,13 @@ pub fn run_lockstep(
         batch,
         ..RunSettings::default()
     };
-    let (mut finished, stats) =
-        run_lockstep_shared(specs, &AtomicUsize::new(0), settings, models, on_done);
+    let (mut finished, stats) = run_lockstep_shared(
+        &specs.iter().collect::<Vec<_>>(),
+        &AtomicUsize::new(0),
+        settings,
+        models,
+        on_done,
+    );
     finished.sort_by_key(|(index, _)| *index);
     (
         finished.into_iter().map(|(_, result)| result).collect(),
@@ -279,7 +284,7 @@ pub fn run_lockstep(
 /// in the order they finished; builds no app when nothing is left to claim. `settings`:
 /// its batch and whether to record frames (its thread count is not read).
 pub(crate) fn run_lockstep_shared(
-    specs: &[EpisodeSpec],
+    specs: &[&EpisodeSpec],
     queue: &AtomicUsize,
     settings: RunSettings,
     models: &ModelLibrary,

@@ -55,10 +55,10 @@ pub fn run_episodes(
     // thread's share at once (but not under 16, whose updates and batched passes cost
     // little more per scene than 64's), so that the episodes still waiting near the end
     // go to whichever thread is free.
-    let groups: Vec<(Vec<usize>, Vec<EpisodeSpec>, AtomicUsize, RunSettings)> = groups
+    let groups: Vec<(Vec<usize>, Vec<&EpisodeSpec>, AtomicUsize, RunSettings)> = groups
         .into_iter()
         .map(|(_, members)| {
-            let group_specs = members.iter().map(|&i| specs[i].clone()).collect();
+            let group_specs = members.iter().map(|&i| &specs[i]).collect();
             let batch = match threads {
                 1 => settings.batch,
                 _ => settings
