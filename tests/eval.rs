@@ -336,3 +336,31 @@ fn eval_results_do_not_depend_on_the_thread_count() {
         (64, "at-zero-input")
     );
 }
+
+#[test]
+fn a_plan_makes_each_episode_in_the_order_of_the_run_and_its_shards() {
+    use adof_eval::EpisodeSource;
+    let mut options = short_eval(&[2, 4], &["expert", "novice"]);
+    options.episodes = 5;
+    let whole = adof::eval::episode_specs(&options).unwrap();
+    // Per option, per user, per seed.
+    let order: Vec<(u8, String, u64)> = whole
+        .iter()
+        .map(|s| (s.option.number(), s.user.name.clone(), s.seed))
+        .collect();
+    let mut expected = Vec::new();
+    for option in [2, 4] {
+        for user in ["expert", "novice"] {
+            expected.extend((5..10).map(|seed| (option, user.to_string(), seed)));
+        }
+    }
+    assert_eq!(order, expected);
+    // A shard's plan makes the whole run's every third from the second, one at a time.
+    options.shard = Some(adof::eval::Shard { index: 1, count: 3 });
+    let plan = adof::eval::EpisodePlan::of(&options).unwrap();
+    let every_third: Vec<_> = whole.iter().skip(1).step_by(3).cloned().collect();
+    assert_eq!(plan.count(), every_third.len());
+    for (i, spec) in every_third.iter().enumerate() {
+        assert_eq!(plan.spec(i), *spec, "episode {i} of the shard");
+    }
+}

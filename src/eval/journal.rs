@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
-use adof_eval::{EpisodeResult, EpisodeSpec};
+use adof_eval::{EpisodeResult, EpisodeSource, EpisodeSpec};
 use adof_record::sink::{LineFile, partial_path};
 
 use super::report::{columns_for, parse_csv};
@@ -83,7 +83,7 @@ impl Finished {
 /// Reads the finished episodes of `dir` for a run of `specs`: its journal if there is one
 /// (a torn last line dropped), else a finished `episodes.csv`, else none. A row that is
 /// not one of the run's episodes, or one given twice, is an error naming file and line.
-pub fn read_finished(dir: &Path, specs: &[EpisodeSpec]) -> AppResult<Finished> {
+pub fn read_finished(dir: &Path, specs: &dyn EpisodeSource) -> AppResult<Finished> {
     let table = dir.join(EPISODES);
     let partial = partial_path(&table);
     let (path, mut bytes) = if partial.exists() {
@@ -96,12 +96,10 @@ pub fn read_finished(dir: &Path, specs: &[EpisodeSpec]) -> AppResult<Finished> {
     let whole = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let torn = (whole < bytes.len()).then(|| (path.clone(), line_count(&bytes[..whole]) + 1));
     bytes.truncate(whole);
-    let index: HashMap<EpisodeKey, usize> = specs
-        .iter()
-        .enumerate()
-        .map(|(i, spec)| (spec_key(spec), i))
+    let index: HashMap<EpisodeKey, usize> = (0..specs.count())
+        .map(|i| (spec_key(&specs.spec(i)), i))
         .collect();
-    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.len()];
+    let mut results: Vec<Option<EpisodeResult>> = vec![None; specs.count()];
     if bytes.is_empty() {
         return Ok(Finished {
             results: Vec::new(),

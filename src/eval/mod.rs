@@ -15,6 +15,7 @@ pub mod journal;
 mod lambda;
 mod merge;
 pub mod people;
+mod plan;
 mod progress;
 mod report;
 mod run;
@@ -24,13 +25,11 @@ use std::path::PathBuf;
 
 use adof_core::UpdatePolicy;
 use adof_eval::{AdaptiveSource, EpisodeResult, EpisodeSpec, LockstepStatistics};
-use adof_gripper::ControlOption;
-use adof_sim::Completion;
-use adof_users::UserProfile;
 use serde::{Deserialize, Serialize};
 
 pub use lambda::{CurvePoint, LambdaCurveOptions, curve_point, run_lambda_curve};
 pub use merge::{MergeOptions, merge_dirs, pool_dirs, run_merge};
+pub use plan::EpisodePlan;
 pub use progress::{Progress, duration};
 pub use report::{
     EvalSummary, OptionSummary, PEOPLE_COLUMNS, PairedComparison, Throughput, UserSummary,
@@ -299,71 +298,7 @@ pub fn scene_model(options: &EvalOptions) -> Option<adof_infer::ModelLocation> {
 
 /// The episodes `options` asks for, in a fixed order (only its shard's, with `--shard`).
 pub fn episode_specs(options: &EvalOptions) -> AppResult<Vec<EpisodeSpec>> {
-    Ok(planned_episodes(options)?.0)
-}
-
-/// [`episode_specs`], and the episodes per option of each user of the whole run.
-pub(crate) fn planned_episodes(options: &EvalOptions) -> AppResult<(Vec<EpisodeSpec>, Vec<u64>)> {
-    let spikes = options.scene.spikes();
-    let completion = Completion::from_name(&options.completion).ok_or_else(|| {
-        AppError::Arguments(format!(
-            "unknown completion `{}` (each-delivered or both-at-once)",
-            options.completion
-        ))
-    })?;
-    let update_policy = UpdatePolicy::from_name(&options.update_policy).ok_or_else(|| {
-        AppError::Arguments(format!(
-            "unknown update policy `{}` ({})",
-            options.update_policy,
-            UpdatePolicy::NAMES.join(", ")
-        ))
-    })?;
-    let source = AdaptiveSource::from_setting(&options.model, &crate::models::catalog());
-    // Each user with its episodes' people runs (none for a preset), read once.
-    let mut users = Vec::new();
-    for name in &options.users {
-        users.push(match people::parse_user(name, people_hands(options))? {
-            Some(people) => {
-                let runs = people::load_runs(&people, spikes)?;
-                (people.profile, runs.into_iter().map(Some).collect())
-            }
-            None => (
-                UserProfile::named(name)?,
-                vec![None; options.episodes as usize],
-            ),
-        });
-    }
-    let per_user = users.iter().map(|(_, runs)| runs.len() as u64).collect();
-    let mut specs = Vec::new();
-    for &number in &options.options {
-        let option = ControlOption::from_number(number)
-            .ok_or_else(|| AppError::Arguments(format!("no control option {number} (1-5)")))?;
-        for (user, runs) in &users {
-            for (i, person) in runs.iter().enumerate() {
-                specs.push(EpisodeSpec {
-                    option,
-                    user: user.clone(),
-                    seed: options.seed + i as u64,
-                    spikes,
-                    time_limit_s: options.time_limit,
-                    source: source.clone(),
-                    completion,
-                    update_policy,
-                    person: person.clone(),
-                });
-            }
-        }
-    }
-    let specs = match options.shard {
-        Some(shard) => specs
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| i % shard.count == shard.index)
-            .map(|(_, spec)| spec)
-            .collect(),
-        None => specs,
-    };
-    Ok((specs, per_user))
+    Ok(EpisodePlan::of(options)?.specs())
 }
 
 /// What a run of episodes gave: the results in the order of the specs, and how fast.

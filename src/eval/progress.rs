@@ -2,7 +2,8 @@
 //!
 //! On a terminal the run shows a redrawn bar; without one (a Slurm log, `nohup`, a pipe)
 //! it writes a line every `--log-every` seconds instead: episodes done, episodes per
-//! minute, the time left at that rate, and how many were kept from before a resume.
+//! minute, the time left at that rate, how many were kept from before a resume, and the
+//! process's resident memory.
 
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -73,8 +74,11 @@ impl Progress {
             0 => String::new(),
             k => format!(", {k} kept from before"),
         };
+        let memory = super::resident_mib()
+            .map(|(now, _)| format!(", {now:.0} MiB resident"))
+            .unwrap_or_default();
         format!(
-            "episodes {done}/{} ({:.0} %), {per_minute:.0} per minute, {} left{kept}",
+            "episodes {done}/{} ({:.0} %), {per_minute:.0} per minute, {} left{kept}{memory}",
             self.total,
             done as f64 / self.total.max(1) as f64 * 100.0,
             duration(left)
@@ -113,6 +117,6 @@ mod tests {
         let progress = Progress::new(200, 50, Duration::from_secs(30), false);
         let line = progress.line(100);
         assert!(line.starts_with("episodes 100/200 (50 %), "), "{line}");
-        assert!(line.ends_with(" left, 50 kept from before"), "{line}");
+        assert!(line.contains(" left, 50 kept from before"), "{line}");
     }
 }

@@ -201,7 +201,7 @@ pub fn print_summary(summary: &EvalSummary) {
             );
         }
         if let Some(mib) = t.resident_mib {
-            println!("resident memory at the end: {mib:.0} MiB");
+            println!("resident memory after the episodes: {mib:.0} MiB");
         }
     }
 }

@@ -12,13 +12,17 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use adof_eval::{EpisodeResult, EpisodeSpec, ModelLibrary, RunSettings, run_episodes};
+use adof_eval::{
+    EpisodeResult, EpisodeSource, EpisodeSpec, ModelLibrary, RunSettings, run_episodes,
+    stream_episodes,
+};
 
 use super::journal::{Finished, Journal, read_finished};
+use super::plan::PlanSubset;
 use super::progress::Progress;
 use super::signals::StopOnSignal;
 use super::{
-    EpisodeRun, EvalOptions, RunInfo, SceneChoice, has_people, planned_episodes, plot_times,
+    EpisodePlan, EpisodeRun, EvalOptions, RunInfo, SceneChoice, has_people, plot_times,
     print_summary, scene_model, summarize, write_csv,
 };
 use crate::error::{AppError, AppResult};
@@ -116,10 +120,10 @@ fn write_frame_file(dir: &Path, scene: SceneChoice, result: &EpisodeResult) -> A
 
 /// Runs `adof eval`.
 pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
-    let (specs, per_user) = planned_episodes(options)?;
+    let plan = EpisodePlan::of(options)?;
     let info = RunInfo {
         user_episodes: if has_people(options) {
-            per_user
+            plan.user_episodes()
         } else {
             Vec::new()
         },
@@ -132,10 +136,11 @@ pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
     };
     let (results, mut summary, journal) = match &options.out {
         Some(dir) => {
-            let (results, summary, journal) = run_kept(options, dir, &info, &specs, settings)?;
+            let (results, summary, journal) = run_kept(options, dir, &info, &plan, settings)?;
             (results, summary, Some(journal))
         }
         None => {
+            let specs = plan.specs();
             let progress = Progress::new(
                 specs.len(),
                 0,
@@ -153,7 +158,7 @@ pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
         }
     };
     if let Some(t) = summary.throughput.as_mut() {
-        t.resident_mib = resident_mib().map(|(now, _)| now);
+        t.resident_mib = t.resident_mib.or(resident_mib().map(|(now, _)| now));
     }
     if let Some(dir) = &options.out {
         write_outputs(dir, &info, &results, &summary)?;
@@ -178,10 +183,11 @@ fn run_kept(
     options: &EvalOptions,
     dir: &Path,
     info: &RunInfo,
-    specs: &[EpisodeSpec],
+    plan: &EpisodePlan,
     settings: RunSettings,
 ) -> AppResult<(Vec<EpisodeResult>, super::EvalSummary, Journal)> {
-    let finished = earlier_episodes(options, dir, info, specs)?;
+    let total = plan.count();
+    let finished = earlier_episodes(options, dir, info, plan)?;
     if let Some((file, line)) = &finished.torn {
         eprintln!(
             "warning: {}, line {line}: torn (the run stopped while writing it), dropped",
@@ -194,26 +200,24 @@ fn run_kept(
     let journal = Arc::new(Journal::open(dir, has_people(options), kept)?);
     if kept > 0 && !options.json {
         println!(
-            "resuming: {kept} of {} episodes kept, {} to run",
-            specs.len(),
-            specs.len() - kept
+            "resuming: {kept} of {total} episodes kept, {} to run",
+            total - kept
         );
     }
-    let mut done = vec![false; specs.len()];
-    for (i, _) in &finished.results {
-        done[*i] = true;
+    // Only which episodes are done is kept while the others run (the rows are read back
+    // from the journal for the report: the memory of a long run stays flat).
+    let mut done = vec![false; total];
+    for (i, _) in finished.results {
+        done[i] = true;
     }
-    // A fresh run runs the specs as they are (no copy: long runs keep their memory flat).
-    let todo_specs: Vec<EpisodeSpec> = match kept {
-        0 => Vec::new(),
-        _ => (0..specs.len())
-            .filter(|&i| !done[i])
-            .map(|i| specs[i].clone())
-            .collect(),
+    // The episodes still to run, each made as it is claimed.
+    let todo = PlanSubset {
+        plan,
+        indices: (0..total).filter(|&i| !done[i]).collect(),
     };
-    let todo: &[EpisodeSpec] = if kept == 0 { specs } else { &todo_specs };
+    drop(done);
     let progress = Progress::new(
-        todo.len(),
+        todo.count(),
         kept,
         Duration::from_secs_f32(options.log_every),
         !options.json,
@@ -221,7 +225,9 @@ fn run_kept(
     let watcher = StopOnSignal::watch(journal.clone(), resume_command());
     let told = AtomicBool::new(false);
     let record = options.record.as_deref();
-    let run = run_watched(todo, settings, &|result| {
+    let models = ModelLibrary::default();
+    let start = std::time::Instant::now();
+    let stats = stream_episodes(&todo, settings, &models, &|result| {
         let frames = record.map(|d| write_frame_file(d, options.scene, result));
         let appended = journal.append(result);
         let error = frames
@@ -240,25 +246,34 @@ fn run_kept(
         }
         progress.tick();
     })?;
+    let mut throughput = EpisodeRun {
+        results: Vec::new(),
+        wall_s: start.elapsed().as_secs_f64(),
+        batch: settings.batch,
+        model_loads: models.loads(),
+        stats,
+    }
+    .throughput();
     progress.finish();
     drop(watcher);
-    let ran = run.results.len();
-    let mut throughput = run.throughput();
-    let mut results = run.results;
-    if kept > 0 {
-        // The kept episodes and the new ones, back in the run's order.
-        let mut new = std::mem::take(&mut results).into_iter();
-        let mut earlier = finished.results.into_iter().peekable();
-        for i in 0..specs.len() {
-            match earlier.next_if(|(k, _)| *k == i) {
-                Some((_, result)) => results.push(result),
-                None => results.extend(new.next()),
-            }
-        }
-    }
-    let mut summary = summarize(&results);
-    throughput.episodes = ran;
+    throughput.episodes = todo.count();
+    throughput.episodes_per_minute = todo.count() as f64 / throughput.wall_s.max(1e-9) * 60.0;
     throughput.kept_episodes = kept;
+    throughput.resident_mib = resident_mib().map(|(now, _)| now);
+    // Every row on disk, or the run fails naming the file (what is on disk stays whole
+    // and --resume runs the rest).
+    journal.check()?;
+    let rows = read_finished(dir, plan)?;
+    if rows.count() < total {
+        return Err(AppError::Input(format!(
+            "{}: {} of {} episodes written; run the same command with --resume",
+            journal.path().display(),
+            rows.count(),
+            total
+        )));
+    }
+    let results: Vec<EpisodeResult> = rows.results.into_iter().map(|(_, r)| r).collect();
+    let mut summary = summarize(&results);
     summary.throughput = Some(throughput);
     let journal = Arc::into_inner(journal)
         .ok_or_else(|| AppError::Input("the journal is still in use".into()))?;
@@ -272,7 +287,7 @@ fn earlier_episodes(
     options: &EvalOptions,
     dir: &Path,
     info: &RunInfo,
-    specs: &[EpisodeSpec],
+    plan: &EpisodePlan,
 ) -> AppResult<Finished> {
     let partial = adof_record::sink::partial_path(&dir.join(super::journal::EPISODES));
     let fresh = Finished::default();
@@ -300,7 +315,7 @@ fn earlier_episodes(
             run_json.display()
         )));
     }
-    read_finished(dir, specs)
+    read_finished(dir, plan)
 }
 
 /// The first field (in `now`'s order, then `earlier`'s) whose value differs: its name,

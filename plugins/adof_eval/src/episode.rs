@@ -36,6 +36,24 @@ pub struct EpisodeSpec {
     pub person: Option<PersonRun>,
 }
 
+/// Episodes made one at a time, so that a long run need not hold every spec at once.
+pub trait EpisodeSource: Sync {
+    /// How many episodes.
+    fn count(&self) -> usize;
+    /// Episode `index` (below [`EpisodeSource::count`]).
+    fn spec(&self, index: usize) -> EpisodeSpec;
+}
+
+impl EpisodeSource for &[EpisodeSpec] {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn spec(&self, index: usize) -> EpisodeSpec {
+        self[index].clone()
+    }
+}
+
 /// The DoF source of the adaptive options (4, 5) in an episode.
 #[derive(Debug, Clone, PartialEq)]
 pub enum AdaptiveSource {

@@ -9,11 +9,12 @@ pub mod stats;
 pub mod summary;
 
 pub use episode::{
-    AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, TIMED_PHASES, TimedPhase,
+    AdaptiveSource, EpisodeResult, EpisodeSource, EpisodeSpec, RunSettings, TIMED_PHASES,
+    TimedPhase,
 };
 pub use library::{InferenceStatistics, ModelLibrary};
 pub use lockstep::{AppKey, LockstepStatistics, run_lockstep};
-pub use runner::{run_episode, run_episodes};
+pub use runner::{run_episode, run_episodes, stream_episodes};
 
 /// The runner's entry points and what they take and give.
 pub mod prelude {

@@ -17,7 +17,9 @@ use adof_sim::{Spikes, TaskProgress};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-use crate::episode::{AdaptiveSource, EpisodeResult, EpisodeSpec, RunSettings, timed_phase};
+use crate::episode::{
+    AdaptiveSource, EpisodeResult, EpisodeSource, EpisodeSpec, RunSettings, timed_phase,
+};
 use crate::library::{InferenceStatistics, ModelLibrary};
 use crate::recorded_frames::FrameRecorder;
 use adof_users::{OracleSource, SimulatedUser, SimulatedUserPlugin};
@@ -73,6 +75,8 @@ impl LockstepStatistics {
 struct Running {
     /// Its index in the specs.
     index: usize,
+    /// What it runs.
+    spec: EpisodeSpec,
     scene: Entity,
     parts: SceneEntities,
     /// Steps before it counts as failed.
@@ -263,12 +267,13 @@ pub fn run_lockstep(
         batch,
         ..RunSettings::default()
     };
+    let members: Vec<usize> = (0..specs.len()).collect();
     let (mut finished, stats) = run_lockstep_shared(
-        &specs.iter().collect::<Vec<_>>(),
+        (&specs, &members),
         &AtomicUsize::new(0),
         settings,
         models,
-        on_done,
+        (on_done, true),
     );
     finished.sort_by_key(|(index, _)| *index);
     (
@@ -284,23 +289,19 @@ pub fn run_lockstep(
 /// in the order they finished; builds no app when nothing is left to claim. `settings`:
 /// its batch and whether to record frames (its thread count is not read).
 pub(crate) fn run_lockstep_shared(
-    specs: &[&EpisodeSpec],
+    (source, members): (&dyn EpisodeSource, &[usize]),
     queue: &AtomicUsize,
     settings: RunSettings,
     models: &ModelLibrary,
-    on_done: &(dyn Fn(&EpisodeResult) + Sync),
+    (on_done, keep): (&(dyn Fn(&EpisodeResult) + Sync), bool),
 ) -> (Vec<(usize, EpisodeResult)>, LockstepStatistics) {
-    let Some(first) = specs.first() else {
+    let Some(&first) = members.first() else {
         return (Vec::new(), LockstepStatistics::default());
     };
-    if queue.load(Ordering::Relaxed) >= specs.len() {
+    if queue.load(Ordering::Relaxed) >= members.len() {
         return (Vec::new(), LockstepStatistics::default());
     }
-    let key = AppKey::of(first);
-    assert!(
-        specs.iter().all(|s| AppKey::of(s) == key),
-        "run_lockstep: every spec must share option, completion and source"
-    );
+    let key = AppKey::of(&source.spec(first));
     let mut app = lockstep_app(&key, models);
     let step_s = app
         .world()
@@ -310,17 +311,23 @@ pub(crate) fn run_lockstep_shared(
     let mut finished: Vec<(usize, EpisodeResult)> = Vec::new();
     let claim = || {
         let index = queue.fetch_add(1, Ordering::Relaxed);
-        specs.get(index).map(|spec| (index, spec))
+        let spec = members.get(index).map(|&member| source.spec(member))?;
+        assert!(
+            AppKey::of(&spec) == key,
+            "run_lockstep: every spec must share option, completion and source"
+        );
+        Some((index, spec))
     };
     let mut running: Vec<Running> = Vec::new();
     let mut stats = LockstepStatistics::default();
     let finish = |app: &mut App, mut episode: Running, finished: &mut Vec<(usize, _)>| {
-        let spec = &specs[episode.index];
         let result = episode
             .tracker
-            .result(spec, app.world(), episode.parts.gripper);
+            .result(&episode.spec, app.world(), episode.parts.gripper);
         on_done(&result);
-        finished.push((episode.index, result));
+        if keep {
+            finished.push((episode.index, result));
+        }
         app.world_mut().entity_mut(episode.scene).despawn();
     };
     loop {
@@ -333,7 +340,7 @@ pub(crate) fn run_lockstep_shared(
                 .world_mut()
                 .spawn((SimScene { seed: spec.seed }, Spikes(spec.spikes)))
                 .id();
-            new.push((index, scene));
+            new.push((index, spec, scene));
         }
         if !new.is_empty() {
             // New scenes get one update without a fixed step before their reset, as alone
@@ -343,13 +350,13 @@ pub(crate) fn run_lockstep_shared(
             app.update();
             app.insert_resource(TimeUpdateStrategy::FixedTimesteps(1));
         }
-        for (index, scene) in new {
-            let spec = &specs[index];
+        for (index, spec, scene) in new {
             let episode = Running {
                 index,
                 scene,
-                parts: set_up(&mut app, scene, spec),
+                parts: set_up(&mut app, scene, &spec),
                 limit: (spec.time_limit_s / step_s).ceil() as u64,
+                spec,
                 tracker: EpisodeTracker {
                     frames: settings.record_frames.then(FrameRecorder::default),
                     ..EpisodeTracker::default()

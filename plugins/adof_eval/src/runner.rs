@@ -7,7 +7,7 @@
 use std::sync::atomic::AtomicUsize;
 use std::sync::{Mutex, PoisonError};
 
-use crate::episode::{EpisodeResult, EpisodeSpec, RunSettings};
+use crate::episode::{EpisodeResult, EpisodeSource, EpisodeSpec, RunSettings};
 use crate::library::ModelLibrary;
 use crate::lockstep::{AppKey, LockstepStatistics, run_lockstep, run_lockstep_shared};
 
@@ -38,27 +38,48 @@ pub fn run_episodes(
     models: &ModelLibrary,
     on_done: &(dyn Fn(&EpisodeResult) + Sync),
 ) -> Result<(Vec<EpisodeResult>, LockstepStatistics), rayon::ThreadPoolBuildError> {
+    let (results, stats) = run_all(&specs, settings, models, (on_done, true))?;
+    Ok((results.into_iter().flatten().collect(), stats))
+}
+
+/// [`run_episodes`] keeping no result: each goes to `on_done` only (a run that writes its
+/// rows as they come keeps its memory flat however many episodes it runs).
+pub fn stream_episodes(
+    specs: &dyn EpisodeSource,
+    settings: RunSettings,
+    models: &ModelLibrary,
+    on_done: &(dyn Fn(&EpisodeResult) + Sync),
+) -> Result<LockstepStatistics, rayon::ThreadPoolBuildError> {
+    Ok(run_all(specs, settings, models, (on_done, false))?.1)
+}
+
+/// The episodes run on the worker threads, each result kept in its slot if `keep`.
+fn run_all(
+    specs: &dyn EpisodeSource,
+    settings: RunSettings,
+    models: &ModelLibrary,
+    (on_done, keep): (&(dyn Fn(&EpisodeResult) + Sync), bool),
+) -> Result<(Vec<Option<EpisodeResult>>, LockstepStatistics), rayon::ThreadPoolBuildError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(settings.threads)
         .build()?;
     let threads = pool.current_num_threads().max(1);
     let mut groups: Vec<(AppKey, Vec<usize>)> = Vec::new();
-    for (index, spec) in specs.iter().enumerate() {
-        let key = AppKey::of(spec);
+    for index in 0..specs.count() {
+        let key = AppKey::of(&specs.spec(index));
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, members)) => members.push(index),
             None => groups.push((key, vec![index])),
         }
     }
-    // Per group: its members, their specs, the queue of the next unclaimed one and the
-    // settings of its apps. On several threads an app takes at most a quarter of a
+    // Per group: its members, the queue of the next unclaimed one and the settings of its
+    // apps (each spec is made as it is claimed). On several threads an app takes at most a quarter of a
     // thread's share at once (but not under 16, whose updates and batched passes cost
     // little more per scene than 64's), so that the episodes still waiting near the end
     // go to whichever thread is free.
-    let groups: Vec<(Vec<usize>, Vec<&EpisodeSpec>, AtomicUsize, RunSettings)> = groups
+    let groups: Vec<(Vec<usize>, AtomicUsize, RunSettings)> = groups
         .into_iter()
         .map(|(_, members)| {
-            let group_specs = members.iter().map(|&i| &specs[i]).collect();
             let batch = match threads {
                 1 => settings.batch,
                 _ => settings
@@ -66,11 +87,15 @@ pub fn run_episodes(
                     .min(members.len().div_ceil(4 * threads).max(MIN_SHARED_BATCH)),
             };
             let app_settings = RunSettings { batch, ..settings };
-            (members, group_specs, AtomicUsize::new(0), app_settings)
+            (members, AtomicUsize::new(0), app_settings)
         })
         .collect();
     let outcome = Mutex::new((
-        vec![None; specs.len()],
+        if keep {
+            vec![None; specs.count()]
+        } else {
+            Vec::new()
+        },
         LockstepStatistics {
             threads,
             ..LockstepStatistics::default()
@@ -82,9 +107,14 @@ pub fn run_episodes(
     pool.scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|_| {
-                for (members, group_specs, queue, app_settings) in &groups {
-                    let (finished, slice_stats) =
-                        run_lockstep_shared(group_specs, queue, *app_settings, models, on_done);
+                for (members, queue, app_settings) in &groups {
+                    let (finished, slice_stats) = run_lockstep_shared(
+                        (specs, members),
+                        queue,
+                        *app_settings,
+                        models,
+                        (on_done, keep),
+                    );
                     let mut outcome = outcome.lock().unwrap_or_else(PoisonError::into_inner);
                     outcome.1 = outcome.1.combined(slice_stats);
                     for (index, result) in finished {
@@ -94,7 +124,5 @@ pub fn run_episodes(
             });
         }
     });
-    let (results, stats): (Vec<Option<EpisodeResult>>, _) =
-        outcome.into_inner().unwrap_or_else(PoisonError::into_inner);
-    Ok((results.into_iter().flatten().collect(), stats))
+    Ok(outcome.into_inner().unwrap_or_else(PoisonError::into_inner))
 }

@@ -116,7 +116,9 @@ pub struct Throughput {
     /// run by this process.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub kept_episodes: usize,
-    /// The process's resident memory at the end of the run, MiB (where the system says).
+    /// The process's resident memory once the episodes were run, before the report is
+    /// built from their rows, MiB (where the system says; a run without `--out` holds
+    /// every result by then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resident_mib: Option<f64>,
 }
