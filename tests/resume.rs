@@ -134,31 +134,36 @@ fn a_run_killed_at_any_point_resumes_to_the_uninterrupted_files() {
 }
 
 #[test]
-fn sigterm_stops_cleanly_keeping_the_finished_rows() {
-    let dir = folder("term");
-    let out = dir.path().join("run");
-    let child = started_until(&out, 10);
-    let pid = child.id() as libc::pid_t;
-    // SAFETY: a plain kill(2) of our own child.
-    assert_eq!(unsafe { libc::kill(pid, libc::SIGTERM) }, 0);
-    let started = Instant::now();
-    let output = child.wait_with_output().unwrap();
-    assert!(
-        started.elapsed() < Duration::from_secs(5),
-        "stopped within seconds"
-    );
-    let message = stderr(&output);
-    assert_eq!(output.status.code(), Some(143), "{message}");
-    assert!(message.contains("stopped by SIGTERM"), "{message}");
-    assert!(message.contains("--resume"), "{message}");
-    // Every kept row is whole and one of the uninterrupted run's rows.
-    let text = std::fs::read_to_string(journal(&out)).unwrap();
-    assert!(text.ends_with('\n'));
+fn sigterm_and_sigint_stop_cleanly_keeping_the_finished_rows() {
     let full = String::from_utf8(uninterrupted().to_vec()).unwrap();
-    let rows: Vec<&str> = text.lines().skip(1).collect();
-    assert!(rows.len() >= 10);
-    assert!(rows.iter().all(|row| full.lines().any(|f| f == *row)));
-    assert!(!out.join("episodes.csv").exists());
+    for (signal, name, code) in [
+        (libc::SIGTERM, "SIGTERM", 143),
+        (libc::SIGINT, "SIGINT", 130),
+    ] {
+        let dir = folder("signal");
+        let out = dir.path().join("run");
+        let child = started_until(&out, 10);
+        let pid = child.id() as libc::pid_t;
+        // SAFETY: a plain kill(2) of our own child.
+        assert_eq!(unsafe { libc::kill(pid, signal) }, 0);
+        let started = Instant::now();
+        let output = child.wait_with_output().unwrap();
+        assert!(
+            started.elapsed() < Duration::from_secs(5),
+            "stopped within seconds"
+        );
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(code), "{message}");
+        assert!(message.contains(&format!("stopped by {name}")), "{message}");
+        assert!(message.contains("--resume"), "{message}");
+        // Every kept row is whole and one of the uninterrupted run's.
+        let text = std::fs::read_to_string(journal(&out)).unwrap();
+        assert!(text.ends_with('\n'));
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert!(rows.len() >= 10);
+        assert!(rows.iter().all(|row| full.lines().any(|f| f == *row)));
+        assert!(!out.join("episodes.csv").exists());
+    }
 }
 
 #[test]
