@@ -1,5 +1,6 @@
 //! The one integration-test binary of adof: each area is a module, sharing `common`.
 
+mod arm;
 mod arrow_user;
 mod batch;
 mod bench;
