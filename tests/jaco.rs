@@ -1,23 +1,23 @@
 //! The DoF control layer on a second robot, the Kinova Jaco, headless.
 //!
-//! The DoF control layer on a second robot: the Kinova Jaco's end effector of the
-//! `jaco_reach` example (n = 7) on a 3-axis joystick (m = 3), headless.
+//! The DoF control layer on a second robot: the Kinova Jaco 2 arm of the `jaco_reach`
+//! example (n = 7 in its end effector's space, 7 joints by damped least squares) on a
+//! 3-axis joystick (m = 3), headless.
 
 #[path = "../examples/jaco_reach/robot.rs"]
 mod robot;
 
 use adof_control::{DofControl, DofInput, ProposedDofs};
 use bevy::prelude::*;
-use robot::{Effector, JACO_DOFS, JacoPlugin, Scheme, Target, oracle_set, remaining};
+use robot::{Effector, JACO_DOFS, JacoPlugin, Scheme, Target, home_pose, oracle_set, remaining};
 
-const START: [f64; JACO_DOFS] = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0];
-const TARGET: [f64; JACO_DOFS] = [0.25, -0.1, 0.1, 0.4, -0.2, 0.8, 1.0];
+/// From the arm's home pose: the example's target.
+const OFFSET: [f64; JACO_DOFS] = [0.1, 0.1, -0.1, 0.3, -0.2, 0.5, 1.0];
 
 fn jaco_app(scheme: Scheme) -> (App, Entity) {
     let plugin = JacoPlugin {
         scheme,
-        start: START,
-        target: TARGET,
+        target: std::array::from_fn(|i| home_pose()[i] + OFFSET[i]),
     };
     let mut app = robot::jaco_app(plugin, 30.0);
     app.update();
@@ -128,9 +128,11 @@ fn the_adaptive_sources_first_dof_points_at_the_target() {
         app.world().get::<Target>(robot).unwrap(),
     );
     assert!(after.norm() < before - 0.3, "{before} -> {}", after.norm());
+    // The arm follows the twist by damped least squares: on the line within a degree.
     assert!(
-        (after.normalize().dot(&direction) - 1.0).abs() < 1e-6,
-        "still on the line"
+        (after.normalize().dot(&direction) - 1.0).abs() < 1.5e-4,
+        "still on the line: {}",
+        after.normalize().dot(&direction)
     );
 }
 

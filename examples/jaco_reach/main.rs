@@ -1,7 +1,8 @@
-//! A Kinova Jaco's end effector on a joystick, by modes and adaptively.
+//! A Kinova Jaco 2 arm on a joystick, by modes and adaptively.
 //!
-//! A second robot on the same DoF control layer: a Kinova Jaco's end effector (n = 7) on a
-//! 3-axis joystick (m = 3) reaches a target pose, once by the Jaco's three cardinal modes
+//! A second robot on the same DoF control layer: a Kinova Jaco 2's end effector (n = 7,
+//! its 7 joints moved by damped least squares) on a 3-axis joystick (m = 3) reaches a
+//! target pose, once by the Jaco's three cardinal modes
 //! and once adaptively (an oracle's first DoF points at the target), each driven by a
 //! simple simulated user; prints the steps each took. Headless:
 //! `cargo run --example jaco_reach`.
@@ -10,7 +11,7 @@ mod robot;
 
 use adof_control::{DofControl, DofControlSystems, DofInput};
 use bevy::prelude::*;
-use robot::{Effector, JacoPlugin, Scheme, Target, jaco_app, remaining};
+use robot::{Effector, JacoPlugin, Scheme, Target, home_pose, jaco_app, remaining};
 
 /// Steps per second.
 const STEP_HZ: f64 = 30.0;
@@ -18,14 +19,12 @@ const STEP_HZ: f64 = 30.0;
 const TOLERANCE_S: f64 = 0.02;
 
 fn main() {
-    let start = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0];
-    let target = [0.25, -0.1, 0.1, 0.4, -0.2, 0.8, 1.0];
+    // From Kinova's home pose: 10 cm along x and y, 10 cm down, turned about all three
+    // axes, the fingers closed.
+    let offset = [0.1, 0.1, -0.1, 0.3, -0.2, 0.5, 1.0];
+    let target: [f64; 7] = std::array::from_fn(|i| home_pose()[i] + offset[i]);
     for scheme in [Scheme::CardinalModes, Scheme::Adaptive] {
-        let plugin = JacoPlugin {
-            scheme,
-            start,
-            target,
-        };
+        let plugin = JacoPlugin { scheme, target };
         let mut app = jaco_app(plugin, STEP_HZ);
         app.add_systems(FixedUpdate, simulated_user.in_set(DofControlSystems::Input));
         let mut steps = 0;

@@ -1,11 +1,18 @@
-//! A 7-DoF Jaco end effector with a target, driven by adof_control.
+//! A Kinova Jaco 2 arm with a target pose, driven by adof_control.
 //!
-//! A 7-DoF robot for the DoF control layer: a kinematic end effector of a Kinova Jaco
-//! (x, y, z, roll, pitch, yaw, fingers, the order of `adof_core::cardinal::KINOVA_JACO_DOFS`)
-//! with a target pose to reach, driven by [`adof_control`] on a 3-axis joystick, either
-//! by the Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose
-//! first DoF points at the target. Shared by the `jaco_reach` example and its test.
+//! A 7-DoF robot for the DoF control layer: the 7-joint Kinova Jaco 2 of [`adof_arm`]
+//! (its kinematics from Kinova's URDF), commanded in its end effector's space (x, y, z,
+//! rotations about the base's x, y, z, fingers: the order of
+//! `adof_core::cardinal::KINOVA_JACO_DOFS`), each command a twist that damped least
+//! squares turns into joint rates within the joints' speeds and ranges. The effector's
+//! pose is read back from the joints: the tool's position and its rotation from the start
+//! (a rotation vector), with the fingers' closure. Driven on a 3-axis joystick, by the
+//! Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose first DoF
+//! points at the target. Shared by the `jaco_reach` example and its test.
 
+use adof_arm::Chain;
+use adof_arm::jaco::{HOME, j2s7s300};
+use adof_arm::nalgebra::{UnitQuaternion, Vector6};
 use adof_control::{
     DofControl, DofControlPlugin, DofControlSystems, DofSource, ProposedDofs, RobotCommand,
 };
@@ -17,13 +24,55 @@ use bevy::prelude::*;
 pub const JACO_DOFS: usize = KINOVA_JACO_DOFS.len();
 
 /// Full speed per DoF: m/s for x, y, z; rad/s for the rotations; closure per second for
-/// the fingers.
+/// the fingers (the joints' own limits may slow a command down).
 pub const FULL_SPEED: [f64; JACO_DOFS] = [0.2, 0.2, 0.2, 1.0, 1.0, 1.0, 1.0];
 
-/// The end effector's pose and finger closure, in the order of the DoFs.
+/// Damping of the least-squares joint rates (a singular pose slows instead of blowing up).
+pub const DAMPING: f64 = 0.02;
+
+/// The end effector's pose and finger closure, in the order of the DoFs, read back from
+/// the arm's joints.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
 #[require(EffectorVelocity)]
 pub struct Effector(pub [f64; JACO_DOFS]);
+
+/// The arm: its kinematic chain, joint angles, and the tool's start orientation (the
+/// effector's rotation is read from it).
+#[derive(Component, Debug, Clone)]
+pub struct Arm {
+    /// The Jaco 2's joints.
+    pub chain: Chain,
+    /// The joint angles, rad.
+    pub q: Vec<f64>,
+    /// The tool's orientation at the start.
+    pub start_rotation: UnitQuaternion<f64>,
+}
+
+impl Arm {
+    /// The Jaco 2 in Kinova's home pose.
+    pub fn at_home() -> Self {
+        let chain = j2s7s300();
+        let start_rotation = chain.forward(&HOME).rotation;
+        Self {
+            chain,
+            q: HOME.to_vec(),
+            start_rotation,
+        }
+    }
+
+    /// The effector's pose coordinates with the fingers at `fingers`.
+    pub fn pose(&self, fingers: f64) -> [f64; JACO_DOFS] {
+        let tool = self.chain.forward(&self.q);
+        let p = tool.translation.vector;
+        let r = (tool.rotation * self.start_rotation.inverse()).scaled_axis();
+        [p.x, p.y, p.z, r.x, r.y, r.z, fingers]
+    }
+}
+
+/// The effector's pose at the arm's home, fingers open (where every run starts).
+pub fn home_pose() -> [f64; JACO_DOFS] {
+    Arm::at_home().pose(0.0)
+}
 
 /// The pose to reach.
 #[derive(Component, Debug, Clone, Copy, PartialEq)]
@@ -50,14 +99,12 @@ pub enum Scheme {
     Adaptive,
 }
 
-/// The robot at `start` with `target`, driven by `scheme`; kinematics and the oracle in
-/// `FixedUpdate`.
+/// The arm at its home pose with `target`, driven by `scheme`; kinematics and the oracle
+/// in `FixedUpdate`.
 pub struct JacoPlugin {
     /// The control scheme.
     pub scheme: Scheme,
-    /// The start pose.
-    pub start: [f64; JACO_DOFS],
-    /// The pose to reach.
+    /// The pose to reach (in [`Effector`]'s coordinates).
     pub target: [f64; JACO_DOFS],
 }
 
@@ -76,12 +123,14 @@ impl Plugin for JacoPlugin {
                 },
             ),
         };
-        let (start, target) = (self.start, self.target);
+        let target = self.target;
         app.add_plugins(DofControlPlugin::<EffectorVelocity>::default())
             .add_systems(Startup, move |mut commands: Commands| {
+                let arm = Arm::at_home();
                 commands.spawn((
                     control.clone(),
-                    Effector(start),
+                    Effector(arm.pose(0.0)),
+                    arm,
                     Target(target),
                     JacoDofSource(Box::new(TargetOracle)),
                 ));
@@ -153,13 +202,16 @@ fn propose_from_source(
     }
 }
 
-/// Kinematic motion: the pose advances by the command times full speed.
-fn move_effector(time: Res<Time>, mut robots: Query<(&mut Effector, &EffectorVelocity)>) {
+/// The command as a twist, the joints moved by its damped least-squares rates, the pose
+/// read back; the fingers close or open at their speed.
+fn move_effector(time: Res<Time>, mut robots: Query<(&mut Arm, &mut Effector, &EffectorVelocity)>) {
     let dt = f64::from(time.delta_secs());
-    for (mut effector, velocity) in &mut robots {
-        for ((pose, command), speed) in effector.0.iter_mut().zip(velocity.0).zip(FULL_SPEED) {
-            *pose += command * speed * dt;
-        }
-        effector.0[6] = effector.0[6].clamp(0.0, 1.0);
+    for (mut arm, mut effector, velocity) in &mut robots {
+        let command = velocity.0;
+        let twist = Vector6::from_fn(|i, _| command[i] * FULL_SPEED[i]);
+        let rates = arm.chain.joint_rates(&arm.q, &twist, DAMPING);
+        arm.q = arm.chain.step(&arm.q, &rates, dt);
+        let fingers = (effector.0[6] + command[6] * FULL_SPEED[6] * dt).clamp(0.0, 1.0);
+        effector.0 = arm.pose(fingers);
     }
 }
