@@ -156,3 +156,29 @@ fn at_a_singular_pose_damping_keeps_the_rates_bounded() {
         damped_near.norm()
     );
 }
+
+#[test]
+fn a_joint_at_its_range_end_is_held_and_the_others_make_the_twist() {
+    let arm = j2s7s300();
+    let lower = arm.joints[3].limits.unwrap().lower;
+    let mut q = HOME.to_vec();
+    q[3] = lower;
+    // A twist whose rates would fold the elbow (joint 4) past its range.
+    let mut twist = Vector6::new(0.03, -0.02, -0.04, 0.0, 0.1, 0.0);
+    let free = arm.jacobian(&q).transpose()
+        * (arm.jacobian(&q) * arm.jacobian(&q).transpose())
+            .try_inverse()
+            .unwrap()
+        * twist;
+    if free[3] > 0.0 {
+        twist = -twist;
+    }
+    let rates = arm.joint_rates(&q, &twist, 0.0);
+    assert_eq!(rates[3], 0.0, "the elbow is held at its range end");
+    // The other six joints still make the twist.
+    let made = arm.jacobian(&q) * &rates;
+    assert!(
+        (&made - DVector::from_column_slice(twist.as_slice())).norm() < 1e-9,
+        "{made}"
+    );
+}
