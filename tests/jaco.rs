@@ -2,7 +2,8 @@
 //!
 //! The DoF control layer on a second robot: the Kinova Jaco 2 arm of the `jaco_reach`
 //! example (n = 7 in its end effector's space, 7 joints by damped least squares) on a
-//! 3-axis joystick (m = 3), headless.
+//! 3-axis joystick (m = 3), headless; the example's user reaches fixed targets with fewer
+//! mode switches and in less time adaptively, the same seed giving the same run.
 
 #[path = "../examples/jaco_reach/robot.rs"]
 mod robot;
@@ -154,4 +155,28 @@ fn a_gripper_model_is_refused_for_the_jaco_naming_its_spec_file() {
     assert!(error.to_string().contains("model.json"), "{error}");
     // The gripper's own n loads it.
     assert!(adof_learn::TrainedModel::load_for_robot(&location, 4).is_ok());
+}
+
+#[test]
+fn the_oracle_reaches_seeded_targets_without_switching_and_runs_repeat() {
+    use robot::reach;
+    let target = |offset: [f64; JACO_DOFS]| std::array::from_fn(|i| home_pose()[i] + offset[i]);
+    let targets = [
+        target(OFFSET),
+        target([-0.05, 0.08, 0.05, -0.2, 0.1, -0.3, 1.0]),
+    ];
+    for (seed, goal) in targets.into_iter().enumerate() {
+        let cardinal = reach(Scheme::CardinalModes, goal, seed as u64, 0.0);
+        let adaptive = reach(Scheme::Adaptive, goal, seed as u64, 0.0);
+        let (Some(modes), Some(none)) = (cardinal.1, adaptive.1) else {
+            panic!("both reach target {seed}: {cardinal:?} {adaptive:?}");
+        };
+        assert!(modes >= 2 && none == 0, "{cardinal:?} {adaptive:?}");
+        assert!(adaptive.0 < cardinal.0, "{cardinal:?} {adaptive:?}");
+        // The same seed, the same run.
+        assert_eq!(
+            reach(Scheme::CardinalModes, goal, seed as u64, 0.0),
+            cardinal
+        );
+    }
 }

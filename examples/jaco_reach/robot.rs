@@ -10,15 +10,20 @@
 //! Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose first DoF
 //! points at the target. Shared by the `jaco_reach` example and its test.
 
+use std::collections::VecDeque;
+
 use adof_arm::Chain;
 use adof_arm::jaco::{HOME, j2s7s300};
 use adof_arm::nalgebra::{UnitQuaternion, Vector6};
 use adof_control::{
-    DofControl, DofControlPlugin, DofControlSystems, DofSource, ProposedDofs, RobotCommand,
+    DofControl, DofControlPlugin, DofControlSystems, DofInput, DofSource, ProposedDofs,
+    RobotCommand,
 };
 use adof_core::cardinal::{KINOVA_JACO_DOFS, KINOVA_JACO_JOYSTICK_AXES, kinova_jaco_modes};
 use adof_core::{CompleteDofSet, Covariance, DVector, SelectorConfig, SignRule};
 use bevy::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// The robot's DoFs n.
 pub const JACO_DOFS: usize = KINOVA_JACO_DOFS.len();
@@ -213,5 +218,124 @@ fn move_effector(time: Res<Time>, mut robots: Query<(&mut Arm, &mut Effector, &E
         arm.q = arm.chain.step(&arm.q, &rates, dt);
         let fingers = (effector.0[6] + command[6] * FULL_SPEED[6] * dt).clamp(0.0, 1.0);
         effector.0 = arm.pose(fingers);
+    }
+}
+
+/// Steps per second.
+pub const STEP_HZ: f64 = 30.0;
+/// Close enough, in seconds at full speed per DoF.
+pub const TOLERANCE_S: f64 = 0.02;
+
+/// The longest a reach may take, steps (60 s).
+pub const TIME_LIMIT_STEPS: u32 = 60 * 30;
+
+/// Runs one reach of `target` by `scheme`, the user's noise seeded `seed`: the steps taken
+/// and, if the target was reached, the mode switches made.
+pub fn reach(
+    scheme: Scheme,
+    target: [f64; 7],
+    seed: u64,
+    switch_pause_s: f64,
+) -> (u32, Option<u64>) {
+    let mut app = jaco_app(JacoPlugin { scheme, target }, STEP_HZ);
+    app.insert_resource(Hands::new(seed, switch_pause_s))
+        .add_systems(FixedUpdate, simulated_user.in_set(DofControlSystems::Input));
+    for steps in 1..=TIME_LIMIT_STEPS {
+        app.update();
+        let mut robots = app.world_mut().query::<(&Effector, &Target, &DofControl)>();
+        let (effector, target, control) = robots.single(app.world()).expect("one robot");
+        if remaining(effector, target).amax() < TOLERANCE_S {
+            return (steps, Some(control.mode_switches()));
+        }
+    }
+    (TIME_LIMIT_STEPS, None)
+}
+
+/// How the example's user acts: a decision every 0.1 s, acted on 0.2 s later (a reaction
+/// time), each axis with uniform noise of 5 % of full deflection, and `switch_pause_s`
+/// without input after each mode switch (looking at the new mode; 0 by default).
+#[derive(Resource)]
+struct Hands {
+    step: u32,
+    /// Decisions waiting for the reaction time: due step, axes, whether to switch.
+    pending: VecDeque<(u32, Vec<f32>, bool)>,
+    /// No decision before this step (after a switch, or while one is on its way).
+    quiet_until: u32,
+    switch_pause_steps: u32,
+    rng: ChaCha8Rng,
+}
+
+impl Hands {
+    fn new(seed: u64, switch_pause_s: f64) -> Self {
+        Self {
+            step: 0,
+            pending: VecDeque::new(),
+            quiet_until: 0,
+            switch_pause_steps: (switch_pause_s * STEP_HZ).round() as u32,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+}
+
+/// Steps between decisions (0.1 s) and from a decision to the hands (0.2 s).
+const DECIDE_STEPS: u32 = 3;
+/// See [`DECIDE_STEPS`].
+const REACT_STEPS: u32 = 6;
+/// Uniform noise on each axis, share of full deflection.
+const NOISE: f32 = 0.05;
+
+/// Deflection per second of full-speed motion left: a person's loop gain times their delay
+/// (reaction plus half a decision interval, 0.25 s) stays at 0.8, as `adof_users`'
+/// `LOOP_GAIN` has it, so the user eases in without overshooting.
+const EASE_PER_S: f64 = 0.8 / 0.25;
+
+/// A user who pushes each offered axis towards the target (full deflection, eased in near
+/// it); with cardinal modes it asks for the next mode when the offered DoFs have nothing
+/// left to do, with adaptive DoFs it lets go and the new DoFs come; it decides every
+/// 0.1 s and acts 0.2 s later ([`Hands`]).
+fn simulated_user(
+    mut hands: ResMut<Hands>,
+    mut robots: Query<(&Effector, &Target, &DofControl, &mut DofInput)>,
+) {
+    let hands = &mut *hands;
+    hands.step += 1;
+    for (effector, target, control, mut input) in &mut robots {
+        if hands.step.is_multiple_of(DECIDE_STEPS) && hands.step >= hands.quiet_until {
+            let left = remaining(effector, target);
+            let offered = control.offered();
+            let axes: Vec<f32> = (0..control.input_dofs())
+                .map(|axis| {
+                    let column = offered.column(axis).unwrap_or_else(|| left.clone() * 0.0);
+                    let along = column.dot(&left);
+                    if along.abs() < TOLERANCE_S / 2.0 {
+                        0.0
+                    } else {
+                        let noise = hands.rng.random_range(-NOISE..=NOISE);
+                        ((along * EASE_PER_S) as f32 + noise).clamp(-1.0, 1.0)
+                    }
+                })
+                .collect();
+            // Adaptive DoFs arrive at zero input; cardinal modes are the user's to switch.
+            let next = !control.is_adaptive() && axes.iter().all(|&a| a == 0.0);
+            if next {
+                // No other decision until the switch is made and the pause is over.
+                hands.quiet_until = hands.step + REACT_STEPS + 1 + hands.switch_pause_steps;
+            }
+            hands
+                .pending
+                .push_back((hands.step + REACT_STEPS, axes, next));
+        }
+        input.next = false;
+        input.first = false;
+        while hands
+            .pending
+            .front()
+            .is_some_and(|(due, _, _)| *due <= hands.step)
+        {
+            if let Some((_, axes, next)) = hands.pending.pop_front() {
+                input.next = next;
+                input.axes = axes;
+            }
+        }
     }
 }
