@@ -12,6 +12,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
@@ -143,7 +144,7 @@ fn line_count(bytes: &[u8]) -> usize {
 pub struct Journal {
     file: Mutex<LineFile>,
     /// Episodes in the journal (or waiting in memory to be written to it).
-    rows: Mutex<usize>,
+    rows: AtomicUsize,
 }
 
 impl Journal {
@@ -159,7 +160,7 @@ impl Journal {
         }
         let journal = Self {
             file: Mutex::new(file),
-            rows: Mutex::new(kept),
+            rows: AtomicUsize::new(kept),
         };
         journal.check()?;
         Ok(journal)
@@ -170,7 +171,7 @@ impl Journal {
         let line = adof_data::table::record_line(result)?;
         let mut file = self.lock();
         file.push(&line);
-        *self.rows.lock().unwrap_or_else(PoisonError::into_inner) += 1;
+        self.rows.fetch_add(1, Ordering::SeqCst);
         match file.refused_lines() {
             0 => Ok(()),
             _ => Err(AppError::Input(
@@ -195,7 +196,7 @@ impl Journal {
 
     /// Episodes in the journal.
     pub fn rows(&self) -> usize {
-        *self.rows.lock().unwrap_or_else(PoisonError::into_inner)
+        self.rows.load(Ordering::SeqCst)
     }
 
     /// The journal's file, locked: no row is written while the guard lives (a stop holds

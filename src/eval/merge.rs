@@ -140,12 +140,14 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
         };
         users.push((name, count));
     }
-    let mut keys = Vec::new();
-    for &option in &info.options {
-        for (name, count) in &users {
-            keys.extend((0..*count).map(|i| (option, name.clone(), info.seed + i)));
-        }
-    }
+    let counts: Vec<u64> = users.iter().map(|(_, count)| *count).collect();
+    let whole = info.options.len() as u64 * counts.iter().sum::<u64>();
+    let keys = (0..whole)
+        .map(|g| {
+            let (option, user, k) = super::plan::episode_at(&counts, g);
+            (info.options[option], users[user].0.clone(), info.seed + k)
+        })
+        .collect();
     Ok(Some(keys))
 }
 
@@ -167,7 +169,9 @@ fn check_episodes(dir: &std::path::Path, info: &RunInfo, rows: &[EpisodeResult])
     };
     let mine = tally(&mut planned.into_iter().skip(index).step_by(count));
     let held = tally(&mut rows.iter().map(|r| (r.option, r.user.clone(), r.seed)));
-    let name = |(option, user, seed): &Key| format!("option {option}, user {user}, seed {seed}");
+    let name = |(option, user, seed): &Key| {
+        super::journal::describe(&(*option, user.clone(), *seed, None, None))
+    };
     let listed = |keys: Vec<String>| match keys.len() {
         0..=5 => keys.join("; "),
         n => format!("{} and {} more", keys[..5].join("; "), n - 5),

@@ -319,24 +319,39 @@ pub struct EpisodeRun {
 impl EpisodeRun {
     /// The run's throughput figures.
     pub fn throughput(&self) -> Throughput {
-        Throughput {
-            episodes: self.results.len(),
-            wall_s: self.wall_s,
-            episodes_per_minute: self.results.len() as f64 / self.wall_s.max(1e-9) * 60.0,
-            threads: self.stats.threads,
-            batch: self.batch,
-            scene_steps: self.stats.scene_steps,
-            scene_steps_per_s: self.stats.scene_steps as f64 / self.wall_s.max(1e-9),
-            model_loads: self.model_loads,
-            forward_passes: self.stats.inference.batches,
-            mean_forward_batch: share(self.stats.inference.inputs, self.stats.inference.batches),
-            reused_encoding_share: share(
-                self.stats.inference.reused_encodings,
-                self.stats.inference.inputs,
-            ),
-            kept_episodes: 0,
-            resident_mib: None,
-        }
+        throughput_of(
+            self.results.len(),
+            self.wall_s,
+            self.batch,
+            self.model_loads,
+            self.stats,
+        )
+    }
+}
+
+/// The throughput of `episodes` run in `wall_s` seconds, `batch` at most per app, with
+/// `model_loads` folders read and the runner's `stats`.
+pub(crate) fn throughput_of(
+    episodes: usize,
+    wall_s: f64,
+    batch: usize,
+    model_loads: usize,
+    stats: LockstepStatistics,
+) -> Throughput {
+    Throughput {
+        episodes,
+        wall_s,
+        episodes_per_minute: episodes as f64 / wall_s.max(1e-9) * 60.0,
+        threads: stats.threads,
+        batch,
+        scene_steps: stats.scene_steps,
+        scene_steps_per_s: stats.scene_steps as f64 / wall_s.max(1e-9),
+        model_loads,
+        forward_passes: stats.inference.batches,
+        mean_forward_batch: share(stats.inference.inputs, stats.inference.batches),
+        reused_encoding_share: share(stats.inference.reused_encodings, stats.inference.inputs),
+        kept_episodes: 0,
+        resident_mib: None,
     }
 }
 

@@ -128,20 +128,10 @@ impl EpisodeSource for EpisodePlan {
 
     fn spec(&self, index: usize) -> EpisodeSpec {
         let whole = self.shard.map_or(index, |s| s.index + index * s.count) as u64;
-        let per_option = self.per_option();
-        let option = self.options[(whole / per_option) as usize];
-        let mut k = whole % per_option;
-        let (user, episodes) = self
-            .users
-            .iter()
-            .find(|(_, e)| {
-                let inside = k < e.count();
-                if !inside {
-                    k -= e.count();
-                }
-                inside
-            })
-            .expect("the index lies within the plan");
+        let counts: Vec<u64> = self.users.iter().map(|(_, e)| e.count()).collect();
+        let (option, user, k) = episode_at(&counts, whole);
+        let option = self.options[option];
+        let (user, episodes) = &self.users[user];
         let person = match episodes {
             UserEpisodes::Seeds(_) => None,
             UserEpisodes::Runs(runs) => Some(runs[k as usize].clone()),
@@ -158,6 +148,25 @@ impl EpisodeSource for EpisodePlan {
             person,
         }
     }
+}
+
+/// Where episode `whole` of a run (unsharded, in its order) lies, for users with `counts`
+/// episodes per option each: the option's index, the user's index and the user's episode
+/// (seed offset or recorded run).
+pub(crate) fn episode_at(counts: &[u64], whole: u64) -> (usize, usize, u64) {
+    let per_option: u64 = counts.iter().sum();
+    let mut k = whole % per_option;
+    let user = counts
+        .iter()
+        .position(|&count| {
+            let inside = k < count;
+            if !inside {
+                k -= count;
+            }
+            inside
+        })
+        .expect("the index lies within the run");
+    ((whole / per_option) as usize, user, k)
 }
 
 /// Some episodes of a plan (those a resumed run has still to run), by index.

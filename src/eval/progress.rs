@@ -75,7 +75,7 @@ impl Progress {
             k => format!(", {k} kept from before"),
         };
         let memory = super::resident_mib()
-            .map(|(now, _)| format!(", {now:.0} MiB resident"))
+            .map(|now| format!(", {now:.0} MiB resident"))
             .unwrap_or_default();
         format!(
             "episodes {done}/{} ({:.0} %), {per_minute:.0} per minute, {} left{kept}{memory}",

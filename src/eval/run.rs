@@ -22,26 +22,17 @@ use super::plan::PlanSubset;
 use super::progress::Progress;
 use super::signals::StopOnSignal;
 use super::{
-    EpisodePlan, EpisodeRun, EvalOptions, RunInfo, SceneChoice, has_people, plot_times,
-    print_summary, scene_model, summarize, write_csv,
+    EpisodePlan, EpisodeRun, EvalOptions, RunInfo, SceneChoice, Throughput, has_people, plot_times,
+    print_summary, scene_model, summarize, throughput_of, write_csv,
 };
 use crate::error::{AppError, AppResult};
 
-/// The process's resident set and its peak, MiB (Linux's `/proc/self/status`; `None`
-/// elsewhere).
-pub fn resident_mib() -> Option<(f64, f64)> {
+/// The process's resident set, MiB (Linux's `/proc/self/status`; `None` elsewhere).
+pub fn resident_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let field = |name: &str| -> Option<f64> {
-        let line = status.lines().find(|l| l.starts_with(name))?;
-        let kib: f64 = line[name.len()..]
-            .trim()
-            .trim_end_matches("kB")
-            .trim()
-            .parse()
-            .ok()?;
-        Some(kib / 1024.0)
-    };
-    Some((field("VmRSS:")?, field("VmHWM:")?))
+    let kib = status.lines().find_map(|l| l.strip_prefix("VmRSS:"))?;
+    let kib: f64 = kib.trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 /// Runs the episodes as `settings` says (threads, episodes per app, frames kept), with a
@@ -158,7 +149,7 @@ pub fn run_eval(options: &EvalOptions) -> AppResult<()> {
         }
     };
     if let Some(t) = summary.throughput.as_mut() {
-        t.resident_mib = t.resident_mib.or(resident_mib().map(|(now, _)| now));
+        t.resident_mib = t.resident_mib.or(resident_mib());
     }
     if let Some(dir) = &options.out {
         write_outputs(dir, &info, &results, &summary)?;
@@ -246,20 +237,14 @@ fn run_kept(
         }
         progress.tick();
     })?;
-    let mut throughput = EpisodeRun {
-        results: Vec::new(),
-        wall_s: start.elapsed().as_secs_f64(),
-        batch: settings.batch,
-        model_loads: models.loads(),
-        stats,
-    }
-    .throughput();
+    let wall_s = start.elapsed().as_secs_f64();
     progress.finish();
     drop(watcher);
-    throughput.episodes = todo.count();
-    throughput.episodes_per_minute = todo.count() as f64 / throughput.wall_s.max(1e-9) * 60.0;
-    throughput.kept_episodes = kept;
-    throughput.resident_mib = resident_mib().map(|(now, _)| now);
+    let throughput = Throughput {
+        kept_episodes: kept,
+        resident_mib: resident_mib(),
+        ..throughput_of(todo.count(), wall_s, settings.batch, models.loads(), stats)
+    };
     // Every row on disk, or the run fails naming the file (what is on disk stays whole
     // and --resume runs the rest).
     journal.check()?;

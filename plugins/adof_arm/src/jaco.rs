@@ -15,70 +15,77 @@ fn deg(value: f64) -> f64 {
     value / 180.0 * PI
 }
 
-/// A range from `lower` to `upper` degrees.
-fn range(lower: f64, upper: f64) -> Option<JointLimits> {
-    Some(JointLimits {
-        lower: deg(lower),
-        upper: deg(upper),
-    })
-}
+/// One joint of the source: name, origin xyz (m) and rpy (rad), range in degrees (the
+/// continuous joints' +-360 as the source bounds them) and fastest rate in degrees a second.
+type JointRow = (&'static str, [f64; 3], [f64; 3], [f64; 2], f64);
+
+/// The source's joints, base first.
+const JOINTS: [JointRow; 7] = [
+    (
+        "joint_1",
+        [0.0, 0.0, 0.15675],
+        [0.0, PI, 0.0],
+        [-360.0, 360.0],
+        36.0,
+    ),
+    (
+        "joint_2",
+        [0.0, 0.0016, -0.11875],
+        [-PI / 2.0, 0.0, PI],
+        [47.0, 313.0],
+        36.0,
+    ),
+    (
+        "joint_3",
+        [0.0, -0.205, 0.0],
+        [-PI / 2.0, 0.0, 0.0],
+        [-360.0, 360.0],
+        36.0,
+    ),
+    (
+        "joint_4",
+        [0.0, 0.0, -0.205],
+        [PI / 2.0, 0.0, PI],
+        [30.0, 330.0],
+        36.0,
+    ),
+    (
+        "joint_5",
+        [0.0, 0.2073, -0.0114],
+        [-PI / 2.0, 0.0, PI],
+        [-360.0, 360.0],
+        48.0,
+    ),
+    (
+        "joint_6",
+        [0.0, 0.0, -0.10375],
+        [PI / 2.0, 0.0, PI],
+        [65.0, 295.0],
+        48.0,
+    ),
+    (
+        "joint_7",
+        [0.0, 0.10375, 0.0],
+        [-PI / 2.0, 0.0, PI],
+        [-360.0, 360.0],
+        48.0,
+    ),
+];
 
 /// The Kinova Jaco 2, 7 joints, spherical wrist, three fingers.
 pub fn j2s7s300() -> Chain {
-    let turns = range(-360.0, 360.0);
-    let (shoulder, wrist) = (deg(36.0), deg(48.0));
+    let joints = JOINTS
+        .iter()
+        .map(|&(name, xyz, rpy, [lower, upper], rate)| {
+            let limits = JointLimits {
+                lower: deg(lower),
+                upper: deg(upper),
+            };
+            Joint::from_urdf(name, xyz, rpy, Some(limits), deg(rate))
+        })
+        .collect();
     Chain {
-        joints: vec![
-            Joint::from_urdf(
-                "joint_1",
-                [0.0, 0.0, 0.15675],
-                [0.0, PI, 0.0],
-                turns,
-                shoulder,
-            ),
-            Joint::from_urdf(
-                "joint_2",
-                [0.0, 0.0016, -0.11875],
-                [-PI / 2.0, 0.0, PI],
-                range(47.0, 313.0),
-                shoulder,
-            ),
-            Joint::from_urdf(
-                "joint_3",
-                [0.0, -0.205, 0.0],
-                [-PI / 2.0, 0.0, 0.0],
-                turns,
-                shoulder,
-            ),
-            Joint::from_urdf(
-                "joint_4",
-                [0.0, 0.0, -0.205],
-                [PI / 2.0, 0.0, PI],
-                range(30.0, 330.0),
-                shoulder,
-            ),
-            Joint::from_urdf(
-                "joint_5",
-                [0.0, 0.2073, -0.0114],
-                [-PI / 2.0, 0.0, PI],
-                turns,
-                wrist,
-            ),
-            Joint::from_urdf(
-                "joint_6",
-                [0.0, 0.0, -0.10375],
-                [PI / 2.0, 0.0, PI],
-                range(65.0, 295.0),
-                wrist,
-            ),
-            Joint::from_urdf(
-                "joint_7",
-                [0.0, 0.10375, 0.0],
-                [-PI / 2.0, 0.0, PI],
-                turns,
-                wrist,
-            ),
-        ],
+        joints,
         tool: urdf_pose([0.0, 0.0, -0.16], [PI, 0.0, PI / 2.0]),
     }
 }
