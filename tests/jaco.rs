@@ -164,7 +164,11 @@ fn the_oracle_reaches_seeded_targets_without_switching_and_runs_repeat() {
     let targets = [
         target(OFFSET),
         target([-0.05, 0.08, 0.05, -0.2, 0.1, -0.3, 1.0]),
+        // A target of `jaco_reach -- --episodes` and `jaco_window`, drawn again alike.
+        robot::seeded_target(3),
     ];
+    assert_eq!(robot::seeded_target(3), robot::seeded_target(3));
+    assert_ne!(robot::seeded_target(3), robot::seeded_target(4));
     for (seed, goal) in targets.into_iter().enumerate() {
         let cardinal = reach(Scheme::CardinalModes, goal, seed as u64, 0.0);
         let adaptive = reach(Scheme::Adaptive, goal, seed as u64, 0.0);

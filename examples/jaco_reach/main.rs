@@ -11,8 +11,7 @@
 
 mod robot;
 
-use rand::{Rng, SeedableRng};
-use robot::{STEP_HZ, Scheme, home_pose, reach};
+use robot::{STEP_HZ, Scheme, home_pose, reach, seeded_target};
 
 fn main() {
     // `--episodes N`: N seeded targets around the home pose, both schemes on each;
@@ -43,23 +42,12 @@ fn main() {
     }
 }
 
-/// `n` targets from seeds 1 to n, each the pose of a joint vector near home (each joint
-/// moved by up to 0.4 rad within its range, so every target is one the arm can take), the
-/// fingers closed; both schemes on each: success, time and mode switches per scheme, and
-/// the paired test of the times where both succeeded.
+/// `n` targets from seeds 1 to n ([`seeded_target`]), both schemes on each: success, time
+/// and mode switches per scheme, and the paired test of the times where both succeeded.
 fn seeded_episodes(n: u64, switch_pause_s: f64) {
-    let arm = robot::Arm::at_home();
     let mut runs: Vec<[(u32, Option<u64>); 2]> = Vec::new();
     for seed in 1..=n {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let mut there = arm.clone();
-        for (angle, joint) in there.q.iter_mut().zip(&arm.chain.joints) {
-            *angle += rng.random_range(-0.4..=0.4);
-            if let Some(limits) = joint.limits {
-                *angle = angle.clamp(limits.lower + 0.05, limits.upper - 0.05);
-            }
-        }
-        let target = there.pose(1.0);
+        let target = seeded_target(seed);
         runs.push(
             [Scheme::CardinalModes, Scheme::Adaptive]
                 .map(|s| reach(s, target, seed, switch_pause_s)),

@@ -8,7 +8,7 @@
 //! pose is read back from the joints: the tool's position and its rotation from the start
 //! (a rotation vector), with the fingers' closure. Driven on a 3-axis joystick, by the
 //! Jaco's three cardinal modes or adaptively, with an oracle [`DofSource`] whose first DoF
-//! points at the target. Shared by the `jaco_reach` example and its test.
+//! points at the target. Shared by the `jaco_reach` example, its test and `jaco_window`.
 
 use std::collections::VecDeque;
 
@@ -20,7 +20,7 @@ use adof_control::{
     RobotCommand,
 };
 use adof_core::cardinal::{KINOVA_JACO_DOFS, KINOVA_JACO_JOYSTICK_AXES, kinova_jaco_modes};
-use adof_core::{CompleteDofSet, Covariance, DVector, SelectorConfig, SignRule};
+use adof_core::{CompleteDofSet, Covariance, DVector, ORACLE_EPS, SelectorConfig, SignRule};
 use bevy::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -150,14 +150,14 @@ impl Plugin for JacoPlugin {
     }
 }
 
-/// A headless app of the robot (`MinimalPlugins`, `step_hz` fixed steps a second, one per
-/// `app.update()`), finished, before its first update.
-pub fn jaco_app(plugin: JacoPlugin, step_hz: f64) -> App {
+/// A headless app of the robot's `plugins` (`MinimalPlugins`, `step_hz` fixed steps a
+/// second, one per `app.update()`), finished, before its first update.
+pub fn jaco_app<M>(plugins: impl bevy::app::Plugins<M>, step_hz: f64) -> App {
     let mut app = App::new();
     app.add_plugins(MinimalPlugins)
         .insert_resource(Time::<Fixed>::from_hz(step_hz))
         .insert_resource(bevy::time::TimeUpdateStrategy::FixedTimesteps(1))
-        .add_plugins(plugin);
+        .add_plugins(plugins);
     app.finish();
     app.cleanup();
     app
@@ -173,8 +173,7 @@ pub fn remaining(effector: &Effector, target: &Target) -> DVector<f64> {
 /// The oracle's set for what is `left`: the 2D study's oracle (`adof_users::oracle_set`) in
 /// seven DoFs, its first DoF along `left`; `None` at the target.
 pub fn oracle_set(left: &DVector<f64>) -> Option<CompleteDofSet> {
-    Covariance::along(left.as_slice(), adof_users::ORACLE_EPS)
-        .map(|c| c.dof_set(SignRule::default(), None))
+    Covariance::along(left.as_slice(), ORACLE_EPS).map(|c| c.dof_set(SignRule::default(), None))
 }
 
 /// What the robot's DoF source observes: what is left to the target ([`remaining`]).
@@ -237,18 +236,56 @@ pub fn reach(
     seed: u64,
     switch_pause_s: f64,
 ) -> (u32, Option<u64>) {
-    let mut app = jaco_app(JacoPlugin { scheme, target }, STEP_HZ);
-    app.insert_resource(Hands::new(seed, switch_pause_s))
-        .add_systems(FixedUpdate, simulated_user.in_set(DofControlSystems::Input));
+    let user = JacoUserPlugin {
+        seed,
+        switch_pause_s,
+    };
+    let mut app = jaco_app((JacoPlugin { scheme, target }, user), STEP_HZ);
     for steps in 1..=TIME_LIMIT_STEPS {
         app.update();
         let mut robots = app.world_mut().query::<(&Effector, &Target, &DofControl)>();
         let (effector, target, control) = robots.single(app.world()).expect("one robot");
-        if remaining(effector, target).amax() < TOLERANCE_S {
+        if at_target(effector, target) {
             return (steps, Some(control.mode_switches()));
         }
     }
     (TIME_LIMIT_STEPS, None)
+}
+
+/// The example's simulated user ([`Hands`]) at the joystick of every robot, in
+/// `FixedUpdate`.
+pub struct JacoUserPlugin {
+    /// Seeds the user's noise.
+    pub seed: u64,
+    /// Seconds without input after each mode switch.
+    pub switch_pause_s: f64,
+}
+
+impl Plugin for JacoUserPlugin {
+    fn build(&self, app: &mut App) {
+        app.insert_resource(Hands::new(self.seed, self.switch_pause_s))
+            .add_systems(FixedUpdate, simulated_user.in_set(DofControlSystems::Input));
+    }
+}
+
+/// Whether the effector is at the target, within [`TOLERANCE_S`] on every DoF.
+pub fn at_target(effector: &Effector, target: &Target) -> bool {
+    remaining(effector, target).amax() < TOLERANCE_S
+}
+
+/// The target of seed `seed`: the pose of a joint vector near home (each joint moved by
+/// up to 0.4 rad within its range, so that the arm can take it), the fingers closed.
+pub fn seeded_target(seed: u64) -> [f64; JACO_DOFS] {
+    let arm = Arm::at_home();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut there = arm.clone();
+    for (angle, joint) in there.q.iter_mut().zip(&arm.chain.joints) {
+        *angle += rng.random_range(-0.4..=0.4);
+        if let Some(limits) = joint.limits {
+            *angle = angle.clamp(limits.lower + 0.05, limits.upper - 0.05);
+        }
+    }
+    there.pose(1.0)
 }
 
 /// How the example's user acts: a decision every 0.1 s, acted on 0.2 s later (a reaction

@@ -20,6 +20,10 @@ pub struct Covariance {
     eigenvalues: DVector<f64>,
 }
 
+/// The weight an oracle's S ([`Covariance::along`]) gives the directions it does not
+/// intend (the first DoF's weight is 1 + this).
+pub const ORACLE_EPS: f64 = 0.01;
+
 impl Covariance {
     /// The covariance of motions along `direction` alone, d d^T / |d|^2 + eps I: its first
     /// DoF is the direction (up to sign), the others share the rest (an oracle's S, for any

@@ -10,7 +10,7 @@ pub mod scene;
 mod selector;
 mod tracking;
 
-pub use covariance::{Covariance, SYMMETRY_TOLERANCE};
+pub use covariance::{Covariance, ORACLE_EPS, SYMMETRY_TOLERANCE};
 pub use dof_map::DofMap;
 pub use dof_set::{CompleteDofSet, ModeSet};
 pub use error::{CovarianceError, DimensionError};

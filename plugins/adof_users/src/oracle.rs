@@ -8,14 +8,12 @@
 
 use std::sync::{Arc, Mutex, PoisonError};
 
+pub use adof_core::ORACLE_EPS;
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule};
 use adof_gripper::{DofSource, SourceInput};
 
 /// The latest intention a simulated user formed, shared with an [`OracleSource`].
 pub type SharedIntention = Arc<Mutex<Option<[f32; 4]>>>;
-
-/// The weight of the complement in the oracle's S (the first DoF's weight is 1 + this).
-pub const ORACLE_EPS: f64 = 0.01;
 
 /// A DoF source that offers the user's intention as its first DoF (or the cardinal axes
 /// in its order).
