@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 
 mod attention;
+mod carry;
 mod choice;
 pub mod device;
 pub mod field;
@@ -13,6 +14,7 @@ mod oracle;
 pub mod people;
 pub mod policy;
 pub mod preview;
+mod profile;
 pub mod reader;
 mod user;
 mod watch;
@@ -24,7 +26,8 @@ pub use hands::{Hands, PEOPLE_DEAD_ZONE};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
 pub use people::{PersonRun, person_runs};
 pub use policy::{Phase, PolicyConfig, TaskPolicy, TaskView};
-pub use user::{Decision, PRIMARY_PATH_WEIGHT, SimulatedUser, UnknownUser, UserProfile};
+pub use profile::{PRIMARY_PATH_WEIGHT, UnknownUser, UserProfile};
+pub use user::{Decision, SimulatedUser};
 
 /// What a host needs to put simulated users on its grippers.
 pub mod prelude {
