@@ -1,8 +1,9 @@
-//! Model-backed DoF sources in a headless scene, and their fallbacks.
+//! Model-backed DoF sources in a headless scene: models drive option 4, never waited for.
 //!
 //! Model-backed DoF sources in a headless scene: the shipped models drive option 4, the
-//! scene's model follows the spikes, the frame never waits for inference, and every
-//! failure falls back to cardinal DoFs with a notice while zero input stays zero motion.
+//! scene's model follows the spikes, the frame never waits for inference, inline
+//! inference repeats, and each gripper runs its own models (the fallbacks are in
+//! `infer_fallback.rs`).
 
 use std::cell::Cell;
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -11,22 +12,18 @@ use std::time::Duration;
 
 use adof_core::{CompleteDofSet, Covariance, DMatrix, SignRule, cardinal};
 use adof_gripper::{
-    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofControl,
-    DofSourceNotice, DofSourceSlot,
+    ControlOption, ControlPlugin, ControlSettings, Controller, DeviceInput, DofSourceSlot,
 };
 use adof_infer::{
     InferPlugin, InferenceMode, ModelSource, Predictor, SceneModelLocations, SourceStats,
 };
 use adof_learn::{ModelError, ModelInput, ModelLocation};
-use adof_sim::{
-    GripperCommand, GripperObservation, ObservationRequest, ObservationSettings, SceneEntities,
-    SimPlugin,
-};
+use adof_sim::{GripperCommand, GripperObservation, ObservationSettings, SceneEntities, SimPlugin};
 use bevy::prelude::*;
 
 use crate::common::*;
 
-fn infer_app(models: SceneModelLocations, attach: bool) -> (App, SceneEntities) {
+pub(crate) fn infer_app(models: SceneModelLocations, attach: bool) -> (App, SceneEntities) {
     infer_app_in(models, attach, InferenceMode::Background)
 }
 
@@ -54,14 +51,14 @@ fn infer_app_in(
     (app, parts)
 }
 
-fn cnn_models() -> SceneModelLocations {
+pub(crate) fn cnn_models() -> SceneModelLocations {
     SceneModelLocations {
         square: ModelLocation::Folder(shipped("square-cnn")),
         spikes: ModelLocation::Folder(shipped("spikes-cnn")),
     }
 }
 
-fn source_name(app: &App, parts: &SceneEntities) -> String {
+pub(crate) fn source_name(app: &App, parts: &SceneEntities) -> String {
     app.world()
         .get::<DofSourceSlot>(parts.gripper)
         .unwrap()
@@ -69,7 +66,7 @@ fn source_name(app: &App, parts: &SceneEntities) -> String {
         .name()
 }
 
-fn adaptive_set(app: &App, parts: &SceneEntities) -> CompleteDofSet {
+pub(crate) fn adaptive_set(app: &App, parts: &SceneEntities) -> CompleteDofSet {
     app.world()
         .get::<Controller>(parts.gripper)
         .unwrap()
@@ -77,7 +74,7 @@ fn adaptive_set(app: &App, parts: &SceneEntities) -> CompleteDofSet {
         .clone()
 }
 
-fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
+pub(crate) fn command_of(app: &App, parts: &SceneEntities) -> [f32; 4] {
     app.world().get::<GripperCommand>(parts.gripper).unwrap().0
 }
 
@@ -95,7 +92,7 @@ fn state_row(app: &App, parts: &SceneEntities) -> adof_data::reference_data::Ref
 }
 
 /// One step, a little real time for worker threads, and no motion (no input is given).
-fn step_still(app: &mut App, parts: &SceneEntities) {
+pub(crate) fn step_still(app: &mut App, parts: &SceneEntities) {
     app.update();
     assert_eq!(command_of(app, parts), [0.0; 4], "zero input, zero motion");
     std::thread::sleep(Duration::from_millis(2));
@@ -103,7 +100,7 @@ fn step_still(app: &mut App, parts: &SceneEntities) {
 
 /// Generous wall-clock bound on waiting for a worker thread (a loaded machine may take
 /// seconds; a hang fails instead of blocking the run).
-const PATIENCE: Duration = Duration::from_secs(30);
+pub(crate) const PATIENCE: Duration = Duration::from_secs(30);
 
 /// Steps through [`step_still`] until `done` holds (at most [`PATIENCE`]).
 fn step_until(app: &mut App, parts: &SceneEntities, done: impl Fn(&App) -> bool) {
@@ -117,7 +114,7 @@ fn step_until(app: &mut App, parts: &SceneEntities, done: impl Fn(&App) -> bool)
     }
 }
 
-fn same_dofs(a: &CompleteDofSet, b: &CompleteDofSet) -> bool {
+pub(crate) fn same_dofs(a: &CompleteDofSet, b: &CompleteDofSet) -> bool {
     (a.matrix() - b.matrix()).abs().max() < 1e-9
 }
 
@@ -190,7 +187,7 @@ impl Predictor for GatedPredictor {
     }
 }
 
-fn skewed() -> Covariance {
+pub(crate) fn skewed() -> Covariance {
     Covariance::new(DMatrix::from_row_slice(
         4,
         4,
@@ -201,7 +198,11 @@ fn skewed() -> Covariance {
     .unwrap()
 }
 
-fn install(app: &mut App, parts: &SceneEntities, predictor: Arc<dyn Predictor>) -> SourceStats {
+pub(crate) fn install(
+    app: &mut App,
+    parts: &SceneEntities,
+    predictor: Arc<dyn Predictor>,
+) -> SourceStats {
     let source = ModelSource::new(predictor);
     let stats = source.stats();
     app.world_mut()
@@ -249,131 +250,6 @@ fn the_frame_never_waits_for_the_model() {
     assert_eq!(stats.lock().unwrap().eigenvalues.len(), 4);
 }
 
-/// A predictor that fails in a chosen way.
-struct BrokenPredictor {
-    image_size: Option<usize>,
-    panics: bool,
-}
-
-impl Predictor for BrokenPredictor {
-    fn name(&self) -> String {
-        "broken".into()
-    }
-    fn image_size(&self) -> Option<usize> {
-        self.image_size
-    }
-    fn predict(&self, _input: &ModelInput) -> Result<CompleteDofSet, ModelError> {
-        if self.panics {
-            panic!("inference blew up");
-        }
-        Err(ModelError::BadOutput("not finite".into()))
-    }
-}
-
-/// Steps until the source has fallen back; returns the notices sent meanwhile.
-fn fallback_notices(app: &mut App, parts: &SceneEntities) -> Vec<String> {
-    let mut notices = Vec::new();
-    let start = std::time::Instant::now();
-    while start.elapsed() < PATIENCE {
-        notices.extend(
-            step_collecting::<DofSourceNotice>(app, 1)
-                .into_iter()
-                .map(|n| n.message),
-        );
-        assert_eq!(command_of(app, parts), [0.0; 4], "zero input, zero motion");
-        if !notices.is_empty() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    assert!(!notices.is_empty(), "no notice within {PATIENCE:?}");
-    step_still(app, parts);
-    assert!(same_dofs(
-        &adaptive_set(app, parts),
-        &cardinal::planar_gripper()
-    ));
-    assert!(
-        source_name(app, parts).starts_with("cardinal"),
-        "{}",
-        source_name(app, parts)
-    );
-    notices
-}
-
-#[test]
-fn a_bad_output_a_failed_task_or_a_misfit_image_fall_back_with_a_notice() {
-    let _turn = async_pool_turn();
-    let cases: [(BrokenPredictor, Option<usize>, &str); 3] = [
-        (
-            BrokenPredictor {
-                image_size: None,
-                panics: false,
-            },
-            None,
-            "not finite",
-        ),
-        (
-            BrokenPredictor {
-                image_size: None,
-                panics: true,
-            },
-            None,
-            "panicked",
-        ),
-        (
-            BrokenPredictor {
-                image_size: Some(32),
-                panics: false,
-            },
-            Some(16),
-            "32 x 32",
-        ),
-    ];
-    for (predictor, request, expected) in cases {
-        let (mut app, parts) = infer_app(cnn_models(), false);
-        // Adaptive DoFs first, so that the fallback visibly returns to cardinal ones.
-        let skew = skewed().dof_set(SignRule::default(), None);
-        let mut gripper = app.world_mut().entity_mut(parts.gripper);
-        let (mut controller, mut control) = gripper
-            .get_components_mut::<(&mut Controller, &mut DofControl)>()
-            .unwrap();
-        controller.propose(skew, &mut control);
-        if let Some(size) = request {
-            app.world_mut()
-                .entity_mut(parts.gripper)
-                .insert(ObservationRequest { size });
-        }
-        install(&mut app, &parts, Arc::new(predictor));
-        let notices = fallback_notices(&mut app, &parts);
-        assert_eq!(notices.len(), 1, "{notices:?}");
-        assert!(notices[0].contains(expected), "{notices:?}");
-        assert!(notices[0].contains("falling back to cardinal DoFs"));
-    }
-}
-
-#[test]
-fn a_missing_or_unreadable_model_falls_back_with_a_notice_naming_the_file() {
-    let _turn = async_pool_turn();
-    let broken = crate::common::scratch_dir("infer-broken");
-    std::fs::write(broken.join(adof_learn::inference::SPEC_FILE), "{ not json").unwrap();
-    let missing = broken.join("nowhere");
-    let (mut app, parts) = infer_app(
-        SceneModelLocations {
-            square: ModelLocation::Folder(missing.clone()),
-            spikes: ModelLocation::Folder(broken.to_path_buf()),
-        },
-        true,
-    );
-    let notices = fallback_notices(&mut app, &parts);
-    assert!(
-        notices[0].contains(&missing.display().to_string()),
-        "{notices:?}"
-    );
-    toggle_spikes(&mut app, parts.gripper);
-    let notices = fallback_notices(&mut app, &parts);
-    assert!(notices[0].contains("model.json"), "{notices:?}");
-}
-
 /// Drives option 4 with seeded button presses for `steps` steps under inline inference;
 /// returns the scene's hash and the first DoF at each step.
 fn inline_run(seed: u64, steps: usize) -> (u64, Vec<[f32; 4]>) {
@@ -409,39 +285,6 @@ fn inline_inference_gives_the_same_run_for_the_same_seed() {
     );
     assert_eq!(inline_run(7, 120), (hash, firsts));
     assert_ne!(inline_run(8, 120).0, hash, "another seed, another run");
-}
-
-#[test]
-fn a_non_finite_output_of_a_real_model_falls_back_with_a_notice() {
-    use adof_gripper::{DofSource, SourceInput};
-    let model = adof_learn::TrainedModel::load(&shipped("square-mlp")).unwrap();
-    let named = adof_infer::NamedModel {
-        name: "square-mlp".into(),
-        model,
-    };
-    let mut source = ModelSource::new(Arc::new(named)).with_mode(InferenceMode::Inline);
-    // A state the features cannot describe: the network's output is NaN.
-    let state = adof_sim::GripperState {
-        target: Vec2::new(f32::NAN, 0.0),
-        ..default()
-    };
-    let set = source.poll(&SourceInput {
-        state: &state,
-        observation: None,
-        applies_now: true,
-    });
-    assert_eq!(set, Some(cardinal::planar_gripper()));
-    let notice = source.take_notice().unwrap();
-    assert!(notice.contains("not a covariance"), "{notice}");
-    assert!(source.name().starts_with("cardinal"));
-    assert_eq!(
-        source.poll(&SourceInput {
-            state: &state,
-            observation: None,
-            applies_now: true,
-        }),
-        None
-    );
 }
 
 #[test]

@@ -16,6 +16,7 @@ mod eval;
 mod fuzz;
 mod host;
 mod infer;
+mod infer_fallback;
 mod install;
 mod jaco;
 mod layout;
