@@ -7,6 +7,7 @@ mod recorded_frames;
 mod runner;
 pub mod stats;
 pub mod summary;
+mod tracker;
 
 pub use episode::{
     AdaptiveSource, EpisodeResult, EpisodeSource, EpisodeSpec, RunSettings, TIMED_PHASES,
