@@ -6,11 +6,13 @@
 //! drive now as arrows (translation) and rings (rotation) at the end effector, and a HUD
 //! line with the scheme, the mode and the switches. The example's simulated user reaches
 //! one seeded target after another, by the Jaco's cardinal modes or (`--adaptive`) with
-//! the oracle's DoFs.
+//! the oracle's DoFs; with `--drive` a person drives it from the keyboard instead
+//! ([`keys`]).
 //!
-//! `cargo run --manifest-path examples/jaco_window/Cargo.toml -- [--adaptive] [--seed N]
-//! [--exit-after S] [--screenshot PATH]`
+//! `cargo run --manifest-path examples/jaco_window/Cargo.toml -- [--adaptive] [--drive]
+//! [--seed N] [--exit-after S] [--screenshot PATH]`
 
+mod keys;
 #[path = "../../jaco_reach/robot.rs"]
 #[allow(dead_code)]
 mod robot;
@@ -27,17 +29,19 @@ use robot::{Effector, JacoPlugin, JacoUserPlugin, STEP_HZ, Scheme, Target, at_ta
 /// What the command line asks for.
 struct Args {
     scheme: Scheme,
+    drive: bool,
     seed: u64,
     exit_after: Option<f64>,
     screenshot: Option<PathBuf>,
 }
 
 impl Args {
-    /// `--adaptive`, `--seed N`, `--exit-after S`, `--screenshot PATH`; a wrong one ends
+    /// `--adaptive`, `--drive`, `--seed N`, `--exit-after S`, `--screenshot PATH`; a wrong one ends
     /// the program with a message.
     fn parse() -> Result<Self, String> {
         let mut args = Self {
             scheme: Scheme::CardinalModes,
+            drive: false,
             seed: 1,
             exit_after: None,
             screenshot: None,
@@ -47,6 +51,7 @@ impl Args {
             let mut value = || given.next().ok_or(format!("{flag} needs a value"));
             match flag.as_str() {
                 "--adaptive" => args.scheme = Scheme::Adaptive,
+                "--drive" => args.drive = true,
                 "--seed" => args.seed = parse(&flag, &value()?)?,
                 "--exit-after" => args.exit_after = Some(parse(&flag, &value()?)?),
                 "--screenshot" => args.screenshot = Some(value()?.into()),
@@ -90,13 +95,17 @@ fn main() -> AppExit {
             scheme: args.scheme,
             target: seeded_target(args.seed),
         },
-        JacoUserPlugin {
-            seed: args.seed,
-            switch_pause_s: 0.0,
-        },
         view::ArmViewPlugin,
     ))
     .add_systems(Update, next_target_when_reached);
+    if args.drive {
+        app.add_plugins(keys::KeyboardJoystickPlugin);
+    } else {
+        app.add_plugins(JacoUserPlugin {
+            seed: args.seed,
+            switch_pause_s: 0.0,
+        });
+    }
     if let Some(seconds) = args.exit_after {
         app.insert_resource(ExitPlan {
             after: Duration::from_secs_f64(seconds.max(0.0)),
