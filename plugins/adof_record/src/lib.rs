@@ -2,6 +2,7 @@
 
 pub mod log;
 mod recorder;
+pub mod recovery;
 mod replay;
 pub mod sink;
 mod systems;
