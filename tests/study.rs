@@ -12,7 +12,7 @@ use adof::cli::{Cli, Command as AdofCommand};
 use adof::study::StudyOptions;
 use adof::study::report::{analyse, read_study};
 use adof_data::reference_data::read_file;
-use adof_record::sink::recover_partials;
+use adof_record::recovery::recover_partials;
 use adof_record::{ReplayTolerance, read_log, replay_headless};
 use bevy::prelude::*;
 use clap::Parser;

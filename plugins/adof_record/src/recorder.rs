@@ -11,7 +11,8 @@ use adof_gripper::ControlSettings;
 use bevy::prelude::*;
 
 use crate::log::{EndLine, LOG_FORMAT, LOG_VERSION, LogLine, SessionLine};
-use crate::sink::{LineFile, free_name, recover_partials};
+use crate::recovery::{free_name, recover_partials};
+use crate::sink::LineFile;
 
 /// The host application's own settings (the demo's model and observation, say) that a
 /// session line records beside the control settings; empty unless the host sets them.

@@ -27,8 +27,6 @@ pub fn partial_path(path: &Path) -> PathBuf {
 /// recording's 30 rows a second of about 100 bytes, over five hours).
 pub const MAX_PENDING_BYTES: usize = 64 << 20;
 
-pub use crate::recovery::{free_name, recover_partials};
-
 /// A text file written line by line under its partial name.
 #[derive(Debug)]
 pub struct LineFile {
