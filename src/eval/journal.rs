@@ -25,6 +25,11 @@ use crate::error::{AppError, AppResult};
 /// The report's episode table; its journal is the same name with `.partial`.
 pub const EPISODES: &str = "episodes.csv";
 
+/// The journal of a run into `dir`: `episodes.csv.partial` while the run goes on.
+pub fn journal_path(dir: &Path) -> PathBuf {
+    partial_path(&dir.join(EPISODES))
+}
+
 /// How long a journal waits after a failed write before it tries again.
 const RETRY_INTERVAL: Duration = Duration::from_secs(5);
 
@@ -86,7 +91,7 @@ impl Finished {
 /// not one of the run's episodes, or one given twice, is an error naming file and line.
 pub fn read_finished(dir: &Path, specs: &dyn EpisodeSource) -> AppResult<Finished> {
     let table = dir.join(EPISODES);
-    let partial = partial_path(&table);
+    let partial = journal_path(dir);
     let (path, mut bytes) = if partial.exists() {
         (partial.clone(), adof_data::table::read_bytes(&partial)?)
     } else if table.exists() {
@@ -154,7 +159,7 @@ impl Journal {
         adof_data::files::create_folder(dir)?;
         let table = dir.join(EPISODES);
         let (mut file, bytes) = LineFile::continuing(table.clone(), RETRY_INTERVAL)
-            .map_err(adof_data::FileError::read(&partial_path(&table)))?;
+            .map_err(adof_data::FileError::read(&journal_path(dir)))?;
         if bytes.is_empty() {
             file.push(&columns_for(people).join(","));
         }

@@ -114,7 +114,7 @@ pub fn merge_dirs(dirs: &[PathBuf]) -> AppResult<(RunInfo, Vec<EpisodeResult>)> 
 
 /// An error if `dir` holds a run that was stopped and not resumed to its end.
 fn refuse_unfinished(dir: &std::path::Path) -> AppResult<()> {
-    let partial = adof_record::sink::partial_path(&dir.join(super::journal::EPISODES));
+    let partial = super::journal::journal_path(dir);
     if partial.exists() {
         return Err(AppError::Input(format!(
             "{}: an unfinished run ({} is still there): finish it with `adof eval ... --resume` first",
@@ -176,28 +176,28 @@ fn check_episodes(dir: &std::path::Path, info: &RunInfo, rows: &[EpisodeResult])
         0..=5 => keys.join("; "),
         n => format!("{} and {} more", keys[..5].join("; "), n - 5),
     };
-    let over = |a: &BTreeMap<Key, usize>, b: &BTreeMap<Key, usize>| -> Vec<String> {
+    let over = |a: &BTreeMap<Key, usize>, b: &BTreeMap<Key, usize>| -> Vec<Key> {
         a.iter()
             .filter(|(k, n)| **n > b.get(*k).copied().unwrap_or(0))
-            .map(|(k, _)| name(k))
+            .map(|(k, _)| k.clone())
             .collect()
     };
+    let named = |keys: Vec<Key>| listed(keys.iter().map(name).collect());
     let (extra, missing) = (over(&held, &mine), over(&mine, &held));
     if !extra.is_empty() {
-        let (twice, foreign): (Vec<String>, Vec<String>) = extra
-            .into_iter()
-            .partition(|k| mine.keys().any(|m| name(m) == *k));
+        let (twice, foreign): (Vec<Key>, Vec<Key>) =
+            extra.into_iter().partition(|k| mine.contains_key(k));
         if !twice.is_empty() {
             return Err(AppError::Input(format!(
                 "{}: episodes given more than once: {}",
                 dir.display(),
-                listed(twice)
+                named(twice)
             )));
         }
         return Err(AppError::Input(format!(
             "{}: episodes not of shard {index}/{count}: {}",
             dir.display(),
-            listed(foreign)
+            named(foreign)
         )));
     }
     if !missing.is_empty() {
@@ -205,7 +205,7 @@ fn check_episodes(dir: &std::path::Path, info: &RunInfo, rows: &[EpisodeResult])
             "{}: shard {index}/{count} lacks {} episodes: {}",
             dir.display(),
             missing.len(),
-            listed(missing)
+            named(missing)
         )));
     }
     Ok(())

@@ -102,14 +102,9 @@ impl EpisodePlan {
         self.users.iter().map(|(_, e)| e.count()).collect()
     }
 
-    /// Episodes per option of the whole run.
-    fn per_option(&self) -> u64 {
-        self.users.iter().map(|(_, e)| e.count()).sum()
-    }
-
     /// Episodes of the whole run.
     fn whole(&self) -> usize {
-        self.options.len() * self.per_option() as usize
+        self.options.len() * self.user_episodes().iter().sum::<u64>() as usize
     }
 
     /// Every episode, in order.
@@ -128,8 +123,7 @@ impl EpisodeSource for EpisodePlan {
 
     fn spec(&self, index: usize) -> EpisodeSpec {
         let whole = self.shard.map_or(index, |s| s.index + index * s.count) as u64;
-        let counts: Vec<u64> = self.users.iter().map(|(_, e)| e.count()).collect();
-        let (option, user, k) = episode_at(&counts, whole);
+        let (option, user, k) = episode_at(&self.user_episodes(), whole);
         let option = self.options[option];
         let (user, episodes) = &self.users[user];
         let person = match episodes {

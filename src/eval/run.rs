@@ -274,7 +274,7 @@ fn earlier_episodes(
     info: &RunInfo,
     plan: &EpisodePlan,
 ) -> AppResult<Finished> {
-    let partial = adof_record::sink::partial_path(&dir.join(super::journal::EPISODES));
+    let partial = super::journal::journal_path(dir);
     let fresh = Finished::default();
     if !options.resume {
         if partial.exists() {

@@ -261,7 +261,7 @@ fn update_hud(
             KINOVA_JACO_MODE_NAMES.get(mode).unwrap_or(&"?")
         )
     };
-    hud.0 = format!(
+    let line = format!(
         "Kinova Jaco 2 on a 3-axis joystick. {scheme}\n\
          {} switches, {} targets reached, fingers {:.0} % closed, {:.1} s\n\
          axis 1 orange, 2 pink, 3 cyan: arrow translation, ring rotation, bar grasp; \
@@ -271,4 +271,8 @@ fn update_hud(
         effector.0[6] * 100.0,
         time.elapsed_secs(),
     );
+    // Laid out again only when the line changes (the clock moves it ten times a second).
+    if hud.0 != line {
+        hud.0 = line;
+    }
 }

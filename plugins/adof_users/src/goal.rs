@@ -46,7 +46,7 @@ impl TaskPolicy {
             }
             Phase::Enter(b) => gripper_goal(
                 grasp_pose(state, b, self.side_heading(state, view, b), 0.0),
-                self.in_the_way_in(box_obstacles(state, 1 - b, view.spikes)),
+                self.in_the_way_in(state, view, b),
                 Some((0.0, 0.0)),
                 (self.grasp_tolerance_px(), c.line_up_rad),
             ),
@@ -89,14 +89,14 @@ impl TaskPolicy {
         Some(goal)
     }
 
-    /// Of the other box's `obstacles`, those the cost of moving in counts: all of them,
-    /// or with [`crate::PolicyConfig::straight_way_in`] none, as the policy's own move in
-    /// is straight (the standoff was chosen clear of them).
-    fn in_the_way_in(&self, obstacles: Vec<Obstacle>) -> Vec<Obstacle> {
+    /// The other box's obstacles that the cost of moving in to box `b` counts: all of
+    /// them, or with [`crate::PolicyConfig::straight_way_in`] none, as the policy's own
+    /// move in is straight (the standoff was chosen clear of them).
+    fn in_the_way_in(&self, state: &GripperState, view: &TaskView, b: usize) -> Vec<Obstacle> {
         if self.config.straight_way_in {
             Vec::new()
         } else {
-            obstacles
+            box_obstacles(state, 1 - b, view.spikes)
         }
     }
 }
