@@ -2,15 +2,17 @@
 //!
 //! The user who reads the arrows (`arrow-expert`, `arrow-novice`): it never presses an
 //! input whose preview loses ground, it presses the axis that leads to an axis-aligned
-//! target, and its episodes do not depend on the thread count.
+//! target, its episodes do not depend on the thread count, and moving in with a line to
+//! keep (the people users) a press counts only up to where it would leave the line.
 
 use adof_core::{DMatrix, DofMap};
 use adof_gripper::ControlOption;
 use adof_sim::frames::Pose2;
 use adof_users::field::FieldCache;
 use adof_users::navigate::{Obstacle, to_gripper};
-use adof_users::preview::{CostToGo, Preview};
+use adof_users::preview::{CostToGo, Preview, gain};
 use adof_users::reader::{MIN_GAIN_PX, Press, press_gain, read_arrows};
+use adof_users::way_in::WayIn;
 use bevy::math::Vec2;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -230,4 +232,47 @@ fn between_two_boxes_it_finds_the_way_round_both() {
         press.input.dof_buttons != [0.0, 0.0] && found.px >= MIN_GAIN_PX,
         "{press:?} gains {found:?}"
     );
+}
+
+/// Where `command` takes the gripper after `time_s`, stepped as the preview steps.
+fn pose_after(command: [f32; 4], time_s: f32) -> Pose2 {
+    let steps = (time_s / 0.1).round() as usize;
+    (0..steps)
+        .fold(Preview::now(0.0), |p, _| p.advance(command, 0.1))
+        .pose
+}
+
+#[test]
+fn a_press_that_turns_while_moving_in_counts_only_up_to_the_line() {
+    // The grasp 60 px ahead; the offered DoF moves forward while turning.
+    let grasp = Pose2::new(Vec2::new(60.0, 0.0), 0.0);
+    let free = CostToGo::towards(grasp, Pose2::default());
+    let kept = CostToGo {
+        way_in: Some(WayIn { grasp }),
+        ..free.clone()
+    };
+    let command = [1.0, 0.0, 0.3, 0.0];
+    // Judged without the line, its best point lies past the policy's limit: pressed
+    // there, the gripper is knocked off and lines up again, over and over.
+    let unaware = gain(&free, 0.0, command);
+    let past = pose_after(command, unaware.time_s);
+    assert!(
+        WayIn::knocked_off(past.relative(&grasp)),
+        "{unaware:?} at {past:?}"
+    );
+    // Judged with it, the press still gains, and stops inside the line.
+    let aware = gain(&kept, 0.0, command);
+    let stop = pose_after(command, aware.time_s);
+    assert!(
+        aware.px > 10.0 && aware.px < unaware.px,
+        "{aware:?} against {unaware:?}"
+    );
+    let off = WayIn { grasp }.off_line(stop);
+    assert!(
+        off <= 1.0 && !WayIn::knocked_off(stop.relative(&grasp)),
+        "{off} at {stop:?}"
+    );
+    // A straight press is untouched.
+    let straight = [1.0, 0.0, 0.0, 0.0];
+    assert_eq!(gain(&kept, 0.0, straight), gain(&free, 0.0, straight));
 }

@@ -131,14 +131,19 @@ fn inputs_and_first_box(
 #[test]
 fn at_lambda_zero_the_user_is_the_arrow_user_with_the_persons_choices() {
     let run = &fixture_runs()[1];
-    let arrow_user_with_dead_zone =
-        UserProfile::named("arrow-expert")
+    // The arrow user with the people's dead zone and their way in (straight, kept to
+    // the line).
+    let person = UserProfile::person(0.0);
+    let arrow_user_with_dead_zone = UserProfile {
+        policy: person.policy,
+        ..UserProfile::named("arrow-expert")
             .unwrap()
             .with_hands(adof_users::Hands {
                 dead_zone: 0.1,
                 ..Default::default()
-            });
-    let (people, first) = inputs_and_first_box(run, UserProfile::person(0.0), 3000);
+            })
+    };
+    let (people, first) = inputs_and_first_box(run, person, 3000);
     let (arrow, _) = inputs_and_first_box(run, arrow_user_with_dead_zone, 3000);
     assert!(
         people == arrow,

@@ -12,6 +12,7 @@ use bevy::math::Vec2;
 use crate::navigate::{Obstacle, box_obstacles, grasp_pose};
 use crate::policy::{Phase, SETTLE_STEPS, TaskPolicy, TaskView};
 use crate::preview::{CostToGo, HEADING_PX_PER_RAD};
+use crate::way_in::WayIn;
 
 impl TaskPolicy {
     /// What the current phase aims for, seen from the gripper now (call after
@@ -28,6 +29,7 @@ impl TaskPolicy {
             gripper: view.gripper,
             route_field: None,
             pull: None,
+            way_in: None,
         };
         let line_up = (c.line_up_px, c.line_up_rad);
         let exact = (0.0, 0.0);
@@ -44,12 +46,20 @@ impl TaskPolicy {
                     line_up,
                 )
             }
-            Phase::Enter(b) => gripper_goal(
-                grasp_pose(state, b, self.side_heading(state, view, b), 0.0),
-                self.in_the_way_in(state, view, b),
-                Some((0.0, 0.0)),
-                (self.grasp_tolerance_px(), c.line_up_rad),
-            ),
+            Phase::Enter(b) => {
+                let grasp = grasp_pose(state, b, self.side_heading(state, view, b), 0.0);
+                // The person's own way in need not be straight: no line then.
+                let keeps_line = c.stays_on_the_line && !self.comes_in_as_the_person(b);
+                CostToGo {
+                    way_in: keeps_line.then_some(WayIn { grasp }),
+                    ..gripper_goal(
+                        grasp,
+                        self.in_the_way_in(state, view, b),
+                        Some((0.0, 0.0)),
+                        (self.grasp_tolerance_px(), c.line_up_rad),
+                    )
+                }
+            }
             Phase::Grasp(_) => gripper_goal(stay, Vec::new(), Some((1.0, 1.0)), exact),
             Phase::Carry(b) | Phase::PlaceIn(b) => {
                 let aim = if self.phase() == Phase::PlaceIn(b) {
@@ -74,6 +84,7 @@ impl TaskPolicy {
                     gripper: view.gripper,
                     route_field: None,
                     pull: None,
+                    way_in: None,
                 }
             }
             Phase::Release(_) if self.steps_in_phase <= SETTLE_STEPS => {

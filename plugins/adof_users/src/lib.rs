@@ -18,6 +18,7 @@ mod profile;
 pub mod reader;
 mod user;
 mod watch;
+pub mod way_in;
 
 use adof_gripper::ControlSystems;
 use bevy::prelude::*;

@@ -12,9 +12,7 @@
 use std::f32::consts::PI;
 use std::sync::Arc;
 
-use adof_core::scene::{
-    FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE, ROTATION_SPEED, TRANSLATION_SPEED,
-};
+use adof_core::scene::{FINGER_OFFSET_X, GRIPPER_SIZE, ROTATION_SPEED, TRANSLATION_SPEED};
 use adof_sim::frames::Pose2;
 use adof_sim::{Completion, GripperState};
 use bevy::math::Vec2;
@@ -24,6 +22,7 @@ use crate::navigate::{
     FINE_TURN_RAD, box_obstacles, escape, grasp_pose, obstacles_from, route, to_world,
 };
 use crate::people::Intent;
+use crate::way_in::WayIn;
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
@@ -96,6 +95,13 @@ pub struct PolicyConfig {
     /// have it; the presets keep the cost they were published with).
     #[serde(default)]
     pub straight_way_in: bool,
+    /// Moving in keeps to the line the policy keeps ([`crate::way_in::WayIn`]): the
+    /// arrows' preview of a press counts only up to where the gripper would leave it, so
+    /// a DoF that moves in while turning is not pressed past the point where the policy
+    /// lines up again (the people users have it; the presets keep the cost they were
+    /// published with).
+    #[serde(default)]
+    pub stays_on_the_line: bool,
 }
 
 impl Default for PolicyConfig {
@@ -109,6 +115,7 @@ impl Default for PolicyConfig {
             release_px: 4.0,
             attentive: false,
             straight_way_in: false,
+            stays_on_the_line: false,
         }
     }
 }
@@ -315,7 +322,7 @@ impl TaskPolicy {
                     if self.off_the_way_in(target) {
                         self.enter(Phase::Approach(b));
                     }
-                } else if target.position.y.abs() > FINGER_SIZE[1] || target.angle.abs() > 0.3 {
+                } else if WayIn::knocked_off(target) {
                     // Knocked off the line: line up again.
                     self.enter(Phase::Approach(b));
                 }

@@ -20,6 +20,7 @@ pub use crate::field::{FINGER_PX, HEADING_PX_PER_RAD};
 use crate::field::{FieldCache, HELD_BOX_HALF_PX, INTRUSION_COST, PUSHING_PX, RouteField};
 use crate::follow::PathPull;
 use crate::navigate::{Obstacle, distance_to_segment, obstacles_from, route, to_gripper, to_world};
+use crate::way_in::WayIn;
 
 /// How far ahead the arrows show a DoF's motion, s (adof_viz: 10 poses, 0.2 s apart).
 pub const HORIZON_S: f32 = 2.0;
@@ -67,6 +68,9 @@ pub struct CostToGo {
     pub route_field: Option<Arc<RouteField>>,
     /// A pull towards a person's path (users following one with a lambda above 0).
     pub pull: Option<PathPull>,
+    /// The line kept while moving in, if the user keeps to it: a preview stops where
+    /// the gripper would leave it.
+    pub way_in: Option<WayIn>,
 }
 
 /// A pose the gripper would reach, relative to where it is now, with its fingers.
@@ -89,7 +93,7 @@ impl Preview {
 
     /// This preview `dt` seconds further along `command` (the scene's actuation,
     /// [`GripperCommand::sanitized`]; rotation towards data +y).
-    fn advance(self, command: [f32; 4], dt: f32) -> Self {
+    pub fn advance(self, command: [f32; 4], dt: f32) -> Self {
         let [forward, sideways, rotation, grasp] = GripperCommand(command).sanitized();
         let velocity = Vec2::new(forward, sideways) * TRANSLATION_SPEED;
         let turn = rotation * ROTATION_SPEED * dt;
@@ -118,6 +122,7 @@ impl CostToGo {
             gripper,
             route_field: None,
             pull: None,
+            way_in: None,
         }
     }
 
@@ -275,7 +280,8 @@ const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
 /// How much closer to `goal` `command` (a gripper command at full speed) gets the gripper
 /// at the best point along the arrows' horizon, and when: the preview stops where the
 /// moving point would go deeper into a clearance past [`PUSHING_PX`] (it would push a
-/// box there); the walls stop the gripper as the scene's do. No gain (`px` 0) when no point of the preview is better than now.
+/// box there) or leave the goal's [`WayIn`]; the walls stop the gripper as the scene's
+/// do. No gain (`px` 0) when no point of the preview is better than now.
 pub fn gain(goal: &CostToGo, fingers: f32, command: [f32; 4]) -> Gain {
     let now = Preview::now(fingers);
     let start_inside = goal.starts_inside(&now);
@@ -290,7 +296,11 @@ pub fn gain(goal: &CostToGo, fingers: f32, command: [f32; 4]) -> Gain {
         let next = goal.inside_arena(&reached, reached.advance(command, PREVIEW_STEP_S));
         let deeper = goal.intrusion(&next);
         let blocked = deeper > goal.intrusion(&reached) + 1e-3 && deeper > PUSHING_PX;
-        if blocked {
+        let off_line = goal.way_in.is_some_and(|way| {
+            let off = way.off_line(next.pose);
+            off > 1.0 && off > way.off_line(reached.pose)
+        });
+        if blocked || off_line {
             break;
         }
         reached = next;

@@ -127,6 +127,7 @@ impl UserProfile {
         let arrow_expert = Self::expert().reading_arrows();
         let policy = PolicyConfig {
             straight_way_in: true,
+            stays_on_the_line: true,
             ..arrow_expert.policy
         };
         let name = if path_weight == PRIMARY_PATH_WEIGHT {
