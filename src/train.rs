@@ -343,6 +343,12 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<Model
         histories.join("; "),
         card.training_seconds
     );
+    if card.test.rows == 0 {
+        // A fold of `adof crossval` holds no files out of its own training; the fold is
+        // scored on what it left out afterwards.
+        println!("held out: no files (nothing to score here)");
+        return Ok(card);
+    }
     println!(
         "held out ({} rows): L {:.3}  C1 {:.3}  C2 {:.3}   cardinal C1 {:.3} C2 {:.3}   static root L {:.3}",
         card.test.rows,

@@ -204,6 +204,43 @@ fn people_runs_give_the_same_rows_on_any_thread_count_and_batch() {
 }
 
 #[test]
+fn a_box_recorded_inside_the_gripper_starts_clear_of_it() {
+    // FmP's run 8 of 2020.10.09_10.10.51.064 starts with the small box's spike through the
+    // body and a finger: the fixture's run with its small box put there.
+    let mut run = fixture_runs()[0].clone();
+    let gripper = run.layout.gripper;
+    run.layout.boxes[0] = adof_sim::frames::Pose2::new(
+        gripper.transform_point(Vec2::new(22.4, 21.6)),
+        gripper.angle + 2.05,
+    );
+    assert!(run.layout.box_inside_the_gripper(0, true));
+    let mut spec = people_specs(std::slice::from_ref(&run), UserProfile::person(0.0))[0].clone();
+    spec.spikes = true;
+    let start = spec.layout();
+    assert!(!start.box_inside_the_gripper(0, true), "{start:?}");
+    assert!(
+        start.boxes[0]
+            .position
+            .distance(run.layout.boxes[0].position)
+            < 60.0
+    );
+    assert_eq!(
+        (start.gripper, start.goal),
+        (run.layout.gripper, run.layout.goal)
+    );
+    // A recorded start that overlaps nothing is kept as it is.
+    let recorded = &fixture_runs()[1];
+    let spec = &people_specs(std::slice::from_ref(recorded), UserProfile::person(0.0))[0];
+    assert_eq!(spec.layout(), recorded.layout);
+    // The seeded layouts stay the original's, overlaps and all.
+    let seeded = EpisodeSpec {
+        person: None,
+        ..spec.clone()
+    };
+    assert_eq!(seeded.layout(), adof_sim::Layout::random(seeded.seed));
+}
+
+#[test]
 fn people_rows_name_their_run_in_episodes_csv_and_read_back() {
     let specs = people_specs(&fixture_runs()[..1], UserProfile::person(0.0));
     let (results, _) = run_episodes(

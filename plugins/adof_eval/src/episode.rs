@@ -7,7 +7,7 @@ use adof_core::UpdatePolicy;
 use adof_gripper::ControlOption;
 #[cfg(feature = "models")]
 use adof_infer::SceneModelLocations;
-use adof_sim::Completion;
+use adof_sim::{Completion, Layout};
 
 use serde::{Deserialize, Serialize};
 
@@ -42,6 +42,18 @@ pub trait EpisodeSource: Sync {
     fn count(&self) -> usize;
     /// Episode `index` (below [`EpisodeSource::count`]).
     fn spec(&self, index: usize) -> EpisodeSpec;
+}
+
+impl EpisodeSpec {
+    /// The layout the episode starts from: the seed's, or the person's recorded first row
+    /// with its boxes moved clear of the gripper where the row overlaps them
+    /// ([`Layout::with_boxes_clear_of_the_gripper`]).
+    pub fn layout(&self) -> Layout {
+        self.person.as_ref().map_or_else(
+            || Layout::random(self.seed),
+            |p| p.layout.with_boxes_clear_of_the_gripper(self.spikes),
+        )
+    }
 }
 
 impl EpisodeSource for &[EpisodeSpec] {

@@ -13,7 +13,7 @@ use adof_core::UpdatePolicy;
 use adof_gripper::{ControlOption, ControlPlugin, ControlSettings};
 use adof_sim::Spikes;
 use adof_sim::headless::headless_app;
-use adof_sim::{Completion, Layout, SceneEntities, SimPlugin, SimScene};
+use adof_sim::{Completion, SceneEntities, SimPlugin, SimScene};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
@@ -242,20 +242,16 @@ pub(crate) fn run_lockstep_shared(
     (finished, stats)
 }
 
-/// After a new scene's first update: its layout from the seed (or the person's run), the user on its gripper
+/// After a new scene's first update: its layout ([`EpisodeSpec::layout`]), the user on its gripper
 /// and, for the oracle, the user's intention as DoF source.
 fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
     let parts = *app
         .world()
         .get::<SceneEntities>(scene)
         .expect("a scene is populated when it is spawned");
-    let layout = spec
-        .person
-        .as_ref()
-        .map_or_else(|| Layout::random(spec.seed), |p| p.layout);
     app.world_mut().trigger(adof_sim::ResetScene {
         entity: scene,
-        layout,
+        layout: spec.layout(),
     });
     let mut user = SimulatedUser::new(spec.user.clone(), spec.seed);
     if let Some(person) = &spec.person {

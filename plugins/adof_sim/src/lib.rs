@@ -10,6 +10,7 @@ pub mod headless;
 mod layout;
 mod link;
 mod observation;
+mod overlap;
 mod progress;
 pub mod random_commands;
 mod scene;
