@@ -104,5 +104,16 @@ pub fn load_runs(users: &PeopleUsers, spikes: bool) -> AppResult<Vec<PersonRun>>
             users.path.display()
         )));
     }
+    let inside = runs
+        .iter()
+        .filter(|r| (0..2).any(|b| r.layout.box_inside_the_gripper(b, spikes)))
+        .count();
+    if inside > 0 {
+        println!(
+            "{}: {inside} of {} runs start with a box inside the gripper; it starts moved clear of it",
+            users.path.display(),
+            runs.len()
+        );
+    }
     Ok(runs)
 }
