@@ -3,14 +3,18 @@
 //! The user who reads the arrows (`arrow-expert`, `arrow-novice`): it never presses an
 //! input whose preview loses ground, it presses the axis that leads to an axis-aligned
 //! target, its episodes do not depend on the thread count, and moving in with a line to
-//! keep (the people users) a press counts only up to where it would leave the line.
+//! keep (the people users) a press counts only up to where it would leave the line. And
+//! what it reads off the arrows: a preview's best point, the way past a clearance that
+//! holds the target, fingers that do not open into a wall.
 
 use adof_core::{DMatrix, DofMap};
 use adof_gripper::ControlOption;
+use adof_sim::ARENA_LIMIT;
+use adof_sim::constants::TRANSLATION_SPEED;
 use adof_sim::frames::Pose2;
 use adof_users::field::FieldCache;
 use adof_users::navigate::{Obstacle, to_gripper};
-use adof_users::preview::{CostToGo, Preview, gain};
+use adof_users::preview::{CostToGo, FINGER_PX, HORIZON_S, Preview, gain};
 use adof_users::reader::{MIN_GAIN_PX, Press, press_gain, read_arrows};
 use adof_users::way_in::WayIn;
 use bevy::math::Vec2;
@@ -275,4 +279,67 @@ fn a_press_that_turns_while_moving_in_counts_only_up_to_the_line() {
     // A straight press is untouched.
     let straight = [1.0, 0.0, 0.0, 0.0];
     assert_eq!(gain(&kept, 0.0, straight), gain(&free, 0.0, straight));
+}
+
+#[test]
+fn the_best_point_of_a_preview_is_found_and_moving_away_gains_nothing() {
+    let goal = goal_at(Pose2::new(Vec2::new(200.0, 0.0), 0.0));
+    let forward = gain(&goal, 0.0, [1.0, 0.0, 0.0, 0.0]);
+    assert!(
+        (forward.rate() - TRANSLATION_SPEED).abs() < 1.0,
+        "{forward:?}"
+    );
+    assert!((forward.time_s - HORIZON_S).abs() < 1e-4, "{forward:?}");
+    assert_eq!(gain(&goal, 0.0, [-1.0, 0.0, 0.0, 0.0]).px, 0.0);
+    let side = goal_at(Pose2::new(Vec2::new(0.0, 150.0), 0.0));
+    assert!(gain(&side, 0.0, [0.0, 1.0, 0.0, 0.0]).rate() > 40.0);
+    let turn = goal_at(Pose2::new(Vec2::ZERO, 1.0));
+    assert!(gain(&turn, 0.0, [0.0, 0.0, 0.5, 0.0]).rate() > 10.0);
+    assert_eq!(gain(&turn, 0.0, [0.0, 0.0, -0.5, 0.0]).px, 0.0);
+    // Near the target the best point comes early: 10 px ahead, 0.2 s at full speed.
+    let near = gain(
+        &goal_at(Pose2::new(Vec2::new(10.0, 0.0), 0.0)),
+        0.0,
+        [1.0, 0.0, 0.0, 0.0],
+    );
+    assert!(
+        (near.time_s - 0.2).abs() < 1e-4 && (near.px - 10.0).abs() < 0.1,
+        "{near:?}"
+    );
+}
+
+#[test]
+fn a_target_inside_another_box_clearance_can_be_reached() {
+    // A grasp next to the other box lies inside its clearance: the way in may come as
+    // close to that box as the target itself.
+    let mut goal = goal_at(Pose2::new(Vec2::new(40.0, 0.0), 0.0));
+    goal.obstacles = vec![Obstacle {
+        position: Vec2::new(75.0, -30.0),
+        clearance: 81.0,
+    }];
+    let forward = gain(&goal, 0.0, [1.0, 0.0, 0.0, 0.0]);
+    assert!(forward.px > 35.0 && forward.left_px < 5.0, "{forward:?}");
+    // Deeper than the target is still a loss.
+    let mut deeper = goal.clone();
+    deeper.target.position = Vec2::new(40.0, 40.0);
+    let towards_box = gain(&deeper, 0.0, [0.0, -1.0, 0.0, 0.0]);
+    assert_eq!(towards_box.px, 0.0, "{towards_box:?}");
+}
+
+#[test]
+fn fingers_do_not_open_into_a_wall() {
+    let open = [0.0, 0.0, 0.0, -1.0];
+    let mut goal = goal_at(Pose2::default());
+    goal.fingers = Some((0.0, 0.0));
+    let free = gain(&goal, 0.9, open);
+    assert!((free.px - 0.9 * FINGER_PX).abs() < 0.5, "{free:?}");
+    // At the right-hand wall, facing up the canvas: a finger points at the wall, 25 px
+    // away, so the fingers open only to 17.5 px from the centre line (closure 2/3).
+    goal.gripper = Pose2::new(Vec2::new(ARENA_LIMIT.x, 0.0), std::f32::consts::FRAC_PI_2);
+    let walled = gain(&goal, 0.9, open);
+    let room = (0.9 - 2.0 / 3.0) * FINGER_PX;
+    assert!(
+        (walled.px - room).abs() < 0.5,
+        "{walled:?}, expected {room}"
+    );
 }

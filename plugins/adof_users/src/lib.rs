@@ -13,6 +13,7 @@ pub mod navigate;
 mod oracle;
 pub mod people;
 pub mod policy;
+mod policy_config;
 pub mod preview;
 mod profile;
 pub mod reader;

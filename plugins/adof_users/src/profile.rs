@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::hands::{Hands, PEOPLE_DEAD_ZONE};
-use crate::policy::{LOOP_GAIN, PolicyConfig};
+use crate::policy_config::{LOOP_GAIN, PolicyConfig};
 
 /// How a simulated person behaves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

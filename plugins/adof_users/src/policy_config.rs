@@ -1,0 +1,85 @@
+//! The policy's gains, tolerances and which of the users' habits it has.
+//!
+//! [`PolicyConfig`]: the gains and tolerances of a simulated user's task policy (bounded
+//! by the user's delay, [`PolicyConfig::for_delay`]) and the switches that the people
+//! users turn on and the presets keep off, so that the presets' rows stay as published.
+
+use adof_core::scene::{ROTATION_SPEED, TRANSLATION_SPEED};
+use serde::{Deserialize, Serialize};
+
+/// The largest gain x speed x delay of a person's control loop that does not overshoot.
+pub const LOOP_GAIN: f32 = 0.8;
+
+/// Gains and tolerances of the policy.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PolicyConfig {
+    /// Command per pixel of position error (saturates at 1).
+    pub position_gain: f32,
+    /// Command per radian of heading error.
+    pub heading_gain: f32,
+    /// Distance behind the grasp point where the approach lines up, px (outside the
+    /// reach of the fingers, so the gripper can turn there).
+    pub standoff_px: f32,
+    /// Position tolerance to move on from the standoff, px.
+    pub line_up_px: f32,
+    /// Heading tolerance to move on, rad.
+    pub line_up_rad: f32,
+    /// Box-to-goal distance at which the box is let go, px.
+    pub release_px: f32,
+    /// Attention to the boxes, as the arrow readers have it (`expert` and `novice` keep
+    /// the original policy without it): take the box cheapest to line up behind rather
+    /// than the nearest, line up again when the box being entered goes off ahead, and
+    /// settle after a while of moving in (see `choice.rs` and
+    /// [`Phase::Enter`](crate::Phase::Enter)).
+    #[serde(default)]
+    pub attentive: bool,
+    /// Moving in is straight, as [`TaskPolicy::intend`](crate::TaskPolicy::intend) drives
+    /// it (the standoff was chosen clear of the other box): the arrow-reading cost-to-go
+    /// of [`Phase::Enter`](crate::Phase::Enter) leaves out the other box's clearances,
+    /// whose edge otherwise draws the reader
+    /// sideways off the line until it lines up again, over and over (the people users
+    /// have it; the presets keep the cost they were published with).
+    #[serde(default)]
+    pub straight_way_in: bool,
+    /// Moving in keeps to the line the policy keeps ([`crate::way_in::WayIn`]): the
+    /// arrows' preview of a press counts only up to where the gripper would leave it, so
+    /// a DoF that moves in while turning is not pressed past the point where the policy
+    /// lines up again (the people users have it; the presets keep the cost they were
+    /// published with).
+    #[serde(default)]
+    pub stays_on_the_line: bool,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        Self {
+            position_gain: 0.08,
+            heading_gain: 2.5,
+            standoff_px: 65.0,
+            line_up_px: 6.0,
+            line_up_rad: 0.12,
+            release_px: 4.0,
+            attentive: false,
+            straight_way_in: false,
+            stays_on_the_line: false,
+        }
+    }
+}
+
+impl PolicyConfig {
+    /// Gains for a user who acts `delay_s` after seeing (reaction time plus half the
+    /// decision interval): a longer delay makes people slow down near a target, so the
+    /// gain times the speed times the delay stays below about 0.8 (higher loops overshoot
+    /// and oscillate). The default gains are the upper bounds.
+    pub fn for_delay(delay_s: f64) -> Self {
+        let base = Self::default();
+        let delay = delay_s.max(1e-3) as f32;
+        Self {
+            position_gain: base
+                .position_gain
+                .min(LOOP_GAIN / (TRANSLATION_SPEED * delay)),
+            heading_gain: base.heading_gain.min(LOOP_GAIN / (ROTATION_SPEED * delay)),
+            ..base
+        }
+    }
+}
