@@ -101,9 +101,9 @@ impl Layout {
     }
 
     /// This layout with every box that overlaps the gripper moved by the shortest
-    /// translation (1 px steps, [`DIRECTIONS`] directions, the one straight away from the
+    /// translation (1 px steps, 16 directions, the one straight away from the
     /// gripper first) that clears the gripper and the other box and keeps the box's centre
-    /// inside the arena. A box with no such way within [`MAX_SHIFT_PX`] stays where it is.
+    /// inside the arena. A box with no such way within 120 px stays where it is.
     pub fn with_boxes_clear_of_the_gripper(mut self, spikes: bool) -> Self {
         let gripper = gripper_parts(self.gripper);
         for index in 0..2 {
