@@ -107,10 +107,10 @@ impl Layout {
     pub fn with_boxes_clear_of_the_gripper(mut self, spikes: bool) -> Self {
         let gripper = gripper_parts(self.gripper);
         for index in 0..2 {
-            if !self.box_inside_the_gripper(index, spikes) {
+            let pose = self.boxes[index];
+            if !any_overlap(&box_parts(index, pose, spikes), &gripper) {
                 continue;
             }
-            let pose = self.boxes[index];
             let other = box_parts(1 - index, self.boxes[1 - index], spikes);
             let away = (pose.position - self.gripper.position).normalize_or(Vec2::X);
             let turns = (0..DIRECTIONS as i32).map(|k| {

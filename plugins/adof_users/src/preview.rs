@@ -284,6 +284,9 @@ const PREVIEW_STEP_S: f32 = HORIZON_S / PREVIEW_STEPS as f32;
 /// do. No gain (`px` 0) when no point of the preview is better than now.
 pub fn gain(goal: &CostToGo, fingers: f32, command: [f32; 4]) -> Gain {
     let now = Preview::now(fingers);
+    // What the last accepted preview pose measured, carried to the next step.
+    let mut reached_intrusion = goal.intrusion(&now);
+    let mut reached_off_line = goal.way_in.map_or(0.0, |way| way.off_line(now.pose));
     let start_inside = goal.starts_inside(&now);
     let start_cost = goal.cost(&now, start_inside);
     let mut best = Gain {
@@ -295,15 +298,13 @@ pub fn gain(goal: &CostToGo, fingers: f32, command: [f32; 4]) -> Gain {
     for k in 1..=PREVIEW_STEPS {
         let next = goal.inside_arena(&reached, reached.advance(command, PREVIEW_STEP_S));
         let deeper = goal.intrusion(&next);
-        let blocked = deeper > goal.intrusion(&reached) + 1e-3 && deeper > PUSHING_PX;
-        let off_line = goal.way_in.is_some_and(|way| {
-            let off = way.off_line(next.pose);
-            off > 1.0 && off > way.off_line(reached.pose)
-        });
+        let blocked = deeper > reached_intrusion + 1e-3 && deeper > PUSHING_PX;
+        let off = goal.way_in.map_or(0.0, |way| way.off_line(next.pose));
+        let off_line = off > 1.0 && off > reached_off_line;
         if blocked || off_line {
             break;
         }
-        reached = next;
+        (reached, reached_intrusion, reached_off_line) = (next, deeper, off);
         let left_px = goal.cost(&reached, start_inside);
         let px = start_cost - left_px;
         if px > best.px {
