@@ -234,3 +234,39 @@ fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result
     assert!(adof::motion::motion_reports(&[dir.join("missing")]).is_err());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn eval_with_out_makes_the_record_folder_and_writes_every_episode() {
+    let scratch = scratch_dir("eval-record-out");
+    let mut options = short_eval(&[2, 3], &["expert"]);
+    options.out = Some(scratch.join("run"));
+    // Neither the folder nor its parent exists yet.
+    options.record = Some(scratch.join("not-yet").join("rec"));
+    adof::eval::run_eval(&options).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(scratch.join("not-yet").join("rec"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "square-option2-expert-seed5.csv",
+            "square-option2-expert-seed6.csv",
+            "square-option3-expert-seed5.csv",
+            "square-option3-expert-seed6.csv",
+        ]
+    );
+    for name in &names {
+        let sequences = read_file(&scratch.join("not-yet").join("rec").join(name)).unwrap();
+        assert!(!sequences[0].rows.is_empty(), "{name}");
+    }
+    // A record folder that cannot be made fails the run before any episode, naming it.
+    let blocker = scratch.join("a-file");
+    std::fs::write(&blocker, "x").unwrap();
+    options.out = Some(scratch.join("run-2"));
+    options.record = Some(blocker.join("rec"));
+    let error = adof::eval::run_eval(&options).unwrap_err().to_string();
+    assert!(error.contains("a-file"), "{error}");
+    assert!(!scratch.join("run-2").join("episodes.csv").exists());
+}

@@ -17,6 +17,7 @@ mod merge;
 pub mod people;
 mod plan;
 mod progress;
+mod recordings;
 mod report;
 mod run;
 mod signals;
@@ -31,11 +32,12 @@ pub use lambda::{CurvePoint, LambdaCurveOptions, curve_point, run_lambda_curve};
 pub use merge::{MergeOptions, merge_dirs, pool_dirs, run_merge};
 pub use plan::EpisodePlan;
 pub use progress::{Progress, duration};
+pub use recordings::write_frames;
 pub use report::{
     EvalSummary, OptionSummary, PEOPLE_COLUMNS, PairedComparison, Throughput, UserSummary,
     episode_columns, parse_csv, plot_times, print_summary, read_csv, summarize, write_csv,
 };
-pub use run::{resident_mib, run_eval, run_specs, write_frames, write_outputs};
+pub use run::{resident_mib, run_eval, run_specs, write_outputs};
 
 /// The scene an evaluation runs (`--scene`; `run.json` holds its name).
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -20,9 +20,10 @@ use adof_eval::{
 use super::journal::{Finished, Journal, read_finished};
 use super::plan::PlanSubset;
 use super::progress::Progress;
+use super::recordings::{Recordings, write_frames};
 use super::signals::StopOnSignal;
 use super::{
-    EpisodePlan, EpisodeRun, EvalOptions, RunInfo, SceneChoice, Throughput, has_people, plot_times,
+    EpisodePlan, EpisodeRun, EvalOptions, RunInfo, Throughput, has_people, plot_times,
     print_summary, scene_model, summarize, throughput_of, write_csv,
 };
 use crate::error::{AppError, AppResult};
@@ -81,32 +82,6 @@ pub fn write_outputs(
         info.users.join(", ")
     );
     plot_times(&dir.join("times.png"), results, &title)
-}
-
-/// Writes each result's frames to `dir` as a reference CSV file,
-/// `SCENE-optionN-USER-seedS.csv` (a header, then one row per frame).
-pub fn write_frames(dir: &Path, scene: SceneChoice, results: &[EpisodeResult]) -> AppResult<()> {
-    adof_data::files::create_folder(dir)?;
-    results
-        .iter()
-        .try_for_each(|result| write_frame_file(dir, scene, result))
-}
-
-/// One result's frames, as [`write_frames`] writes them.
-fn write_frame_file(dir: &Path, scene: SceneChoice, result: &EpisodeResult) -> AppResult<()> {
-    let name = format!(
-        "{scene}-option{}-{}-seed{}.csv",
-        result.option, result.user, result.seed
-    );
-    let mut text = adof_data::reference_data::COLUMNS.join(",") + "\n";
-    for row in &result.frames {
-        text += &adof_data::reference_data::csv_line(row);
-        text.push('\n');
-    }
-    Ok(adof_data::files::write_atomically(
-        &dir.join(name),
-        text.as_bytes(),
-    )?)
 }
 
 /// Runs `adof eval`.
@@ -215,15 +190,18 @@ fn run_kept(
     );
     let watcher = StopOnSignal::watch(journal.clone(), resume_command());
     let told = AtomicBool::new(false);
-    let record = options.record.as_deref();
+    let recordings = options
+        .record
+        .as_deref()
+        .map(|d| Recordings::open(d, options.scene))
+        .transpose()?;
     let models = ModelLibrary::default();
     let start = std::time::Instant::now();
     let stats = stream_episodes(&todo, settings, &models, &|result| {
-        let frames = record.map(|d| write_frame_file(d, options.scene, result));
+        let frames = recordings.as_ref().map(|r| r.keep(result));
         let appended = journal.append(result);
         let error = frames
             .and_then(Result::err)
-            .map(|e| e.to_string())
             .or(appended.err().map(|e| e.to_string()))
             .or_else(|| journal.error());
         match error {
@@ -248,6 +226,9 @@ fn run_kept(
     // Every row on disk, or the run fails naming the file (what is on disk stays whole
     // and --resume runs the rest).
     journal.check()?;
+    if let Some(recordings) = recordings {
+        recordings.finish()?;
+    }
     let rows = read_finished(dir, plan)?;
     if rows.count() < total {
         return Err(AppError::Input(format!(
