@@ -28,6 +28,15 @@ use crate::way_in::WayIn;
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
+/// How far from the grasp point a box that came loose may lie to be closed on again
+/// where it is, px (a held box lies within 12 px of it, as `adof motion` counts).
+pub const REGRIP_PX: f32 = 12.0;
+
+/// Forward command below which the gripper pulls a held box back: only the fingers'
+/// grip drags it then (pushed or turned, the body and the fingers' sides move it), so
+/// fingers that hold without squeezing squeeze for it.
+pub const PULLS_BACK_BELOW: f32 = -0.1;
+
 /// How far the box being entered may move before the user sees it pushed away, px.
 const PUSHED_PX: f32 = 20.0;
 
@@ -145,10 +154,35 @@ impl TaskPolicy {
         [motion.x, motion.y, turn, grasp]
     }
 
-    /// Moves the held box by `offset` while turning by `turn`, keeping the fingers closed.
+    /// Moves the held box by `offset` while turning by `turn`, squeezing it unless the
+    /// fingers hold without ([`PolicyConfig::holds_without_squeezing`]) and the gripper
+    /// does not pull it back.
     fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
         let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
-        [f, s, r, 0.3]
+        let pulls = f < PULLS_BACK_BELOW;
+        [f, s, r, if pulls { 0.3 } else { self.squeeze() }]
+    }
+
+    /// The fingers' command that keeps a held box still or pushed.
+    fn squeeze(&self) -> f32 {
+        if self.config.holds_without_squeezing {
+            0.0
+        } else {
+            0.3
+        }
+    }
+
+    /// Box `b` is no longer held: closed on again where it lies, if these fingers hold
+    /// without squeezing and it still lies within [`REGRIP_PX`] of the grasp point; else
+    /// lined up for.
+    fn lost_hold(&mut self, state: &GripperState, b: usize) -> [f32; 4] {
+        let near = state.boxes[b].position.distance(GRASP_POINT) < REGRIP_PX;
+        if self.config.holds_without_squeezing && near {
+            self.enter(Phase::Grasp(b));
+        } else {
+            self.enter(Phase::Approach(b));
+        }
+        [0.0, 0.0, 0.0, 1.0]
     }
 
     /// "Open" while the fingers are not fully open.
@@ -264,8 +298,7 @@ impl TaskPolicy {
             }
             Phase::Carry(b) => {
                 if !view.held[b] {
-                    self.enter(Phase::Approach(b));
-                    return [0.0, 0.0, 0.0, 1.0];
+                    return self.lost_hold(state, b);
                 }
                 let aim = self.carry_aim(state, view, b);
                 let other = 1 - b;
@@ -297,8 +330,7 @@ impl TaskPolicy {
             }
             Phase::PlaceIn(b) => {
                 if !view.held[b] {
-                    self.enter(Phase::Approach(b));
-                    return [0.0, 0.0, 0.0, 1.0];
+                    return self.lost_hold(state, b);
                 }
                 let to_drop = self.drop_point(state, view, b) - state.boxes[b].position;
                 if to_drop.length() < c.release_px {
@@ -309,7 +341,7 @@ impl TaskPolicy {
             Phase::Release(b) => {
                 // Hold still first, so the box does not slide on when the fingers open.
                 if self.steps_in_phase <= SETTLE_STEPS {
-                    return [0.0, 0.0, 0.0, 0.3];
+                    return [0.0, 0.0, 0.0, self.squeeze()];
                 }
                 if !view.held[b] && self.steps_in_phase > SETTLE_STEPS + 10 {
                     self.enter(Phase::BackOff(b));

@@ -71,6 +71,10 @@ pub struct CostToGo {
     /// The line kept while moving in, if the user keeps to it: a preview stops where
     /// the gripper would leave it.
     pub way_in: Option<WayIn>,
+    /// Whether squeezing the carried box is worth something only while pulling it back
+    /// ([`crate::PULLS_BACK_BELOW`]; [`crate::PolicyConfig::holds_without_squeezing`]),
+    /// rather than always ([`crate::reader::SQUEEZE_PX_PER_S`]).
+    pub squeeze_only_to_pull: bool,
 }
 
 /// A pose the gripper would reach, relative to where it is now, with its fingers.
@@ -123,6 +127,7 @@ impl CostToGo {
             route_field: None,
             pull: None,
             way_in: None,
+            squeeze_only_to_pull: false,
         }
     }
 

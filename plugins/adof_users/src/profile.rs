@@ -128,6 +128,7 @@ impl UserProfile {
         let policy = PolicyConfig {
             straight_way_in: true,
             stays_on_the_line: true,
+            holds_without_squeezing: true,
             ..arrow_expert.policy
         };
         let name = if path_weight == PRIMARY_PATH_WEIGHT {
