@@ -7,7 +7,8 @@
 //! backs away when its gripper has kept its place for 15 s, and lines up behind a box near
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
 //! moving in straight (the people users), the other box behind does not pull the arrow
-//! reader sideways off the line.
+//! reader sideways off the line; a people user squeezes a carried box only to pull it
+//! back, and closes again on a box come loose at the grasp point.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -258,4 +259,80 @@ fn moving_in_straight_the_other_box_behind_does_not_pull_the_reader_sideways() {
         aside > ahead,
         "with the clearance counted, sideways {aside} against forward {ahead}"
     );
+}
+
+/// A policy carrying box 0 (closed on at the grasp point) towards a goal at `goal`.
+fn carrying(config: PolicyConfig, goal: Vec2) -> (TaskPolicy, GripperState, TaskView) {
+    let mut policy = TaskPolicy::new(config);
+    let at_grasp = adof_core::scene::FINGER_OFFSET_X + 1.0;
+    policy.intend(&state(LINED_UP), &view());
+    policy.intend(&state(at_grasp), &view_at(LINED_UP - at_grasp));
+    assert_eq!(policy.phase(), Phase::Grasp(0));
+    let held = TaskView {
+        held: [true, false],
+        finger_gap_px: 35.0,
+        ..view_at(LINED_UP - at_grasp)
+    };
+    let carried = GripperState {
+        target: goal,
+        ..state(at_grasp)
+    };
+    policy.intend(&carried, &held);
+    assert_eq!(policy.phase(), Phase::Carry(0));
+    (policy, carried, held)
+}
+
+fn holding_without_squeezing() -> PolicyConfig {
+    PolicyConfig {
+        holds_without_squeezing: true,
+        ..attentive()
+    }
+}
+
+#[test]
+fn a_people_user_squeezes_a_carried_box_only_to_pull_it_back() {
+    let ahead = Vec2::new(200.0, 0.0);
+    let behind = Vec2::new(-60.0, 0.0);
+    for (config, pushing_squeeze) in [(holding_without_squeezing(), 0.0), (attentive(), 0.3)] {
+        let (mut policy, state, view) = carrying(config, ahead);
+        let pushing = policy.intend(&state, &view);
+        assert!(pushing[0] > 0.5, "{pushing:?}");
+        assert_eq!(pushing[3], pushing_squeeze, "{config:?}");
+        let (mut policy, state, view) = carrying(config, behind);
+        let pulling = policy.intend(&state, &view);
+        assert!(pulling[0] < adof_users::PULLS_BACK_BELOW, "{pulling:?}");
+        assert_eq!(pulling[3], 0.3, "pulled back, the fingers must grip");
+    }
+}
+
+#[test]
+fn a_box_come_loose_at_the_grasp_point_is_closed_on_again_where_it_lies() {
+    let goal = Vec2::new(200.0, 0.0);
+    for (config, next) in [
+        (holding_without_squeezing(), Phase::Grasp(0)),
+        (attentive(), Phase::Approach(0)),
+    ] {
+        let (mut policy, state, view) = carrying(config, goal);
+        let loose = TaskView {
+            held: [false, false],
+            ..view
+        };
+        assert_eq!(policy.intend(&state, &loose), [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(policy.phase(), next, "{config:?}");
+    }
+    // Slid out past REGRIP_PX, it is lined up for anew.
+    let (mut policy, state, view) = carrying(holding_without_squeezing(), goal);
+    let slid_out = GripperState {
+        boxes: [
+            Pose2::new(Vec2::new(adof_users::REGRIP_PX + 30.0, 0.0), 0.0),
+            state.boxes[1],
+        ],
+        ..state
+    };
+    let loose = TaskView {
+        held: [false, false],
+        ..view
+    };
+    policy.intend(&slid_out, &loose);
+    assert_eq!(policy.phase(), Phase::Approach(0));
 }
