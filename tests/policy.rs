@@ -8,7 +8,7 @@
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
 //! moving in straight (the people users), the other box behind does not pull the arrow
 //! reader sideways off the line; a people user squeezes a carried box only to pull it
-//! back, and closes again on a box come loose at the grasp point.
+//! back.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -303,36 +303,4 @@ fn a_people_user_squeezes_a_carried_box_only_to_pull_it_back() {
         assert!(pulling[0] < adof_users::PULLS_BACK_BELOW, "{pulling:?}");
         assert_eq!(pulling[3], 0.3, "pulled back, the fingers must grip");
     }
-}
-
-#[test]
-fn a_box_come_loose_at_the_grasp_point_is_closed_on_again_where_it_lies() {
-    let goal = Vec2::new(200.0, 0.0);
-    for (config, next) in [
-        (holding_without_squeezing(), Phase::Grasp(0)),
-        (attentive(), Phase::Approach(0)),
-    ] {
-        let (mut policy, state, view) = carrying(config, goal);
-        let loose = TaskView {
-            held: [false, false],
-            ..view
-        };
-        assert_eq!(policy.intend(&state, &loose), [0.0, 0.0, 0.0, 1.0]);
-        assert_eq!(policy.phase(), next, "{config:?}");
-    }
-    // Slid out past REGRIP_PX, it is lined up for anew.
-    let (mut policy, state, view) = carrying(holding_without_squeezing(), goal);
-    let slid_out = GripperState {
-        boxes: [
-            Pose2::new(Vec2::new(adof_users::REGRIP_PX + 30.0, 0.0), 0.0),
-            state.boxes[1],
-        ],
-        ..state
-    };
-    let loose = TaskView {
-        held: [false, false],
-        ..view
-    };
-    policy.intend(&slid_out, &loose);
-    assert_eq!(policy.phase(), Phase::Approach(0));
 }

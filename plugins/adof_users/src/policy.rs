@@ -28,10 +28,6 @@ use crate::way_in::WayIn;
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
-/// How far from the grasp point a box that came loose may lie to be closed on again
-/// where it is, px (a held box lies within 12 px of it, as `adof motion` counts).
-pub const REGRIP_PX: f32 = 12.0;
-
 /// Forward command below which the gripper pulls a held box back: only the fingers'
 /// grip drags it then (pushed or turned, the body and the fingers' sides move it), so
 /// fingers that hold without squeezing squeeze for it.
@@ -172,19 +168,6 @@ impl TaskPolicy {
         }
     }
 
-    /// Box `b` is no longer held: closed on again where it lies, if these fingers hold
-    /// without squeezing and it still lies within [`REGRIP_PX`] of the grasp point; else
-    /// lined up for.
-    fn lost_hold(&mut self, state: &GripperState, b: usize) -> [f32; 4] {
-        let near = state.boxes[b].position.distance(GRASP_POINT) < REGRIP_PX;
-        if self.config.holds_without_squeezing && near {
-            self.enter(Phase::Grasp(b));
-        } else {
-            self.enter(Phase::Approach(b));
-        }
-        [0.0, 0.0, 0.0, 1.0]
-    }
-
     /// "Open" while the fingers are not fully open.
     fn open_command(view: &TaskView) -> f32 {
         if view.finger_gap_px < OPEN_GAP_PX {
@@ -298,7 +281,8 @@ impl TaskPolicy {
             }
             Phase::Carry(b) => {
                 if !view.held[b] {
-                    return self.lost_hold(state, b);
+                    self.enter(Phase::Approach(b));
+                    return [0.0, 0.0, 0.0, 1.0];
                 }
                 let aim = self.carry_aim(state, view, b);
                 let other = 1 - b;
@@ -330,7 +314,8 @@ impl TaskPolicy {
             }
             Phase::PlaceIn(b) => {
                 if !view.held[b] {
-                    return self.lost_hold(state, b);
+                    self.enter(Phase::Approach(b));
+                    return [0.0, 0.0, 0.0, 1.0];
                 }
                 let to_drop = self.drop_point(state, view, b) - state.boxes[b].position;
                 if to_drop.length() < c.release_px {

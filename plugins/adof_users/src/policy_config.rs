@@ -50,10 +50,10 @@ pub struct PolicyConfig {
     pub stays_on_the_line: bool,
     /// The fingers close on a box, hold it with no command, and open to let it go, as
     /// the people recorded on the gamepad did (they gave the fingers a command in 0.3-14 %
-    /// of the frames that moved a held box): the carry gives the fingers 0, the arrows
-    /// count no squeezing as worth anything, and a box that comes loose between the
-    /// fingers is closed on again where it lies instead of lined up for anew (the people
-    /// users have it; the presets squeeze all through the carry, as published).
+    /// of the frames that moved a held box): the carry gives the fingers 0 unless it
+    /// pulls the box back ([`crate::PULLS_BACK_BELOW`]), and the arrows count squeezing
+    /// as worth something only for an input that pulls (the people users have it; the
+    /// presets squeeze all through the carry, as published).
     #[serde(default)]
     pub holds_without_squeezing: bool,
 }
