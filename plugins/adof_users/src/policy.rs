@@ -12,7 +12,7 @@
 use std::f32::consts::PI;
 use std::sync::Arc;
 
-use adof_core::scene::{FINGER_OFFSET_X, GRIPPER_SIZE};
+use adof_core::scene::{BOX_SIZES, FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE};
 use adof_sim::frames::Pose2;
 use adof_sim::{Completion, GripperState};
 use bevy::math::Vec2;
@@ -27,6 +27,13 @@ use crate::way_in::WayIn;
 
 /// Where a grasped box sits in the gripper frame: between the fingers, against the body.
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
+
+/// How far from the grasp point a box between fingers closed on it counts as in the
+/// hand, px (a held box lies within 12 px of it, as `adof motion` counts).
+pub const IN_HAND_PX: f32 = 12.0;
+
+/// How much wider than the box the fingers may stand and still hold it, px.
+const IN_HAND_GAP_PX: f32 = 3.0;
 
 /// Forward command below which the gripper pulls a held box back: only the fingers'
 /// grip drags it then (pushed or turned, the body and the fingers' sides move it), so
@@ -159,6 +166,24 @@ impl TaskPolicy {
         [f, s, r, if pulls { 0.3 } else { self.squeeze() }]
     }
 
+    /// `view` as this user sees it: with [`PolicyConfig::holds_without_squeezing`] a box
+    /// also counts as held while it lies within [`IN_HAND_PX`] of the grasp point and
+    /// the fingers stand closed on it. Fingers given 0 press on nothing and drift a pixel
+    /// off the box, so the scene's touch test lets go of a box still in the hand.
+    fn as_seen(&self, state: &GripperState, view: &TaskView) -> TaskView {
+        if !self.config.holds_without_squeezing {
+            return *view;
+        }
+        let in_hand = |b: usize| {
+            let closed_on = view.finger_gap_px <= BOX_SIZES[b] + FINGER_SIZE[1] + IN_HAND_GAP_PX;
+            closed_on && state.boxes[b].position.distance(GRASP_POINT) < IN_HAND_PX
+        };
+        TaskView {
+            held: [view.held[0] || in_hand(0), view.held[1] || in_hand(1)],
+            ..*view
+        }
+    }
+
     /// The fingers' command that keeps a held box still or pushed.
     fn squeeze(&self) -> f32 {
         if self.config.holds_without_squeezing {
@@ -187,6 +212,7 @@ impl TaskPolicy {
 
     /// The intended motion for this step (and the phase moves on where it is done).
     pub fn intend(&mut self, state: &GripperState, view: &TaskView) -> [f32; 4] {
+        let view = &self.as_seen(state, view);
         self.steps_in_phase += 1;
         let c = self.config;
         // A held box ends the memory of a push. While nothing is held, the user goes for
