@@ -8,7 +8,7 @@
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
 //! moving in straight (the people users), the other box behind does not pull the arrow
 //! reader sideways off the line; a people user squeezes a carried box only to pull it
-//! back.
+//! back, and sees a box still in the hand as held when the touch lets go.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -302,5 +302,46 @@ fn a_people_user_squeezes_a_carried_box_only_to_pull_it_back() {
         let pulling = policy.intend(&state, &view);
         assert!(pulling[0] < adof_users::PULLS_BACK_BELOW, "{pulling:?}");
         assert_eq!(pulling[3], 0.3, "pulled back, the fingers must grip");
+    }
+}
+
+#[test]
+fn a_people_user_sees_a_box_still_in_the_hand_as_held_when_the_touch_lets_go() {
+    let goal = Vec2::new(200.0, 0.0);
+    for (config, next) in [
+        (holding_without_squeezing(), Phase::Carry(0)),
+        (attentive(), Phase::Approach(0)),
+    ] {
+        let (mut policy, state, view) = carrying(config, goal);
+        // The fingers stand closed on the 20 px box (a pixel off it): the touch is gone.
+        let loose = TaskView {
+            held: [false, false],
+            finger_gap_px: 36.0,
+            ..view
+        };
+        policy.intend(&state, &loose);
+        assert_eq!(policy.phase(), next, "{config:?}");
+    }
+    // Slid out past IN_HAND_PX, or the fingers opened: it is lined up for anew.
+    for (offset, gap) in [(adof_users::IN_HAND_PX + 1.0, 36.0), (0.0, 50.0)] {
+        let (mut policy, state, view) = carrying(holding_without_squeezing(), goal);
+        let moved = GripperState {
+            boxes: [
+                Pose2::new(state.boxes[0].position + Vec2::new(offset, 0.0), 0.0),
+                state.boxes[1],
+            ],
+            ..state
+        };
+        let loose = TaskView {
+            held: [false, false],
+            finger_gap_px: gap,
+            ..view
+        };
+        policy.intend(&moved, &loose);
+        assert_eq!(
+            policy.phase(),
+            Phase::Approach(0),
+            "{offset} px out, gap {gap}"
+        );
     }
 }
