@@ -131,13 +131,14 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
     let mut users = Vec::new();
     for (k, setting) in info.users.iter().enumerate() {
         let hands = info.people_hands.unwrap_or_default();
-        let (name, count) = match super::people::parse_user(setting, hands)? {
-            Some(people) => match info.user_episodes.get(k) {
-                Some(&count) => (people.profile.name, count),
-                None => return Ok(None),
-            },
-            None => (setting.clone(), info.episodes),
-        };
+        let (name, count) =
+            match super::people::parse_user(setting, hands, info.people_hold_without_squeezing)? {
+                Some(people) => match info.user_episodes.get(k) {
+                    Some(&count) => (people.profile.name, count),
+                    None => return Ok(None),
+                },
+                None => (setting.clone(), info.episodes),
+            };
         users.push((name, count));
     }
     let counts: Vec<u64> = users.iter().map(|(_, count)| *count).collect();

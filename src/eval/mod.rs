@@ -96,6 +96,10 @@ pub struct EvalOptions {
     /// the largest of them are given as 0 (0 to 1).
     #[arg(long, default_value_t = 0.0, value_parser = parse_share_or_seconds)]
     pub single_axis: f32,
+    /// People users hold a box with the fingers at 0, squeezing only to pull it back
+    /// (named `people-hold`; the primary user squeezes all through the carry).
+    #[arg(long)]
+    pub hold_without_squeezing: bool,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
     #[arg(long, default_value_t = 20)]
     pub episodes: u64,
@@ -229,6 +233,10 @@ pub struct RunInfo {
     /// For runs with people users: their hands.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub people_hands: Option<adof_users::Hands>,
+    /// For runs with people users: whether they hold without squeezing
+    /// (`--hold-without-squeezing`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub people_hold_without_squeezing: bool,
     /// For runs with people users: the episodes per option of each user, in the order of
     /// `users` (the recorded runs under its path; a preset has `episodes`), so that
     /// `adof eval-merge` can name an episode a shard lacks.
@@ -253,6 +261,7 @@ impl RunInfo {
             model_hash: scene_model(options).map(|location| location.content_hash()),
             primary_path_weight: has_people(options).then_some(adof_users::PRIMARY_PATH_WEIGHT),
             people_hands: has_people(options).then(|| people_hands(options)),
+            people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
             user_episodes: Vec::new(),
         }
     }

@@ -25,8 +25,9 @@ pub struct PeopleUsers {
     pub profile: UserProfile,
 }
 
-/// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands`).
-pub fn parse_user(setting: &str, hands: Hands) -> AppResult<Option<PeopleUsers>> {
+/// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands`,
+/// holding without squeezing if `holds`).
+pub fn parse_user(setting: &str, hands: Hands, holds: bool) -> AppResult<Option<PeopleUsers>> {
     let Some(rest) = setting.strip_prefix(PEOPLE_PREFIX) else {
         UserProfile::named(setting)?;
         return Ok(None);
@@ -52,16 +53,21 @@ pub fn parse_user(setting: &str, hands: Hands) -> AppResult<Option<PeopleUsers>>
             "`{setting}`: name a file or folder of people's runs after `people:`"
         )));
     }
+    let profile = UserProfile::person(weight).with_hands(hands);
     Ok(Some(PeopleUsers {
         path: PathBuf::from(path),
-        profile: UserProfile::person(weight).with_hands(hands),
+        profile: if holds {
+            profile.holding_without_squeezing()
+        } else {
+            profile
+        },
     }))
 }
 
 /// A `--users` entry checked as the command line is read: a preset's name or
 /// `people:PATH[@LAMBDA]`; the error names what is allowed.
 pub fn user_setting(text: &str) -> Result<String, String> {
-    match parse_user(text, Hands::default()) {
+    match parse_user(text, Hands::default(), false) {
         Ok(_) => Ok(text.to_string()),
         Err(AppError::User(unknown)) => Err(format!("{unknown}, or people:PATH[@LAMBDA]")),
         Err(error) => Err(error.to_string()),

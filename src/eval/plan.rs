@@ -65,16 +65,22 @@ impl EpisodePlan {
         })?;
         let mut users = Vec::new();
         for name in &options.users {
-            users.push(match people::parse_user(name, people_hands(options))? {
-                Some(people) => {
-                    let runs = people::load_runs(&people, spikes)?;
-                    (people.profile, UserEpisodes::Runs(runs))
-                }
-                None => (
-                    UserProfile::named(name)?,
-                    UserEpisodes::Seeds(options.episodes),
-                ),
-            });
+            users.push(
+                match people::parse_user(
+                    name,
+                    people_hands(options),
+                    options.hold_without_squeezing,
+                )? {
+                    Some(people) => {
+                        let runs = people::load_runs(&people, spikes)?;
+                        (people.profile, UserEpisodes::Runs(runs))
+                    }
+                    None => (
+                        UserProfile::named(name)?,
+                        UserEpisodes::Seeds(options.episodes),
+                    ),
+                },
+            );
         }
         let mut numbers = Vec::new();
         for &number in &options.options {

@@ -53,7 +53,9 @@ pub struct PolicyConfig {
     /// of the frames that moved a held box): the carry gives the fingers 0 unless it
     /// pulls the box back ([`crate::PULLS_BACK_BELOW`]), and the arrows count squeezing
     /// as worth something only for an input that pulls (the people users have it; the
-    /// presets squeeze all through the carry, as published).
+    /// primary people user and the presets squeeze all through the carry, as published:
+    /// without a squeeze the fingers let a box go in turns, which the buttons cannot
+    /// combine with a squeeze; `adof eval --hold-without-squeezing` measures it).
     #[serde(default)]
     pub holds_without_squeezing: bool,
 }

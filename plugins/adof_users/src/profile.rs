@@ -128,7 +128,6 @@ impl UserProfile {
         let policy = PolicyConfig {
             straight_way_in: true,
             stays_on_the_line: true,
-            holds_without_squeezing: true,
             ..arrow_expert.policy
         };
         let name = if path_weight == PRIMARY_PATH_WEIGHT {
@@ -151,6 +150,19 @@ impl UserProfile {
     /// This profile with `hands`.
     pub fn with_hands(self, hands: Hands) -> Self {
         Self { hands, ..self }
+    }
+
+    /// This profile holding a box without squeezing it unless pulling it back
+    /// ([`PolicyConfig::holds_without_squeezing`]), named with `-hold` after its name.
+    pub fn holding_without_squeezing(self) -> Self {
+        Self {
+            name: format!("{}-hold", self.name),
+            policy: PolicyConfig {
+                holds_without_squeezing: true,
+                ..self.policy
+            },
+            ..self
+        }
     }
 
     /// The preset names [`UserProfile::preset`] knows.
