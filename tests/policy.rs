@@ -8,7 +8,7 @@
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
 //! moving in straight (the people users), the other box behind does not pull the arrow
 //! reader sideways off the line; a people user squeezes a carried box only to pull it
-//! back, and sees a box still in the hand as held when the touch lets go.
+//! back or turn it, and sees a box still in the hand as held when the touch lets go.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -290,7 +290,7 @@ fn holding_without_squeezing() -> PolicyConfig {
 }
 
 #[test]
-fn a_people_user_squeezes_a_carried_box_only_to_pull_it_back() {
+fn a_people_user_squeezes_a_carried_box_only_to_pull_or_turn_it() {
     let ahead = Vec2::new(200.0, 0.0);
     let behind = Vec2::new(-60.0, 0.0);
     for (config, pushing_squeeze) in [(holding_without_squeezing(), 0.0), (attentive(), 0.3)] {
@@ -302,7 +302,16 @@ fn a_people_user_squeezes_a_carried_box_only_to_pull_it_back() {
         let pulling = policy.intend(&state, &view);
         assert!(pulling[0] < adof_users::PULLS_BACK_BELOW, "{pulling:?}");
         assert_eq!(pulling[3], 0.3, "pulled back, the fingers must grip");
+        // A goal off to the side: the carry turns, and a turned box slides out unless
+        // gripped.
+        let (mut policy, state, view) = carrying(config, Vec2::new(0.0, 200.0));
+        let turning = policy.intend(&state, &view);
+        assert!(turning[2].abs() > adof_users::TURNS_ABOVE, "{turning:?}");
+        assert_eq!(turning[3], 0.3, "turned, the fingers must grip");
     }
+    assert!(adof_users::drags_the_box(&[-0.5, 0.0, 0.0, 0.0]));
+    assert!(adof_users::drags_the_box(&[0.5, 0.0, -0.5, 0.0]));
+    assert!(!adof_users::drags_the_box(&[0.5, 0.9, 0.05, 0.0]));
 }
 
 #[test]

@@ -27,7 +27,10 @@ use bevy::prelude::*;
 pub use hands::{Hands, PEOPLE_DEAD_ZONE};
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
 pub use people::{PersonRun, person_runs};
-pub use policy::{IN_HAND_PX, PULLS_BACK_BELOW, Phase, PolicyConfig, TaskPolicy, TaskView};
+pub use policy::{
+    IN_HAND_PX, PULLS_BACK_BELOW, Phase, PolicyConfig, TURNS_ABOVE, TaskPolicy, TaskView,
+    drags_the_box,
+};
 pub use profile::{PRIMARY_PATH_WEIGHT, UnknownUser, UserProfile};
 pub use user::{Decision, SimulatedUser};
 

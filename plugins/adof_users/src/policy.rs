@@ -35,10 +35,18 @@ pub const IN_HAND_PX: f32 = 12.0;
 /// How much wider than the box the fingers may stand and still hold it, px.
 const IN_HAND_GAP_PX: f32 = 3.0;
 
-/// Forward command below which the gripper pulls a held box back: only the fingers'
-/// grip drags it then (pushed or turned, the body and the fingers' sides move it), so
-/// fingers that hold without squeezing squeeze for it.
+/// Forward command below which the gripper pulls a held box back.
 pub const PULLS_BACK_BELOW: f32 = -0.1;
+
+/// Rotation command above which the gripper turns a held box.
+pub const TURNS_ABOVE: f32 = 0.1;
+
+/// Whether `command` drags a held box out of fingers that do not press on it: pulled
+/// back, only the fingers' grip moves it, and turned it slides out along them (traced:
+/// GmP's seed 39 lost its box in a turn in place); pushed, the gripper's body moves it.
+pub fn drags_the_box(command: &[f32; 4]) -> bool {
+    command[0] < PULLS_BACK_BELOW || command[2].abs() > TURNS_ABOVE
+}
 
 /// How far the box being entered may move before the user sees it pushed away, px.
 const PUSHED_PX: f32 = 20.0;
@@ -158,12 +166,12 @@ impl TaskPolicy {
     }
 
     /// Moves the held box by `offset` while turning by `turn`, squeezing it unless the
-    /// fingers hold without ([`PolicyConfig::holds_without_squeezing`]) and the gripper
-    /// does not pull it back.
+    /// fingers hold without ([`PolicyConfig::holds_without_squeezing`]) and the motion
+    /// does not drag the box out ([`drags_the_box`]).
     fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
         let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
-        let pulls = f < PULLS_BACK_BELOW;
-        [f, s, r, if pulls { 0.3 } else { self.squeeze() }]
+        let drags = drags_the_box(&[f, s, r, 0.0]);
+        [f, s, r, if drags { 0.3 } else { self.squeeze() }]
     }
 
     /// `view` as this user sees it: with [`PolicyConfig::holds_without_squeezing`] a box

@@ -51,11 +51,10 @@ pub struct PolicyConfig {
     /// The fingers close on a box, hold it with no command, and open to let it go, as
     /// the people recorded on the gamepad did (they gave the fingers a command in 0.3-14 %
     /// of the frames that moved a held box): the carry gives the fingers 0 unless it
-    /// pulls the box back ([`crate::PULLS_BACK_BELOW`]), and the arrows count squeezing
-    /// as worth something only for an input that pulls (the people users have it; the
-    /// primary people user and the presets squeeze all through the carry, as published:
-    /// without a squeeze the fingers let a box go in turns, which the buttons cannot
-    /// combine with a squeeze; `adof eval --hold-without-squeezing` measures it).
+    /// pulls the box back or turns it ([`crate::drags_the_box`]), and the arrows count
+    /// squeezing as worth something only for an input that does (`adof eval
+    /// --hold-without-squeezing`; the primary people user and the presets squeeze all
+    /// through the carry, as published).
     #[serde(default)]
     pub holds_without_squeezing: bool,
 }

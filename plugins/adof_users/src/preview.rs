@@ -71,8 +71,8 @@ pub struct CostToGo {
     /// The line kept while moving in, if the user keeps to it: a preview stops where
     /// the gripper would leave it.
     pub way_in: Option<WayIn>,
-    /// Whether squeezing the carried box is worth something only while pulling it back
-    /// ([`crate::PULLS_BACK_BELOW`]; [`crate::PolicyConfig::holds_without_squeezing`]),
+    /// Whether squeezing the carried box is worth something only while dragging it
+    /// ([`crate::drags_the_box`]; [`crate::PolicyConfig::holds_without_squeezing`]),
     /// rather than always ([`crate::reader::SQUEEZE_PX_PER_S`]).
     pub squeeze_only_to_pull: bool,
 }

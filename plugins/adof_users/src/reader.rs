@@ -12,7 +12,7 @@ use adof_core::DofMap;
 use adof_gripper::{ControlOption, DeviceInput};
 use rand::Rng;
 
-use crate::policy::PULLS_BACK_BELOW;
+use crate::policy::drags_the_box;
 use crate::preview::{CostToGo, Gain, gain};
 
 /// Progress below which an input does not count as helping, px of cost-to-go per second.
@@ -170,7 +170,7 @@ fn command_of(offered: &DofMap, u: &[f32]) -> [f32; 4] {
 /// `option` on the `offered` DoFs (fingers at `fingers`), each input's progress misjudged
 /// by a factor within 1 +- `noise`; rest when none gains [`MIN_GAIN_PX`] at
 /// [`MIN_PROGRESS_PX_PER_S`]. Holding a box, an input that squeezes it counts
-/// [`SQUEEZE_PX_PER_S`] more (only if it pulls the box back, with
+/// [`SQUEEZE_PX_PER_S`] more (only if it drags the box, with
 /// [`CostToGo::squeeze_only_to_pull`]). No button is pressed that adds nothing (its combination
 /// without it does as well, and squeezes if it does), and none of the `futile` inputs (pressed a while without
 /// the progress their arrows promised: something blocks them). The input runs at full
@@ -190,7 +190,7 @@ pub fn read_arrows(
     let commands: Vec<[f32; 4]> = inputs.iter().map(|c| command_of(offered, &c.u)).collect();
     let gains: Vec<Gain> = commands.iter().map(|c| gain(goal, fingers, *c)).collect();
     let holding = goal.carried.is_some();
-    let needs = |c: &[f32; 4]| !goal.squeeze_only_to_pull || c[0] < PULLS_BACK_BELOW;
+    let needs = |c: &[f32; 4]| !goal.squeeze_only_to_pull || drags_the_box(c);
     let squeezes: Vec<bool> = commands
         .iter()
         .map(|c| holding && c[3] > SQUEEZE && needs(c))
