@@ -30,7 +30,7 @@ impl TaskPolicy {
             route_field: None,
             pull: None,
             way_in: None,
-            squeeze_only_to_pull: false,
+            squeeze_only_to_drag: false,
         };
         let line_up = (c.line_up_px, c.line_up_rad);
         let exact = (0.0, 0.0);
@@ -86,7 +86,7 @@ impl TaskPolicy {
                     route_field: None,
                     pull: None,
                     way_in: None,
-                    squeeze_only_to_pull: c.holds_without_squeezing,
+                    squeeze_only_to_drag: c.holds_without_squeezing,
                 }
             }
             Phase::Release(_) if self.steps_in_phase <= SETTLE_STEPS => {

@@ -74,7 +74,7 @@ pub struct CostToGo {
     /// Whether squeezing the carried box is worth something only while dragging it
     /// ([`crate::drags_the_box`]; [`crate::PolicyConfig::holds_without_squeezing`]),
     /// rather than always ([`crate::reader::SQUEEZE_PX_PER_S`]).
-    pub squeeze_only_to_pull: bool,
+    pub squeeze_only_to_drag: bool,
 }
 
 /// A pose the gripper would reach, relative to where it is now, with its fingers.
@@ -127,7 +127,7 @@ impl CostToGo {
             route_field: None,
             pull: None,
             way_in: None,
-            squeeze_only_to_pull: false,
+            squeeze_only_to_drag: false,
         }
     }
 

@@ -171,7 +171,7 @@ fn command_of(offered: &DofMap, u: &[f32]) -> [f32; 4] {
 /// by a factor within 1 +- `noise`; rest when none gains [`MIN_GAIN_PX`] at
 /// [`MIN_PROGRESS_PX_PER_S`]. Holding a box, an input that squeezes it counts
 /// [`SQUEEZE_PX_PER_S`] more (only if it drags the box, with
-/// [`CostToGo::squeeze_only_to_pull`]). No button is pressed that adds nothing (its combination
+/// [`CostToGo::squeeze_only_to_drag`]). No button is pressed that adds nothing (its combination
 /// without it does as well, and squeezes if it does), and none of the `futile` inputs (pressed a while without
 /// the progress their arrows promised: something blocks them). The input runs at full
 /// speed, or at the share that takes `settle_s` to its best point where full speed would
@@ -190,7 +190,7 @@ pub fn read_arrows(
     let commands: Vec<[f32; 4]> = inputs.iter().map(|c| command_of(offered, &c.u)).collect();
     let gains: Vec<Gain> = commands.iter().map(|c| gain(goal, fingers, *c)).collect();
     let holding = goal.carried.is_some();
-    let needs = |c: &[f32; 4]| !goal.squeeze_only_to_pull || drags_the_box(c);
+    let needs = |c: &[f32; 4]| !goal.squeeze_only_to_drag || drags_the_box(c);
     let squeezes: Vec<bool> = commands
         .iter()
         .map(|c| holding && c[3] > SQUEEZE && needs(c))
