@@ -324,8 +324,11 @@ fn bench_infer_times_every_stage_and_the_live_path() {
     assert!(report.batched_forward_ms_per_input > 0.0, "{report:?}");
     assert!(report.burn_batched_forward_ms_per_input > 0.0, "{report:?}");
     // The gripper drives in a circle: every frame a new state, so the model runs on each.
+    // Inference is asynchronous: a request made in the last warm-up frame may land in the
+    // first measured one, and the last measured frame's after the window, so the count is
+    // the frames give or take one (it was 21 of 20 once on a loaded machine).
     let live = report.live.unwrap();
-    assert_eq!(live.updates, 20, "{live:?}");
+    assert!((19..=21).contains(&live.updates), "{live:?}");
     assert!(live.latency_median_ms > 0.0 && live.latency_p99_ms >= live.latency_median_ms);
     assert!(live.frame_ms_with_model[0] > 0.0 && live.frame_ms_without_model[0] > 0.0);
 }
