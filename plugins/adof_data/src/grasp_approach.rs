@@ -25,7 +25,7 @@ pub const CARRIED_PX: f64 = 20.0;
 const CARRIED_WITHIN_S: f64 = 10.0;
 
 /// How far from the grasp point a held box lies, px.
-const HELD_WITHIN_PX: f64 = 12.0;
+pub const HELD_WITHIN_PX: f64 = 12.0;
 
 /// Finger closure (estimated from the commands, 0 open to 1 closed) below which a close
 /// command starts a grasp rather than squeezing a held box again (holding the larger box

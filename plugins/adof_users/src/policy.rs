@@ -13,6 +13,7 @@ use std::f32::consts::PI;
 use std::sync::Arc;
 
 use adof_core::scene::{BOX_SIZES, FINGER_OFFSET_X, FINGER_SIZE, GRIPPER_SIZE};
+use adof_data::grasp_approach::HELD_WITHIN_PX;
 use adof_sim::frames::Pose2;
 use adof_sim::{Completion, GripperState};
 use bevy::math::Vec2;
@@ -29,8 +30,11 @@ use crate::way_in::WayIn;
 pub const GRASP_POINT: Vec2 = Vec2::new(FINGER_OFFSET_X, 0.0);
 
 /// How far from the grasp point a box between fingers closed on it counts as in the
-/// hand, px (a held box lies within 12 px of it, as `adof motion` counts).
-pub const IN_HAND_PX: f32 = 12.0;
+/// hand, px: where `adof motion` counts a box as held.
+pub const IN_HAND_PX: f32 = HELD_WITHIN_PX as f32;
+
+/// The fingers' command that squeezes a held box.
+const SQUEEZE_COMMAND: f32 = 0.3;
 
 /// How much wider than the box the fingers may stand and still hold it, px.
 const IN_HAND_GAP_PX: f32 = 3.0;
@@ -170,8 +174,8 @@ impl TaskPolicy {
     /// does not drag the box out ([`drags_the_box`]).
     fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
         let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
-        let drags = drags_the_box(&[f, s, r, 0.0]);
-        [f, s, r, if drags { 0.3 } else { self.squeeze() }]
+        let grips = !self.config.holds_without_squeezing || drags_the_box(&[f, s, r, 0.0]);
+        [f, s, r, if grips { SQUEEZE_COMMAND } else { 0.0 }]
     }
 
     /// `view` as this user sees it: with [`PolicyConfig::holds_without_squeezing`] a box
@@ -189,15 +193,6 @@ impl TaskPolicy {
         TaskView {
             held: [view.held[0] || in_hand(0), view.held[1] || in_hand(1)],
             ..*view
-        }
-    }
-
-    /// The fingers' command that keeps a held box still or pushed.
-    fn squeeze(&self) -> f32 {
-        if self.config.holds_without_squeezing {
-            0.0
-        } else {
-            0.3
         }
     }
 
@@ -360,7 +355,12 @@ impl TaskPolicy {
             Phase::Release(b) => {
                 // Hold still first, so the box does not slide on when the fingers open.
                 if self.steps_in_phase <= SETTLE_STEPS {
-                    return [0.0, 0.0, 0.0, self.squeeze()];
+                    let hold = if c.holds_without_squeezing {
+                        0.0
+                    } else {
+                        SQUEEZE_COMMAND
+                    };
+                    return [0.0, 0.0, 0.0, hold];
                 }
                 if !view.held[b] && self.steps_in_phase > SETTLE_STEPS + 10 {
                     self.enter(Phase::BackOff(b));
