@@ -52,6 +52,26 @@ fn shipped_models_decode_and_give_unit_trace_covariances() {
     }
 }
 
+#[test]
+fn shipped_cards_name_their_data_from_the_datasets_root() {
+    for name in ["square-cnn", "square-mlp", "spikes-cnn", "spikes-mlp"] {
+        let card = adof_learn::ModelCard::load(&shipped(name).join("card.json")).unwrap();
+        let scene = if name.starts_with("square") {
+            "Dataset_square_boxes"
+        } else {
+            "Dataset_boxes_with_poles"
+        };
+        assert_eq!(
+            card.data.sources,
+            [format!("reference-2d/{scene}")],
+            "{name}"
+        );
+        for file in &card.data.test_files {
+            assert!(std::path::Path::new(file).is_relative(), "{name}: {file}");
+        }
+    }
+}
+
 /// `adof score` of the shipped model `name` on `data` (as recorded, no dead zone).
 fn score_shipped(name: &str, data: PathBuf, held_out: bool) -> adof::score::ScoreReport {
     adof::score::score_report(&adof::score::ScoreOptions {
