@@ -23,6 +23,7 @@ mod layout;
 mod learn;
 #[cfg(feature = "window")]
 mod model_assets;
+mod model_cards;
 mod motion;
 mod people;
 mod policy;

@@ -1,0 +1,54 @@
+//! The shipped models' cards: where their data came from, and older cards.
+//!
+//! The shipped cards name their data from the dataset's root, so they read the same on
+//! every machine, and a card written before a training setting existed loads with that
+//! setting's default.
+
+use crate::common::shipped;
+
+#[test]
+fn shipped_cards_name_their_data_from_the_datasets_root() {
+    for name in ["square-cnn", "square-mlp", "spikes-cnn", "spikes-mlp"] {
+        let card = adof_learn::ModelCard::load(&shipped(name).join("card.json")).unwrap();
+        let scene = if name.starts_with("square") {
+            "Dataset_square_boxes"
+        } else {
+            "Dataset_boxes_with_poles"
+        };
+        assert_eq!(
+            card.data.sources,
+            [format!("reference-2d/{scene}")],
+            "{name}"
+        );
+        for file in &card.data.test_files {
+            assert!(std::path::Path::new(file).is_relative(), "{name}: {file}");
+        }
+    }
+}
+
+#[test]
+fn cards_written_before_a_training_setting_existed_load_with_its_default() {
+    let text = std::fs::read_to_string(shipped("spikes-mlp").join("card.json")).unwrap();
+    let mut older: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // Settings added after the first cards: weight decay, dead zone, fold, fingers.
+    older["training"]
+        .as_object_mut()
+        .unwrap()
+        .remove("weight_decay");
+    older["training"]["model"]
+        .as_object_mut()
+        .unwrap()
+        .remove("fingers");
+    let split = older["split"].as_object_mut().unwrap();
+    split.remove("dead_zone");
+    split.remove("fold");
+    let dir = crate::common::scratch_dir("older-card");
+    let path = dir.join("card.json");
+    std::fs::write(&path, older.to_string()).unwrap();
+    let card = adof_learn::ModelCard::load(&path).unwrap();
+    assert_eq!(card.training.weight_decay, 0.0);
+    assert!(!card.training.model.fingers);
+    assert_eq!(card.split.dead_zone, 0.0);
+    assert_eq!(card.split.fold, None);
+    assert_eq!(card.training.model.members, 5, "what the file has stays");
+}
