@@ -96,8 +96,8 @@ pub struct EvalOptions {
     /// the largest of them are given as 0 (0 to 1).
     #[arg(long, default_value_t = 0.0, value_parser = parse_share_or_seconds)]
     pub single_axis: f32,
-    /// People users hold a box with the fingers at 0, squeezing only to pull it back
-    /// (named `people-hold`; the primary user squeezes all through the carry).
+    /// People users hold a box with the fingers at 0, squeezing only to pull it back or
+    /// turn it (named `people-hold`; the primary user squeezes all through the carry).
     #[arg(long)]
     pub hold_without_squeezing: bool,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).

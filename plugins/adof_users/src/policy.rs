@@ -169,13 +169,21 @@ impl TaskPolicy {
         [motion.x, motion.y, turn, grasp]
     }
 
-    /// Moves the held box by `offset` while turning by `turn`, squeezing it unless the
-    /// fingers hold without ([`PolicyConfig::holds_without_squeezing`]) and the motion
-    /// does not drag the box out ([`drags_the_box`]).
+    /// Moves the held box by `offset` while turning by `turn`, with [`Self::grip`].
     fn carry(&self, offset: Vec2, turn: f32) -> [f32; 4] {
         let [f, s, r, _] = self.drive_to(Pose2::new(offset, turn), 0.0);
-        let grips = !self.config.holds_without_squeezing || drags_the_box(&[f, s, r, 0.0]);
-        [f, s, r, if grips { SQUEEZE_COMMAND } else { 0.0 }]
+        [f, s, r, self.grip(&[f, s, r, 0.0])]
+    }
+
+    /// The fingers' command on a held box while the gripper gives `command`: a squeeze,
+    /// unless the fingers hold without ([`PolicyConfig::holds_without_squeezing`]) and
+    /// the motion does not drag the box out ([`drags_the_box`]).
+    fn grip(&self, command: &[f32; 4]) -> f32 {
+        if !self.config.holds_without_squeezing || drags_the_box(command) {
+            SQUEEZE_COMMAND
+        } else {
+            0.0
+        }
     }
 
     /// `view` as this user sees it: with [`PolicyConfig::holds_without_squeezing`] a box
@@ -355,12 +363,7 @@ impl TaskPolicy {
             Phase::Release(b) => {
                 // Hold still first, so the box does not slide on when the fingers open.
                 if self.steps_in_phase <= SETTLE_STEPS {
-                    let hold = if c.holds_without_squeezing {
-                        0.0
-                    } else {
-                        SQUEEZE_COMMAND
-                    };
-                    return [0.0, 0.0, 0.0, hold];
+                    return [0.0, 0.0, 0.0, self.grip(&[0.0; 4])];
                 }
                 if !view.held[b] && self.steps_in_phase > SETTLE_STEPS + 10 {
                     self.enter(Phase::BackOff(b));

@@ -152,8 +152,8 @@ impl UserProfile {
         Self { hands, ..self }
     }
 
-    /// This profile holding a box without squeezing it unless pulling it back
-    /// ([`PolicyConfig::holds_without_squeezing`]), named with `-hold` after its name.
+    /// This profile holding a box without squeezing it unless pulling it back or turning
+    /// it ([`PolicyConfig::holds_without_squeezing`]), named with `-hold` after its name.
     pub fn holding_without_squeezing(self) -> Self {
         Self {
             name: format!("{}-hold", self.name),
