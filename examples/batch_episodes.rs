@@ -26,6 +26,7 @@ fn main() -> Result<(), rayon::ThreadPoolBuildError> {
                 completion: Completion::default(),
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: None,
+                learned_intent: None,
             })
         })
         .collect();

@@ -112,6 +112,7 @@ fn mixed_specs() -> Vec<EpisodeSpec> {
                 completion: Completion::EachDelivered,
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: None,
+                learned_intent: None,
             });
         }
     }
@@ -353,6 +354,7 @@ fn the_update_policy_of_a_spec_reaches_its_episodes_controller() {
                 completion: Completion::EachDelivered,
                 update_policy,
                 person: None,
+                learned_intent: None,
             })
             .collect()
     };

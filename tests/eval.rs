@@ -32,6 +32,7 @@ fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::Episode
         completion: adof_sim::Completion::EachDelivered,
         update_policy: adof_core::UpdatePolicy::default(),
         person: None,
+        learned_intent: None,
     })
 }
 

@@ -174,6 +174,7 @@ fn people_specs(runs: &[PersonRun], user: UserProfile) -> Vec<EpisodeSpec> {
                 completion: adof_sim::Completion::EachDelivered,
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: Some(run.clone()),
+                learned_intent: None,
             })
         })
         .collect()

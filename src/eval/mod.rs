@@ -100,6 +100,13 @@ pub struct EvalOptions {
     /// turn it (named `people-hold`; the primary user squeezes all through the carry).
     #[arg(long)]
     pub hold_without_squeezing: bool,
+    /// People users take their intent from these people's runs (reference CSV files or
+    /// folders, e.g. the other demonstrators of the scene): the mean command they gave in
+    /// the nearest recorded states, weighed by the path weight, instead of the run's own
+    /// person, whose run then only lays out the scene (named `people-learned`; it must
+    /// not be among them).
+    #[arg(long, value_delimiter = ',')]
+    pub learned_intent: Vec<PathBuf>,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
     #[arg(long, default_value_t = 20)]
     pub episodes: u64,
@@ -237,6 +244,10 @@ pub struct RunInfo {
     /// (`--hold-without-squeezing`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub people_hold_without_squeezing: bool,
+    /// For runs with people users: where their learned intent was read from
+    /// (`--learned-intent`; none: they follow the person of each run).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub people_learned_intent: Vec<PathBuf>,
     /// For runs with people users: the episodes per option of each user, in the order of
     /// `users` (the recorded runs under its path; a preset has `episodes`), so that
     /// `adof eval-merge` can name an episode a shard lacks.
@@ -262,6 +273,11 @@ impl RunInfo {
             primary_path_weight: has_people(options).then_some(adof_users::PRIMARY_PATH_WEIGHT),
             people_hands: has_people(options).then(|| people_hands(options)),
             people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
+            people_learned_intent: if has_people(options) {
+                options.learned_intent.clone()
+            } else {
+                Vec::new()
+            },
             user_episodes: Vec::new(),
         }
     }

@@ -8,8 +8,9 @@
 //! through `Dataset_square_boxes` (or `square`) the square one.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use adof_users::{Hands, PersonRun, UserProfile, person_runs};
+use adof_users::{Hands, LearnedIntent, PersonRun, UserProfile, person_runs};
 
 use crate::error::{AppError, AppResult};
 
@@ -122,4 +123,50 @@ pub fn load_runs(users: &PeopleUsers, spikes: bool) -> AppResult<Vec<PersonRun>>
         );
     }
     Ok(runs)
+}
+
+/// The learned intent `--learned-intent` names, read once (`None` without it).
+pub fn learned_intent(options: &super::EvalOptions) -> AppResult<Option<Arc<LearnedIntent>>> {
+    if options.learned_intent.is_empty() {
+        return Ok(None);
+    }
+    if !super::has_people(options) {
+        return Err(AppError::Arguments(
+            "--learned-intent applies to people users (`--users people:PATH`) only".into(),
+        ));
+    }
+    let intent = LearnedIntent::from_paths(&options.learned_intent)?;
+    if intent.rows() == 0 {
+        return Err(AppError::Input(format!(
+            "--learned-intent {}: no recorded rows in the reference CSV format",
+            list(intent.sources())
+        )));
+    }
+    Ok(Some(Arc::new(intent)))
+}
+
+/// An error if the runs under `served` (a person's, whose layouts a learned user runs)
+/// lie among the runs `learned` was read from, or hold them: the intent must come from
+/// other people.
+pub fn check_unseen(served: &Path, learned: &LearnedIntent) -> AppResult<()> {
+    let resolved = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let person = resolved(served);
+    for source in learned.sources() {
+        let source_path = resolved(source);
+        if person.starts_with(&source_path) || source_path.starts_with(&person) {
+            return Err(AppError::Arguments(format!(
+                "--learned-intent {}: it holds the runs of people:{}, whom the users serve; \
+                 learn the intent from other people only",
+                source.display(),
+                served.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Paths joined with commas.
+fn list(paths: &[PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    names.join(",")
 }

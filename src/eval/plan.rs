@@ -9,7 +9,9 @@ use adof_core::UpdatePolicy;
 use adof_eval::{AdaptiveSource, EpisodeSource, EpisodeSpec};
 use adof_gripper::ControlOption;
 use adof_sim::Completion;
-use adof_users::{PersonRun, UserProfile};
+use std::sync::Arc;
+
+use adof_users::{LearnedIntent, PersonRun, UserProfile};
 
 use super::{EvalOptions, Shard, people, people_hands};
 use crate::error::{AppError, AppResult};
@@ -37,6 +39,8 @@ impl UserEpisodes {
 pub struct EpisodePlan {
     options: Vec<ControlOption>,
     users: Vec<(UserProfile, UserEpisodes)>,
+    /// The people users' learned intent (`--learned-intent`), if they have one.
+    learned_intent: Option<Arc<LearnedIntent>>,
     seed: u64,
     spikes: bool,
     time_limit_s: f64,
@@ -63,6 +67,7 @@ impl EpisodePlan {
                 UpdatePolicy::NAMES.join(", ")
             ))
         })?;
+        let learned_intent = people::learned_intent(options)?;
         let mut users = Vec::new();
         for name in &options.users {
             users.push(
@@ -71,8 +76,12 @@ impl EpisodePlan {
                     people_hands(options),
                     options.hold_without_squeezing,
                 )? {
-                    Some(people) => {
+                    Some(mut people) => {
                         let runs = people::load_runs(&people, spikes)?;
+                        if let Some(learned) = &learned_intent {
+                            people::check_unseen(&people.path, learned)?;
+                            people.profile.name = format!("{}-learned", people.profile.name);
+                        }
                         (people.profile, UserEpisodes::Runs(runs))
                     }
                     None => (
@@ -93,6 +102,7 @@ impl EpisodePlan {
         Ok(Self {
             options: numbers,
             users,
+            learned_intent,
             seed: options.seed,
             spikes,
             time_limit_s: options.time_limit,
@@ -136,6 +146,7 @@ impl EpisodeSource for EpisodePlan {
             UserEpisodes::Seeds(_) => None,
             UserEpisodes::Runs(runs) => Some(runs[k as usize].clone()),
         };
+        let learned_intent = person.as_ref().and(self.learned_intent.clone());
         EpisodeSpec {
             option,
             user: user.clone(),
@@ -146,6 +157,7 @@ impl EpisodeSource for EpisodePlan {
             completion: self.completion,
             update_policy: self.update_policy,
             person,
+            learned_intent,
         }
     }
 }

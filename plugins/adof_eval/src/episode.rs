@@ -11,7 +11,7 @@ use adof_sim::{Completion, Layout};
 
 use serde::{Deserialize, Serialize};
 
-use adof_users::{PersonRun, UserProfile};
+use adof_users::{LearnedIntent, PersonRun, UserProfile};
 
 /// What one episode runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +34,11 @@ pub struct EpisodeSpec {
     pub update_policy: UpdatePolicy,
     /// A person's recorded run to start from and follow (`None`: the layout of `seed`).
     pub person: Option<PersonRun>,
+    /// An intent learned from other people ([`SimulatedUser::with_learned_intent`]): the
+    /// user follows it instead of the person's run, which then only lays out the scene.
+    ///
+    /// [`SimulatedUser::with_learned_intent`]: adof_users::SimulatedUser::with_learned_intent
+    pub learned_intent: Option<std::sync::Arc<LearnedIntent>>,
 }
 
 /// Episodes made one at a time, so that a long run need not hold every spec at once.

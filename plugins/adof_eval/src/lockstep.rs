@@ -254,8 +254,10 @@ fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
         layout: spec.layout(),
     });
     let mut user = SimulatedUser::new(spec.user.clone(), spec.seed);
-    if let Some(person) = &spec.person {
-        user = user.following(person.intent.clone());
+    match (&spec.learned_intent, &spec.person) {
+        (Some(learned), _) => user = user.with_learned_intent(learned.clone()),
+        (None, Some(person)) => user = user.following(person.intent.clone()),
+        (None, None) => {}
     }
     let intention = user.shared_intention();
     let mut gripper = app.world_mut().entity_mut(parts.gripper);

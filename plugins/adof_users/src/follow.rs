@@ -139,6 +139,23 @@ impl PathPull {
         }
     }
 
+    /// The pull towards where `command` would take the gripper (fingers at `fingers`)
+    /// in [`LEAD_S`] from here, with `weight`: a learned intent's command as a pose ahead.
+    pub fn along(command: [f32; 4], fingers: f32, weight: f32) -> Self {
+        use adof_core::scene::{FINGER_SPEED, FINGER_TRAVEL, ROTATION_SPEED, TRANSLATION_SPEED};
+        let [forward, sideways, rotation, grasp] = command;
+        let reach = TRANSLATION_SPEED * LEAD_S;
+        let closing = FINGER_SPEED * LEAD_S / (FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
+        Self {
+            pose: Pose2::new(
+                Vec2::new(forward * reach, sideways * reach),
+                rotation * ROTATION_SPEED * LEAD_S,
+            ),
+            fingers: (fingers + grasp * closing).clamp(0.0, 1.0),
+            weight,
+        }
+    }
+
     /// The cost of deviating from the person at `pose` with the fingers at `fingers`:
     /// distance, heading and finger error, as the task's cost-to-go weighs them.
     pub fn cost(&self, pose: Pose2, fingers: f32) -> f32 {
@@ -166,7 +183,45 @@ pub fn track(point: &PathPoint, gripper: Pose2, config: &crate::PolicyConfig) ->
 }
 
 /// The command that minimises the squared distance to `task` plus `weight` times the
+/// squared distance to `learned` among those that make at least the task's progress
+/// (`u . task >= task . task`): the [`blend`], moved back along `task` where it would
+/// give less of it. People's ways shape the command only where they cost the task
+/// nothing; a learned mean command against the task's (people went straight for a box
+/// the policy lines up behind) leaves the task's part whole instead of cancelling it,
+/// where the plain blend would stop the user there for good. A task at rest stays so.
+pub fn keep_progress(task: [f32; 4], learned: [f32; 4], weight: f32) -> [f32; 4] {
+    let dot = |a: &[f32; 4], b: &[f32; 4]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f32>();
+    let wanted = dot(&task, &task);
+    if wanted < 1e-6 {
+        return task;
+    }
+    let mixed = blend(task, learned, weight);
+    let short = (wanted - dot(&mixed, &task)).max(0.0) / wanted;
+    std::array::from_fn(|k| (mixed[k] + short * task[k]).clamp(-1.0, 1.0))
+}
+
+/// The command that minimises the squared distance to `task` plus `weight` times the
 /// squared distance to `path`: the two mixed in the ratio 1 : weight.
 pub fn blend(task: [f32; 4], path: [f32; 4], weight: f32) -> [f32; 4] {
     std::array::from_fn(|k| (task[k] + weight * path[k]) / (1.0 + weight))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_learned_command_keeps_the_tasks_progress_whole() {
+        // Against the task: the task's part stays whole, the learned sideways part is
+        // taken as the blend gives it.
+        let against = keep_progress([1.0, 0.0, 0.0, 0.0], [-1.0, 0.6, 0.0, 0.0], 1.0);
+        assert!((against[0] - 1.0).abs() < 1e-6, "{against:?}");
+        assert!((against[1] - 0.3).abs() < 1e-6, "{against:?}");
+        // Along the task: the plain blend.
+        let along = [0.5, 0.0, 0.0, 0.0];
+        let faster = [1.0, 0.0, 0.0, 0.0];
+        assert_eq!(keep_progress(along, faster, 1.0), blend(along, faster, 1.0));
+        // A task at rest stays at rest.
+        assert_eq!(keep_progress([0.0; 4], [1.0, 0.2, 0.0, 0.0], 3.0), [0.0; 4]);
+    }
 }

@@ -9,7 +9,9 @@ pub mod follow;
 mod goal;
 mod hands;
 mod intent;
+pub mod learned;
 pub mod navigate;
+mod nearest;
 mod oracle;
 pub mod people;
 pub mod policy;
@@ -25,6 +27,7 @@ use adof_gripper::ControlSystems;
 use bevy::prelude::*;
 
 pub use hands::{Hands, PEOPLE_DEAD_ZONE};
+pub use learned::LearnedIntent;
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
 pub use people::{PersonRun, person_runs};
 pub use policy::{

@@ -22,7 +22,8 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::device::{Tapping, operate};
 use crate::field::FieldCache;
-use crate::follow::{PathFollower, PathPull, blend, track};
+use crate::follow::{PathFollower, PathPull, blend, keep_progress, track};
+use crate::learned::LearnedIntent;
 use crate::navigate::to_world;
 use crate::oracle::SharedIntention;
 use crate::people::{Intent, PathPoint};
@@ -64,6 +65,9 @@ pub struct SimulatedUser {
     fields: FieldCache,
     /// Where along a person's path the user is ([`SimulatedUser::following`]).
     follower: Option<PathFollower>,
+    /// Where the user's intent comes from when it is learned from other people
+    /// ([`SimulatedUser::with_learned_intent`]).
+    learned: Option<Arc<LearnedIntent>>,
     /// Steps spent off the person's path.
     off_path_steps: u64,
     /// The phase at the last decision and the step until which the hands pause after a
@@ -85,6 +89,7 @@ impl SimulatedUser {
             watch: PressWatch::default(),
             fields: FieldCache::default(),
             follower: None,
+            learned: None,
             off_path_steps: 0,
             pause: (None, 0),
         }
@@ -111,6 +116,23 @@ impl SimulatedUser {
         self.policy = self.policy.with_intent(intent.clone());
         self.follower = Some(PathFollower::new(intent));
         self
+    }
+
+    /// This user with its intent learned from other people: with a path weight above 0
+    /// the hands weigh the mean command those people gave in a state like this one
+    /// ([`LearnedIntent::mean_command`]) against the task's cost-to-go, as a user
+    /// following a person weighs the person's path (the task policy keeps its own
+    /// choices: no person's run is followed).
+    pub fn with_learned_intent(mut self, intent: Arc<LearnedIntent>) -> Self {
+        self.learned = Some(intent);
+        self
+    }
+
+    /// The learned intent's command for `state`, when the user has one and a path weight
+    /// above 0.
+    fn learned_command(&self, state: &GripperState) -> Option<[f32; 4]> {
+        let learned = self.learned.as_ref()?;
+        (self.profile.path_weight > 0.0).then(|| learned.mean_command(state))
     }
 
     /// Steps the user spent off the person's path it follows (0 without one).
@@ -172,10 +194,14 @@ impl SimulatedUser {
             let noise = self.profile.noise;
             let weight = self.profile.path_weight;
             let ahead = self.path_ahead(state, view, step as f64 * step_s);
+            let learned = self.learned_command(state);
             let mut intention = self.policy.intend(state, view);
             if let Some(point) = &ahead {
                 let path = track(point, view.gripper, &self.profile.policy);
                 intention = blend(intention, path, weight);
+            }
+            if let Some(command) = learned {
+                intention = keep_progress(intention, command, weight);
             }
             let noisy =
                 intention.map(|v| (v + self.rng.random_range(-1.0..=1.0) * noise).clamp(-1.0, 1.0));
@@ -192,7 +218,9 @@ impl SimulatedUser {
                     }
                     let goal = self.policy.goal(state, view);
                     let goal = goal.map(|g| CostToGo {
-                        pull: ahead.map(|p| PathPull::towards(&p, view.gripper, weight)),
+                        pull: ahead
+                            .map(|p| PathPull::towards(&p, view.gripper, weight))
+                            .or(learned.map(|c| PathPull::along(c, state.fingers, weight))),
                         ..g.with_route_field(&mut self.fields)
                     });
                     goal.map_or(Press::rest(), |goal| {
