@@ -4,11 +4,15 @@
 //! reference files beside simulated users' `adof eval --record` folders): share of frames
 //! with input, of combined motions, of turning in place, mean commanded speed, when the
 //! fingers first close and whether they close while moving; then how each set comes to
-//! its grasps (where the box lies as the fingers close, how the way in stood towards it).
+//! its grasps (where the box lies as the fingers close, how the way in stood towards it)
+//! and, for each set after the first, the Kolmogorov-Smirnov distance of its off-side
+//! angles on the way in from the first set's.
 
 use std::path::PathBuf;
 
-use adof_data::grasp_approach::{CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach};
+use adof_data::grasp_approach::{
+    CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach, way_in_side_angles,
+};
 use adof_data::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
 use adof_data::reference_data::read_paths;
 use serde::Serialize;
@@ -35,24 +39,63 @@ pub struct MotionReport {
     pub statistics: MotionStatistics,
     /// How it comes to its grasps.
     pub grasps: GraspApproach,
+    /// The Kolmogorov-Smirnov distance of its off-side angles on the way in from the
+    /// first set's (none for the first set, or without a way in on either side).
+    pub side_angle_ks: Option<f64>,
 }
 
 /// The figures of each path; an error names the file, line and column that do not read.
 pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
-    paths
-        .iter()
-        .map(|path| {
-            let files = read_paths(std::slice::from_ref(path))?;
-            if files.is_empty() {
-                return Err(AppError::Input(format!("{}: no CSV files", path.display())));
+    let mut first_angles: Option<Vec<f64>> = None;
+    let mut reports = Vec::new();
+    for path in paths {
+        let files = read_paths(std::slice::from_ref(path))?;
+        if files.is_empty() {
+            return Err(AppError::Input(format!("{}: no CSV files", path.display())));
+        }
+        let angles = way_in_side_angles(&files);
+        let side_angle_ks = match &first_angles {
+            Some(first) => ks_distance(first, &angles),
+            None => {
+                first_angles = Some(angles);
+                None
             }
-            Ok(MotionReport {
-                path: path.clone(),
-                statistics: motion_statistics(&files),
-                grasps: grasp_approach(&files),
-            })
-        })
-        .collect()
+        };
+        reports.push(MotionReport {
+            path: path.clone(),
+            statistics: motion_statistics(&files),
+            grasps: grasp_approach(&files),
+            side_angle_ks,
+        });
+    }
+    Ok(reports)
+}
+
+/// The two-sample Kolmogorov-Smirnov distance of `a` and `b`: the largest gap between
+/// their empirical distribution functions (0 the same, 1 apart); `None` if either is
+/// empty.
+pub fn ks_distance(a: &[f64], b: &[f64]) -> Option<f64> {
+    if a.is_empty() || b.is_empty() {
+        return None;
+    }
+    let sorted = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    let (a, b) = (sorted(a), sorted(b));
+    let (mut i, mut j, mut gap) = (0, 0, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        gap = gap.max((i as f64 / a.len() as f64 - j as f64 / b.len() as f64).abs());
+    }
+    Some(gap)
 }
 
 /// Runs `adof motion`.
@@ -105,21 +148,31 @@ fn print_grasps(reports: &[MotionReport]) {
         "grasps that held (a box between the fingers as they start to close, still there once the goal has moved {CARRIED_PX} px in the gripper's frame), medians; the way in {LOOK_BACK_PX} px from the grasp point"
     );
     println!(
-        "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10}",
-        "set", "grasps", "offset px", "sideways", "bearing deg", "off side deg", "move in s"
+        "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12}",
+        "set",
+        "grasps",
+        "offset px",
+        "sideways",
+        "bearing deg",
+        "off side deg",
+        "move in s",
+        "KS vs first"
     );
     let figure = |value: Option<f64>| value.map_or("-".into(), |v| format!("{v:.1}"));
     for report in reports {
         let g = &report.grasps;
         println!(
-            "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10}",
+            "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12}",
             report.path.display().to_string(),
             g.grasps,
             figure(g.close_offset_px),
             figure(g.close_lateral_px),
             figure(g.bearing_deg),
             figure(g.side_angle_deg),
-            figure(g.move_in_s)
+            figure(g.move_in_s),
+            report
+                .side_angle_ks
+                .map_or("-".into(), |d| format!("{d:.3}"))
         );
     }
 }

@@ -21,6 +21,7 @@ mod install;
 mod jaco;
 mod layout;
 mod learn;
+mod learned_intent;
 #[cfg(feature = "window")]
 mod model_assets;
 mod model_cards;

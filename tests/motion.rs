@@ -155,6 +155,27 @@ fn grasps_that_held_give_the_close_offset_and_the_way_in() {
     assert!((g.move_in_s.unwrap() - 3.0 / 30.0).abs() < 1e-9, "{g:?}");
     let none_held = grasp_approach(&files[..0]);
     assert_eq!((none_held.grasps, none_held.bearing_deg), (0, None));
+    // The distribution behind the median: the one grasp's angle on its way in.
+    let angles = adof_data::grasp_approach::way_in_side_angles(&files);
+    assert_eq!(angles.len(), 1);
+    assert!((angles[0] - 0.3f64.to_degrees()).abs() < 1e-9, "{angles:?}");
+}
+
+#[test]
+fn the_ks_distance_is_the_largest_gap_between_the_distribution_functions() {
+    use adof::motion::ks_distance;
+    let a = [1.0, 2.0, 3.0, 4.0];
+    assert_eq!(ks_distance(&a, &a), Some(0.0));
+    assert_eq!(ks_distance(&a, &[10.0, 11.0]), Some(1.0));
+    // After 1 and 2, a's function is at 1/2 and b's (2.5, 3.5) still at 0.
+    assert_eq!(ks_distance(&a, &[2.5, 3.5]), Some(0.5));
+    // Symmetric, and ties count on both sides at once.
+    assert_eq!(ks_distance(&[2.5, 3.5], &a), Some(0.5));
+    assert_eq!(
+        ks_distance(&[1.0, 1.0, 2.0], &[1.0, 2.0, 2.0]),
+        Some(1.0 / 3.0)
+    );
+    assert_eq!(ks_distance(&a, &[]), None);
 }
 
 #[test]
@@ -230,6 +251,8 @@ fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result
     let reports = adof::motion::motion_reports(std::slice::from_ref(&dir)).unwrap();
     let total: usize = recorded.iter().map(|r| r.frames.len()).sum();
     assert_eq!(reports[0].statistics.frames, total);
+    // The first set has no KS distance: it is what the others are set against.
+    assert_eq!(reports[0].side_angle_ks, None);
     assert!(reports[0].statistics.active_share > 0.5);
     assert!(adof::motion::motion_reports(&[dir.join("missing")]).is_err());
     let _ = std::fs::remove_dir_all(&dir);

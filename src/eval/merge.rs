@@ -134,7 +134,10 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
         let (name, count) =
             match super::people::parse_user(setting, hands, info.people_hold_without_squeezing)? {
                 Some(people) => match info.user_episodes.get(k) {
-                    Some(&count) => (people.profile.name, count),
+                    Some(&count) if info.people_learned_intent.is_empty() => {
+                        (people.profile.name, count)
+                    }
+                    Some(&count) => (super::people::named_learned(people.profile).name, count),
                     None => return Ok(None),
                 },
                 None => (setting.clone(), info.episodes),

@@ -125,6 +125,14 @@ pub fn load_runs(users: &PeopleUsers, spikes: bool) -> AppResult<Vec<PersonRun>>
     Ok(runs)
 }
 
+/// `profile` as a user with a learned intent is named (`people-learned`, ...).
+pub fn named_learned(profile: UserProfile) -> UserProfile {
+    UserProfile {
+        name: format!("{}-learned", profile.name),
+        ..profile
+    }
+}
+
 /// The learned intent `--learned-intent` names, read once (`None` without it).
 pub fn learned_intent(options: &super::EvalOptions) -> AppResult<Option<Arc<LearnedIntent>>> {
     if options.learned_intent.is_empty() {

@@ -80,7 +80,7 @@ impl EpisodePlan {
                         let runs = people::load_runs(&people, spikes)?;
                         if let Some(learned) = &learned_intent {
                             people::check_unseen(&people.path, learned)?;
-                            people.profile.name = format!("{}-learned", people.profile.name);
+                            people.profile = people::named_learned(people.profile);
                         }
                         (people.profile, UserEpisodes::Runs(runs))
                     }

@@ -165,12 +165,8 @@ fn grasps_of(rows: &[ReferenceRow], frame_s: f64) -> Vec<Grasp> {
         .collect()
 }
 
-/// How the runs of `files` come to their grasps: each close command (a finger command
-/// above [`ACTIVE_COMPONENT`] after one without, the fingers still nearly open) with a box between the open fingers
-/// that still lies within 12 px of the grasp point once the gripper has moved or turned
-/// [`CARRIED_PX`] (within 10 s) counts as a grasp that held. Each file is timed by its
-/// own frame time.
-pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
+/// The grasps that held in the runs of `files`, each file timed by its own frame time.
+fn grasps_in(files: &[DataFile]) -> Vec<Grasp> {
     let mut grasps = Vec::new();
     for file in files {
         let frame_s = estimate_frame_time(&file.sequences).unwrap_or(NOMINAL_FRAME_S);
@@ -178,6 +174,27 @@ pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
             grasps.extend(grasps_of(&sequence.rows, frame_s));
         }
     }
+    grasps
+}
+
+/// The angle between the gripper and the box's nearest side on the way in
+/// ([`LOOK_BACK_PX`] out) of every grasp in `files` that held and had one, degrees, in
+/// the order of the grasps: the distribution whose median is
+/// [`GraspApproach::side_angle_deg`].
+pub fn way_in_side_angles(files: &[DataFile]) -> Vec<f64> {
+    grasps_in(files)
+        .iter()
+        .filter_map(|g| g.way_in.as_ref().map(|w| w.side_angle_deg))
+        .collect()
+}
+
+/// How the runs of `files` come to their grasps: each close command (a finger command
+/// above [`ACTIVE_COMPONENT`] after one without, the fingers still nearly open) with a box between the open fingers
+/// that still lies within 12 px of the grasp point once the gripper has moved or turned
+/// [`CARRIED_PX`] (within 10 s) counts as a grasp that held. Each file is timed by its
+/// own frame time.
+pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
+    let grasps = grasps_in(files);
     let of = |f: &dyn Fn(&Grasp) -> Option<f64>| {
         median(&grasps.iter().filter_map(f).collect::<Vec<_>>())
     };
