@@ -7,10 +7,11 @@
 use crate::common::*;
 
 /// The options of a short people run on the first square fixture with the intent of
-/// the second, at path weight `lambda`.
+/// the second, at path weight `lambda`: mode switching (the arrows' pull) and the
+/// gamepad (the progress-keeping blend).
 fn learned_eval(lambda: &str, out: std::path::PathBuf) -> adof::eval::EvalOptions {
     adof::eval::EvalOptions {
-        options: vec![3],
+        options: vec![2, 3],
         users: vec![format!(
             "people:{}@{lambda}",
             fixture("square/sDJRPFA_100-0.csv").display()
@@ -39,6 +40,20 @@ fn learned_intent_users_are_named_so_and_merge_back() {
     assert!(run_json.contains("\"people_learned_intent\""), "{run_json}");
     assert!(run_json.contains("sDJRPFA_100-72.csv"), "{run_json}");
     let (_, merged) = adof::eval::merge_dirs(&[out]).unwrap();
+    assert_eq!(merged, rows);
+    // The median's users are named for it, and merge back as well.
+    let median_out = scratch.join("median");
+    let median = adof::eval::EvalOptions {
+        learned_summary: "median".into(),
+        ..learned_eval("1", median_out.clone())
+    };
+    adof::eval::run_eval(&median).unwrap();
+    let rows = adof::eval::read_csv(&median_out.join("episodes.csv")).unwrap();
+    assert!(
+        rows.iter().all(|r| r.user == "people-l1-learned-median"),
+        "{rows:?}"
+    );
+    let (_, merged) = adof::eval::merge_dirs(&[median_out]).unwrap();
     assert_eq!(merged, rows);
 }
 

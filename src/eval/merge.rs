@@ -137,7 +137,12 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
                     Some(&count) if info.people_learned_intent.is_empty() => {
                         (people.profile.name, count)
                     }
-                    Some(&count) => (super::people::named_learned(people.profile).name, count),
+                    Some(&count) => {
+                        let summary = info.people_learned_summary.as_deref();
+                        let summary = super::people::learned_summary(summary)?;
+                        let profile = super::people::named_learned(people.profile, summary);
+                        (profile.name, count)
+                    }
                     None => return Ok(None),
                 },
                 None => (setting.clone(), info.episodes),

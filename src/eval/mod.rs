@@ -107,6 +107,10 @@ pub struct EvalOptions {
     /// not be among them).
     #[arg(long, value_delimiter = ',')]
     pub learned_intent: Vec<PathBuf>,
+    /// How the learned intent summarises the nearest rows' commands: `mean`, or `median`
+    /// (exactly 0 where most of them left a component at 0; named `people-learned-median`).
+    #[arg(long, default_value = "mean", value_parser = clap::builder::PossibleValuesParser::new(adof_users::learned::Summary::NAMES))]
+    pub learned_summary: String,
     /// Episodes per option and user (seeds `seed`, `seed + 1`, ...).
     #[arg(long, default_value_t = 20)]
     pub episodes: u64,
@@ -248,6 +252,10 @@ pub struct RunInfo {
     /// (`--learned-intent`; none: they follow the person of each run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub people_learned_intent: Vec<PathBuf>,
+    /// For runs with a learned intent: how it summarises the nearest rows (`mean`,
+    /// `median`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub people_learned_summary: Option<String>,
     /// For runs with people users: the episodes per option of each user, in the order of
     /// `users` (the recorded runs under its path; a preset has `episodes`), so that
     /// `adof eval-merge` can name an episode a shard lacks.
@@ -278,6 +286,8 @@ impl RunInfo {
             } else {
                 Vec::new()
             },
+            people_learned_summary: (has_people(options) && !options.learned_intent.is_empty())
+                .then(|| options.learned_summary.clone()),
             user_episodes: Vec::new(),
         }
     }

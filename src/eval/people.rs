@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use adof_users::learned::Summary;
 use adof_users::{Hands, LearnedIntent, PersonRun, UserProfile, person_runs};
 
 use crate::error::{AppError, AppResult};
@@ -125,12 +126,29 @@ pub fn load_runs(users: &PeopleUsers, spikes: bool) -> AppResult<Vec<PersonRun>>
     Ok(runs)
 }
 
-/// `profile` as a user with a learned intent is named (`people-learned`, ...).
-pub fn named_learned(profile: UserProfile) -> UserProfile {
+/// `profile` as a user with a learned intent summarised by `summary` is named
+/// (`people-learned`, `people-l3-learned-median`, ...).
+pub fn named_learned(profile: UserProfile, summary: Summary) -> UserProfile {
+    let suffix = match summary {
+        Summary::Mean => "learned".to_string(),
+        other => format!("learned-{}", other.name()),
+    };
     UserProfile {
-        name: format!("{}-learned", profile.name),
+        name: format!("{}-{suffix}", profile.name),
         ..profile
     }
+}
+
+/// The summary a `--learned-summary` name (or a `run.json`'s) stands for; an error
+/// names the ones allowed.
+pub fn learned_summary(name: Option<&str>) -> AppResult<Summary> {
+    let name = name.unwrap_or("mean");
+    Summary::from_name(name).ok_or_else(|| {
+        AppError::Arguments(format!(
+            "unknown learned summary `{name}` ({})",
+            Summary::NAMES.join(", ")
+        ))
+    })
 }
 
 /// The learned intent `--learned-intent` names, read once (`None` without it).
@@ -143,7 +161,8 @@ pub fn learned_intent(options: &super::EvalOptions) -> AppResult<Option<Arc<Lear
             "--learned-intent applies to people users (`--users people:PATH`) only".into(),
         ));
     }
-    let intent = LearnedIntent::from_paths(&options.learned_intent)?;
+    let summary = learned_summary(Some(&options.learned_summary))?;
+    let intent = LearnedIntent::from_paths(&options.learned_intent)?.with_summary(summary);
     if intent.rows() == 0 {
         return Err(AppError::Input(format!(
             "--learned-intent {}: no recorded rows in the reference CSV format",

@@ -80,7 +80,8 @@ impl EpisodePlan {
                         let runs = people::load_runs(&people, spikes)?;
                         if let Some(learned) = &learned_intent {
                             people::check_unseen(&people.path, learned)?;
-                            people.profile = people::named_learned(people.profile);
+                            people.profile =
+                                people::named_learned(people.profile, learned.summary());
                         }
                         (people.profile, UserEpisodes::Runs(runs))
                     }

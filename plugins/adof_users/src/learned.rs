@@ -3,8 +3,9 @@
 //! [`LearnedIntent`] holds the rows of some people's recorded runs (never those of the
 //! person a user serves) as pairs of a state's features and the command given there,
 //! each row also mirrored across the gripper's forward axis (the task is symmetric). For
-//! a state it gives the mean command of the [`LearnedIntent::neighbours`] rows whose
-//! features lie nearest: what those people tended to do there. The features are the
+//! a state it gives the mean (or, [`Summary::Median`], the median) command of the
+//! [`LearnedIntent::neighbours`] rows whose features lie nearest: what those people
+//! tended to do there. The features are the
 //! original's 8 polar features of goal and boxes ([`GripperState::polar_features`]) and
 //! the fingers' closure, so any layout can be run, not only a recorded one. Only rows
 //! with input count: when to give none is the hands' part ([`crate::Hands`]), the same
@@ -21,6 +22,7 @@ use std::path::PathBuf;
 
 use adof_data::reference_data::{DataError, ReferenceRow, read_paths};
 use adof_sim::GripperState;
+use serde::{Deserialize, Serialize};
 
 use crate::hands::PEOPLE_DEAD_ZONE;
 use crate::nearest::NearestPoints;
@@ -35,12 +37,47 @@ pub const DEFAULT_NEIGHBOURS: usize = 20;
 /// apart, are nearly the same state), unless set otherwise.
 pub const DEFAULT_ROW_STEP: usize = 4;
 
-/// The mean command of the nearest recorded states.
+/// How the neighbours' commands become one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Summary {
+    /// Each component's mean: what those people did on average.
+    #[default]
+    Mean,
+    /// Each component's median: exactly 0 where most of them left that component alone,
+    /// as people leave a control at exactly 0 (a mean of sparse commands is rarely 0).
+    Median,
+}
+
+impl Summary {
+    /// The names `--learned-summary` takes.
+    pub const NAMES: [&str; 2] = ["mean", "median"];
+
+    /// The summary named `name`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "mean" => Some(Self::Mean),
+            "median" => Some(Self::Median),
+            _ => None,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mean => "mean",
+            Self::Median => "median",
+        }
+    }
+}
+
+/// The typical command of the nearest recorded states.
 #[derive(Clone, PartialEq)]
 pub struct LearnedIntent {
     /// Each row's features and command.
     rows: NearestPoints<FEATURES, [f32; 4]>,
     neighbours: usize,
+    summary: Summary,
     sources: Vec<PathBuf>,
 }
 
@@ -79,8 +116,19 @@ impl LearnedIntent {
         Self {
             rows: NearestPoints::new(points),
             neighbours: neighbours.max(1),
+            summary: Summary::Mean,
             sources: Vec::new(),
         }
+    }
+
+    /// This intent with the neighbours' commands summarised by `summary`.
+    pub fn with_summary(self, summary: Summary) -> Self {
+        Self { summary, ..self }
+    }
+
+    /// How the neighbours' commands are summarised.
+    pub fn summary(&self) -> Summary {
+        self.summary
     }
 
     /// How many rows (mirrors included) it holds.
@@ -98,25 +146,27 @@ impl LearnedIntent {
         &self.sources
     }
 
-    /// The mean command of the rows nearest to `state` (zero when it holds none).
-    pub fn mean_command(&self, state: &GripperState) -> [f32; 4] {
+    /// The command of the rows nearest to `state`, summarised (zero when it holds none).
+    pub fn command(&self, state: &GripperState) -> [f32; 4] {
         let polar = state.polar_features();
         let mut query = [0.0; FEATURES];
         query[..8].copy_from_slice(&polar);
         query[8] = state.fingers;
-        self.mean_near(&query)
-    }
-
-    /// The mean command of the rows nearest to the features `query`.
-    fn mean_near(&self, query: &[f32; FEATURES]) -> [f32; 4] {
-        let nearest = self.rows.nearest(query, self.neighbours);
-        let mut mean = [0.0; 4];
-        for command in &nearest {
-            for (m, c) in mean.iter_mut().zip(command) {
-                *m += c / nearest.len() as f32;
-            }
+        let nearest = self.rows.nearest(&query, self.neighbours);
+        if nearest.is_empty() {
+            return [0.0; 4];
         }
-        mean
+        std::array::from_fn(|k| {
+            let mut values: Vec<f32> = nearest.iter().map(|c| c[k]).collect();
+            match self.summary {
+                Summary::Mean => values.iter().sum::<f32>() / values.len() as f32,
+                Summary::Median => {
+                    values.sort_by(f32::total_cmp);
+                    let n = values.len();
+                    (values[(n - 1) / 2] + values[n / 2]) / 2.0
+                }
+            }
+        })
     }
 }
 
@@ -125,6 +175,7 @@ impl std::fmt::Debug for LearnedIntent {
         f.debug_struct("LearnedIntent")
             .field("rows", &self.rows())
             .field("neighbours", &self.neighbours)
+            .field("summary", &self.summary)
             .field("sources", &self.sources)
             .finish()
     }
@@ -173,7 +224,7 @@ mod tests {
             ],
             ..GripperState::default()
         };
-        assert_eq!(intent.mean_command(&state(31.0)), [1.0, 0.5, 0.0, 0.0]);
+        assert_eq!(intent.command(&state(31.0)), [1.0, 0.5, 0.0, 0.0]);
         // The far box's mirror lies near the box mirrored: the sideways part flips.
         let mirrored = state(-31.0);
         let mirrored = GripperState {
@@ -183,9 +234,17 @@ mod tests {
             ],
             ..mirrored
         };
-        assert_eq!(intent.mean_command(&mirrored), [1.0, -0.5, 0.0, 0.0]);
+        assert_eq!(intent.command(&mirrored), [1.0, -0.5, 0.0, 0.0]);
         let two = LearnedIntent::from_rows(&rows, 4);
-        assert_eq!(two.mean_command(&state(31.0)), [0.5, 0.0, 0.0, -0.5]);
+        assert_eq!(two.command(&state(31.0)), [0.5, 0.0, 0.0, -0.5]);
+        // The median keeps the exact zeros most neighbours gave.
+        let three = [
+            row([0.0, 0.0, 0.0, 1.0], 30.0),
+            row([0.8, 0.0, 0.0, 0.0], 30.0),
+        ];
+        let median = LearnedIntent::from_rows(&[rows[0], three[0], three[1]], 3)
+            .with_summary(Summary::Median);
+        assert_eq!(median.command(&state(31.0)), [0.8, 0.0, 0.0, 0.0]);
     }
 
     #[test]
@@ -199,6 +258,6 @@ mod tests {
             ],
             ..GripperState::default()
         };
-        assert_eq!(intent.mean_command(&state), [0.0, 0.0, 0.5, 0.0]);
+        assert_eq!(intent.command(&state), [0.0, 0.0, 0.5, 0.0]);
     }
 }

@@ -120,7 +120,7 @@ impl SimulatedUser {
 
     /// This user with its intent learned from other people: with a path weight above 0
     /// the hands weigh the mean command those people gave in a state like this one
-    /// ([`LearnedIntent::mean_command`]) against the task's cost-to-go, as a user
+    /// ([`LearnedIntent::command`]) against the task's cost-to-go, as a user
     /// following a person weighs the person's path (the task policy keeps its own
     /// choices: no person's run is followed).
     pub fn with_learned_intent(mut self, intent: Arc<LearnedIntent>) -> Self {
@@ -132,7 +132,7 @@ impl SimulatedUser {
     /// above 0.
     fn learned_command(&self, state: &GripperState) -> Option<[f32; 4]> {
         let learned = self.learned.as_ref()?;
-        (self.profile.path_weight > 0.0).then(|| learned.mean_command(state))
+        (self.profile.path_weight > 0.0).then(|| learned.command(state))
     }
 
     /// Steps the user spent off the person's path it follows (0 without one).
