@@ -8,7 +8,8 @@
 //! a wall as close as the wall allows, and closes the fingers within 6 px of the grasp;
 //! moving in straight (the people users), the other box behind does not pull the arrow
 //! reader sideways off the line; a people user squeezes a carried box only to pull it
-//! back or turn it, and sees a box still in the hand as held when the touch lets go.
+//! back or turn it, and sees a box still in the hand as held when the touch lets go; a
+//! policy with a person's intent comes in on the person's way until it is lost.
 
 use adof_sim::GripperState;
 use adof_sim::frames::Pose2;
@@ -353,4 +354,23 @@ fn a_people_user_sees_a_box_still_in_the_hand_as_held_when_the_touch_lets_go() {
             "{offset} px out, gap {gap}"
         );
     }
+}
+
+#[test]
+fn a_policy_with_a_persons_intent_comes_in_as_the_person_until_the_way_is_lost() {
+    let runs = adof_users::person_runs(&crate::common::fixture("square")).unwrap();
+    let (run, b) = runs
+        .iter()
+        .find_map(|run| {
+            let b = (0..2).find(|&b| run.intent.grasps[b].is_some_and(|g| g.way_in.is_some()));
+            b.map(|b| (run, b))
+        })
+        .expect("a fixture run in which the person came in to a box");
+    let following = TaskPolicy::new(PolicyConfig::default()).with_intent(run.intent.clone());
+    assert!(following.comes_in_as_the_person(b));
+    assert!(!following.persons_way_lost(b));
+    // Without the person's intent the way in is the policy's own, straight behind.
+    let own = TaskPolicy::new(PolicyConfig::default());
+    assert!(!own.comes_in_as_the_person(b));
+    assert!(!own.persons_way_lost(b));
 }

@@ -35,6 +35,12 @@ impl TaskPolicy {
         self.intent.as_ref()
     }
 
+    /// Whether the person's way to box `b` was tried and lost (the box pushed off, a grasp
+    /// that failed, the person's standoff not reached): the policy takes its own then.
+    pub fn persons_way_lost(&self, b: usize) -> bool {
+        self.persons_way_lost[b]
+    }
+
     /// The person's grasp of box `b`, if the policy follows a person who held it and the
     /// person's way to it is not lost.
     fn person_grasp(&self, b: usize) -> Option<GraspPoses> {
@@ -84,8 +90,9 @@ impl TaskPolicy {
         Some(wrap_angle(state.boxes[b].angle + grasp.close.angle))
     }
 
-    /// Whether the way in to box `b` is the person's (not straight behind the grasp).
-    pub(crate) fn comes_in_as_the_person(&self, b: usize) -> bool {
+    /// Whether the way in to box `b` is the person's (not straight behind the grasp): the
+    /// person held it, with a way in, and the person's way to it is not lost.
+    pub fn comes_in_as_the_person(&self, b: usize) -> bool {
         self.person_grasp(b).is_some_and(|g| g.way_in.is_some())
     }
 
