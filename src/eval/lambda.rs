@@ -41,7 +41,7 @@ fn lambda_of(dir: &Path, info: &RunInfo) -> AppResult<f32> {
     let mut weights = Vec::new();
     for user in &info.users {
         let hands = adof_users::Hands::default();
-        match people::parse_user(user, hands, info.people_hold_without_squeezing)? {
+        match people::parse_user(user, hands, info.people_habits())? {
             Some(people) => weights.push(people.profile.path_weight),
             None => {
                 return Err(AppError::Input(format!(

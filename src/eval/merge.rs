@@ -131,22 +131,21 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
     let mut users = Vec::new();
     for (k, setting) in info.users.iter().enumerate() {
         let hands = info.people_hands.unwrap_or_default();
-        let (name, count) =
-            match super::people::parse_user(setting, hands, info.people_hold_without_squeezing)? {
-                Some(people) => match info.user_episodes.get(k) {
-                    Some(&count) if info.people_learned_intent.is_empty() => {
-                        (people.profile.name, count)
-                    }
-                    Some(&count) => {
-                        let summary = info.people_learned_summary.as_deref();
-                        let summary = super::people::learned_summary(summary)?;
-                        let profile = super::people::named_learned(people.profile, summary);
-                        (profile.name, count)
-                    }
-                    None => return Ok(None),
-                },
-                None => (setting.clone(), info.episodes),
-            };
+        let (name, count) = match super::people::parse_user(setting, hands, info.people_habits())? {
+            Some(people) => match info.user_episodes.get(k) {
+                Some(&count) if info.people_learned_intent.is_empty() => {
+                    (people.profile.name, count)
+                }
+                Some(&count) => {
+                    let summary = info.people_learned_summary.as_deref();
+                    let summary = super::people::learned_summary(summary)?;
+                    let profile = super::people::named_learned(people.profile, summary);
+                    (profile.name, count)
+                }
+                None => return Ok(None),
+            },
+            None => (setting.clone(), info.episodes),
+        };
         users.push((name, count));
     }
     let counts: Vec<u64> = users.iter().map(|(_, count)| *count).collect();

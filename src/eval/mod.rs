@@ -100,6 +100,11 @@ pub struct EvalOptions {
     /// turn it (named `people-hold`; the primary user squeezes all through the carry).
     #[arg(long)]
     pub hold_without_squeezing: bool,
+    /// People users try the person's way in again after it failed (the box pushed off,
+    /// not getting in), up to 3 times, before they take their own (named `people-keep`;
+    /// the primary user gives it up at the first).
+    #[arg(long)]
+    pub keep_the_persons_way: bool,
     /// People users take their intent from these people's runs (reference CSV files or
     /// folders, e.g. the other demonstrators of the scene): the mean command they gave in
     /// the nearest recorded states, weighed by the path weight, instead of the run's own
@@ -248,6 +253,10 @@ pub struct RunInfo {
     /// (`--hold-without-squeezing`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub people_hold_without_squeezing: bool,
+    /// For runs with people users: whether they keep the person's way in
+    /// (`--keep-the-persons-way`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub people_keep_the_persons_way: bool,
     /// For runs with people users: where their learned intent was read from
     /// (`--learned-intent`; none: they follow the person of each run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -264,6 +273,14 @@ pub struct RunInfo {
 }
 
 impl RunInfo {
+    /// The habits of the run's people users.
+    pub fn people_habits(&self) -> people::PeopleHabits {
+        people::PeopleHabits {
+            holds: self.people_hold_without_squeezing,
+            keeps_way: self.people_keep_the_persons_way,
+        }
+    }
+
     /// The run `options` describe.
     pub fn of(options: &EvalOptions) -> Self {
         Self {
@@ -281,6 +298,7 @@ impl RunInfo {
             primary_path_weight: has_people(options).then_some(adof_users::PRIMARY_PATH_WEIGHT),
             people_hands: has_people(options).then(|| people_hands(options)),
             people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
+            people_keep_the_persons_way: has_people(options) && options.keep_the_persons_way,
             people_learned_intent: if has_people(options) {
                 options.learned_intent.clone()
             } else {

@@ -27,9 +27,22 @@ pub struct PeopleUsers {
     pub profile: UserProfile,
 }
 
-/// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands`,
-/// holding without squeezing if `holds`).
-pub fn parse_user(setting: &str, hands: Hands, holds: bool) -> AppResult<Option<PeopleUsers>> {
+/// The habits a command line gives its people users besides their hands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PeopleHabits {
+    /// They hold a box without squeezing (`--hold-without-squeezing`).
+    pub holds: bool,
+    /// They try the person's way in again after it failed (`--keep-the-persons-way`).
+    pub keeps_way: bool,
+}
+
+/// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands` and
+/// `habits`).
+pub fn parse_user(
+    setting: &str,
+    hands: Hands,
+    habits: PeopleHabits,
+) -> AppResult<Option<PeopleUsers>> {
     let Some(rest) = setting.strip_prefix(PEOPLE_PREFIX) else {
         UserProfile::named(setting)?;
         return Ok(None);
@@ -55,21 +68,31 @@ pub fn parse_user(setting: &str, hands: Hands, holds: bool) -> AppResult<Option<
             "`{setting}`: name a file or folder of people's runs after `people:`"
         )));
     }
-    let profile = UserProfile::person(weight).with_hands(hands);
+    let mut profile = UserProfile::person(weight).with_hands(hands);
+    if habits.holds {
+        profile = profile.holding_without_squeezing();
+    }
+    if habits.keeps_way {
+        profile = profile.keeping_the_persons_way();
+    }
     Ok(Some(PeopleUsers {
         path: PathBuf::from(path),
-        profile: if holds {
-            profile.holding_without_squeezing()
-        } else {
-            profile
-        },
+        profile,
     }))
+}
+
+/// The people users' habits `options` set.
+pub fn habits(options: &super::EvalOptions) -> PeopleHabits {
+    PeopleHabits {
+        holds: options.hold_without_squeezing,
+        keeps_way: options.keep_the_persons_way,
+    }
 }
 
 /// A `--users` entry checked as the command line is read: a preset's name or
 /// `people:PATH[@LAMBDA]`; the error names what is allowed.
 pub fn user_setting(text: &str) -> Result<String, String> {
-    match parse_user(text, Hands::default(), false) {
+    match parse_user(text, Hands::default(), PeopleHabits::default()) {
         Ok(_) => Ok(text.to_string()),
         Err(AppError::User(unknown)) => Err(format!("{unknown}, or people:PATH[@LAMBDA]")),
         Err(error) => Err(error.to_string()),

@@ -71,11 +71,7 @@ impl EpisodePlan {
         let mut users = Vec::new();
         for name in &options.users {
             users.push(
-                match people::parse_user(
-                    name,
-                    people_hands(options),
-                    options.hold_without_squeezing,
-                )? {
+                match people::parse_user(name, people_hands(options), people::habits(options))? {
                     Some(mut people) => {
                         let runs = people::load_runs(&people, spikes)?;
                         if let Some(learned) = &learned_intent {

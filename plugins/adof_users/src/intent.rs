@@ -23,6 +23,11 @@ const WAY_IN_SLACK_PX: f32 = 30.0;
 /// Steps a user lines up at the person's standoff before it takes its own way, 20 s.
 const APPROACH_PATIENCE_STEPS: u32 = 600;
 
+/// Ways in on the person's way a user that keeps it
+/// ([`crate::PolicyConfig::keeps_the_persons_way`]) tries for a box before it takes its
+/// own: a person tries a way a few times before changing it.
+pub const PERSONS_WAY_TRIES: u8 = 3;
+
 impl TaskPolicy {
     /// This policy taking its choices from `intent` where the run has them.
     pub fn with_intent(mut self, intent: Arc<Intent>) -> Self {
@@ -50,7 +55,8 @@ impl TaskPolicy {
 
     /// Before the policy moves to `next`: a box lined up for again after moving in,
     /// grasping or carrying it (pushed off, a failed grasp, a lost box) loses the person's
-    /// way to it.
+    /// way to it; a policy that keeps the person's way loses it after moving in only at
+    /// the [`PERSONS_WAY_TRIES`]-th time.
     pub(crate) fn note_a_lost_way(&mut self, next: Phase) {
         let again = match (self.phase, next) {
             (
@@ -60,7 +66,16 @@ impl TaskPolicy {
             _ => false,
         };
         if let (Phase::Approach(b), true) = (next, again) {
-            self.persons_way_lost[b] |= self.person_grasp(b).is_some();
+            if self.person_grasp(b).is_none() {
+                return;
+            }
+            if self.config.keeps_the_persons_way && matches!(self.phase, Phase::Enter(_)) {
+                self.persons_way_tries[b] += 1;
+                if self.persons_way_tries[b] < PERSONS_WAY_TRIES {
+                    return;
+                }
+            }
+            self.persons_way_lost[b] = true;
         }
     }
 
@@ -132,5 +147,55 @@ impl TaskPolicy {
         let offset = self.intent.as_ref()?.releases[b]?;
         let goal = to_world(view.gripper, state.target);
         Some(to_gripper(view.gripper, goal + offset))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::PolicyConfig;
+
+    fn intent() -> Arc<Intent> {
+        Arc::new(Intent {
+            frame_s: 0.04,
+            path: Vec::new(),
+            box_order: vec![0],
+            grasps: [
+                Some(GraspPoses {
+                    close: Pose2::default(),
+                    way_in: Some(Pose2::new(Vec2::new(-40.0, 10.0), 0.3)),
+                }),
+                None,
+            ],
+            releases: [None, None],
+        })
+    }
+
+    /// The person's way to box 0 after moving in and lining up again `times` times.
+    fn lost_after(config: PolicyConfig, times: usize) -> bool {
+        let mut policy = TaskPolicy::new(config).with_intent(intent());
+        for _ in 0..times {
+            policy.phase = Phase::Enter(0);
+            policy.note_a_lost_way(Phase::Approach(0));
+        }
+        policy.persons_way_lost(0)
+    }
+
+    #[test]
+    fn a_policy_that_keeps_the_persons_way_tries_it_three_times() {
+        let primary = PolicyConfig::default();
+        assert!(!lost_after(primary, 0));
+        assert!(lost_after(primary, 1));
+        let keeping = PolicyConfig {
+            keeps_the_persons_way: true,
+            ..primary
+        };
+        assert!(!lost_after(keeping, 2));
+        assert!(lost_after(keeping, 3));
+        // A failed grasp loses it at once either way.
+        let mut policy = TaskPolicy::new(keeping).with_intent(intent());
+        policy.phase = Phase::Grasp(0);
+        policy.note_a_lost_way(Phase::Approach(0));
+        assert!(policy.persons_way_lost(0));
     }
 }

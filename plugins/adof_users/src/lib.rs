@@ -27,6 +27,7 @@ use adof_gripper::ControlSystems;
 use bevy::prelude::*;
 
 pub use hands::{Hands, PEOPLE_DEAD_ZONE};
+pub use intent::PERSONS_WAY_TRIES;
 pub use learned::LearnedIntent;
 pub use oracle::{ORACLE_EPS, OracleSource, SharedIntention, cardinal_oracle_set, oracle_set};
 pub use people::{PersonRun, person_runs};

@@ -113,6 +113,8 @@ pub struct TaskPolicy {
     /// Per box, whether the person's way to it was tried and lost (the box pushed off, a
     /// grasp that failed, no way to the person's standoff): the policy's own way then.
     pub(crate) persons_way_lost: [bool; 2],
+    /// Per box, the ways in on the person's way that ended in lining up again.
+    pub(crate) persons_way_tries: [u8; 2],
 }
 
 /// What the user sees besides the poses.
@@ -150,6 +152,7 @@ impl TaskPolicy {
             still: (Pose2::default(), 0),
             intent: None,
             persons_way_lost: [false; 2],
+            persons_way_tries: [0; 2],
         }
     }
 

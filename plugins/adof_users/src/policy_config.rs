@@ -57,6 +57,13 @@ pub struct PolicyConfig {
     /// through the carry, as published).
     #[serde(default)]
     pub holds_without_squeezing: bool,
+    /// A way in on the person's way that ends in lining up again (the box pushed off,
+    /// not getting in, drifting off the way) is tried again from the person's standoff,
+    /// up to [`PERSONS_WAY_TRIES`](crate::PERSONS_WAY_TRIES) times in all, before the
+    /// policy takes its own (`adof eval --keep-the-persons-way`; the primary people user
+    /// gives the person's way up at the first).
+    #[serde(default)]
+    pub keeps_the_persons_way: bool,
 }
 
 impl Default for PolicyConfig {
@@ -72,6 +79,7 @@ impl Default for PolicyConfig {
             straight_way_in: false,
             stays_on_the_line: false,
             holds_without_squeezing: false,
+            keeps_the_persons_way: false,
         }
     }
 }

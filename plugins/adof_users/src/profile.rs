@@ -165,6 +165,20 @@ impl UserProfile {
         }
     }
 
+    /// This profile trying the person's way in again after it failed, up to
+    /// [`crate::PERSONS_WAY_TRIES`] times ([`PolicyConfig::keeps_the_persons_way`]),
+    /// named with `-keep` after its name.
+    pub fn keeping_the_persons_way(self) -> Self {
+        Self {
+            name: format!("{}-keep", self.name),
+            policy: PolicyConfig {
+                keeps_the_persons_way: true,
+                ..self.policy
+            },
+            ..self
+        }
+    }
+
     /// The preset names [`UserProfile::preset`] knows.
     pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
 
