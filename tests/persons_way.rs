@@ -32,5 +32,10 @@ fn users_keeping_the_persons_way_are_named_so_and_merge_back() {
     assert_eq!(merged, rows);
     let primary = UserProfile::person(0.0);
     assert!(!primary.policy.keeps_the_persons_way);
-    assert!(primary.keeping_the_persons_way().policy.keeps_the_persons_way);
+    assert!(
+        primary
+            .keeping_the_persons_way()
+            .policy
+            .keeps_the_persons_way
+    );
 }
