@@ -27,7 +27,7 @@ mod model_assets;
 mod model_cards;
 mod motion;
 mod people;
-mod persons_way;
+mod people_habits;
 mod policy;
 mod recording;
 mod reference_data;

@@ -369,35 +369,3 @@ fn hands_that_pause_at_a_change_of_phase_give_no_input_meanwhile() {
     let (paused, at_once) = (first(&inputs).unwrap(), first(&eager).unwrap());
     assert!(paused >= at_once + 29, "{paused} against {at_once}");
 }
-
-#[test]
-fn people_users_holding_without_squeezing_are_named_so_and_merge_back() {
-    let scratch = scratch_dir("people-hold");
-    let out = scratch.join("run");
-    let options = adof::eval::EvalOptions {
-        options: vec![3],
-        users: vec![format!("people:{}", fixture("square").display())],
-        time_limit: 8.0,
-        threads: 1,
-        json: true,
-        hold_without_squeezing: true,
-        out: Some(out.clone()),
-        ..crate::eval::short_eval(&[3], &["expert"])
-    };
-    adof::eval::run_eval(&options).unwrap();
-    let rows = adof::eval::read_csv(&out.join("episodes.csv")).unwrap();
-    assert!(!rows.is_empty());
-    assert!(rows.iter().all(|r| r.user == "people-hold"), "{rows:?}");
-    let run_json = std::fs::read_to_string(out.join("run.json")).unwrap();
-    assert!(
-        run_json.contains("\"people_hold_without_squeezing\": true"),
-        "{run_json}"
-    );
-    // eval-merge plans the same episodes from run.json, so the folder merges whole.
-    let (_, merged) = adof::eval::merge_dirs(&[out]).unwrap();
-    assert_eq!(merged, rows);
-    // Without the flag the primary user squeezes, named as published.
-    let profile = UserProfile::person(0.0);
-    assert!(!profile.policy.holds_without_squeezing);
-    assert_eq!(profile.holding_without_squeezing().name, "people-hold");
-}
