@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 
 use adof_data::grasp_approach::{
-    CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach, way_in_side_angles,
+    CARRIED_PX, GraspApproach, LOOK_BACK_PX, grasp_approach_and_side_angles,
 };
 use adof_data::motion::{ACTIVE_COMPONENT, MotionStatistics, motion_statistics};
 use adof_data::reference_data::read_paths;
@@ -53,7 +53,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
         if files.is_empty() {
             return Err(AppError::Input(format!("{}: no CSV files", path.display())));
         }
-        let angles = way_in_side_angles(&files);
+        let (grasps, angles) = grasp_approach_and_side_angles(&files);
         let side_angle_ks = match &first_angles {
             Some(first) => ks_distance(first, &angles),
             None => {
@@ -64,7 +64,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
         reports.push(MotionReport {
             path: path.clone(),
             statistics: motion_statistics(&files),
-            grasps: grasp_approach(&files),
+            grasps,
             side_angle_ks,
         });
     }

@@ -156,7 +156,8 @@ fn grasps_that_held_give_the_close_offset_and_the_way_in() {
     let none_held = grasp_approach(&files[..0]);
     assert_eq!((none_held.grasps, none_held.bearing_deg), (0, None));
     // The distribution behind the median: the one grasp's angle on its way in.
-    let angles = adof_data::grasp_approach::way_in_side_angles(&files);
+    let (with_angles, angles) = adof_data::grasp_approach::grasp_approach_and_side_angles(&files);
+    assert_eq!(with_angles, g);
     assert_eq!(angles.len(), 1);
     assert!((angles[0] - 0.3f64.to_degrees()).abs() < 1e-9, "{angles:?}");
 }

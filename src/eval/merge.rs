@@ -137,8 +137,7 @@ fn planned_keys(info: &RunInfo) -> AppResult<Option<Vec<(u8, String, u64)>>> {
                     (people.profile.name, count)
                 }
                 Some(&count) => {
-                    let summary = info.people_learned_summary.as_deref();
-                    let summary = super::people::learned_summary(summary)?;
+                    let summary = info.people_learned_summary.unwrap_or_default();
                     let profile = super::people::named_learned(people.profile, summary);
                     (profile.name, count)
                 }

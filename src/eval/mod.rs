@@ -264,7 +264,7 @@ pub struct RunInfo {
     /// For runs with a learned intent: how it summarises the nearest rows (`mean`,
     /// `median`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub people_learned_summary: Option<String>,
+    pub people_learned_summary: Option<adof_users::learned::Summary>,
     /// For runs with people users: the episodes per option of each user, in the order of
     /// `users` (the recorded runs under its path; a preset has `episodes`), so that
     /// `adof eval-merge` can name an episode a shard lacks.
@@ -299,13 +299,10 @@ impl RunInfo {
             people_hands: has_people(options).then(|| people_hands(options)),
             people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
             people_keep_the_persons_way: has_people(options) && options.keep_the_persons_way,
-            people_learned_intent: if has_people(options) {
-                options.learned_intent.clone()
-            } else {
-                Vec::new()
-            },
-            people_learned_summary: (has_people(options) && !options.learned_intent.is_empty())
-                .then(|| options.learned_summary.clone()),
+            people_learned_intent: options.learned_intent.clone(),
+            people_learned_summary: (!options.learned_intent.is_empty())
+                .then(|| adof_users::learned::Summary::from_name(&options.learned_summary))
+                .flatten(),
             user_episodes: Vec::new(),
         }
     }

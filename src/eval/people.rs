@@ -162,10 +162,8 @@ pub fn named_learned(profile: UserProfile, summary: Summary) -> UserProfile {
     }
 }
 
-/// The summary a `--learned-summary` name (or a `run.json`'s) stands for; an error
-/// names the ones allowed.
-pub fn learned_summary(name: Option<&str>) -> AppResult<Summary> {
-    let name = name.unwrap_or("mean");
+/// The summary a `--learned-summary` name stands for; an error names the ones allowed.
+fn learned_summary(name: &str) -> AppResult<Summary> {
     Summary::from_name(name).ok_or_else(|| {
         AppError::Arguments(format!(
             "unknown learned summary `{name}` ({})",
@@ -184,7 +182,7 @@ pub fn learned_intent(options: &super::EvalOptions) -> AppResult<Option<Arc<Lear
             "--learned-intent applies to people users (`--users people:PATH`) only".into(),
         ));
     }
-    let summary = learned_summary(Some(&options.learned_summary))?;
+    let summary = learned_summary(&options.learned_summary)?;
     let intent = LearnedIntent::from_paths(&options.learned_intent)?.with_summary(summary);
     if intent.rows() == 0 {
         return Err(AppError::Input(format!(

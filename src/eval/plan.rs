@@ -5,12 +5,12 @@
 //! episodes does not hold 100,000 specs. Its order is the report's: per option, per user,
 //! per seed (or recorded run), every N-th from the I-th with `--shard I/N`.
 
+use std::sync::Arc;
+
 use adof_core::UpdatePolicy;
 use adof_eval::{AdaptiveSource, EpisodeSource, EpisodeSpec};
 use adof_gripper::ControlOption;
 use adof_sim::Completion;
-use std::sync::Arc;
-
 use adof_users::{LearnedIntent, PersonRun, UserProfile};
 
 use super::{EvalOptions, Shard, people, people_hands};

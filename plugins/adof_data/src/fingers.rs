@@ -37,14 +37,20 @@ pub fn estimate_frame_time(sequences: &[Sequence]) -> Option<f64> {
     Some(estimates[estimates.len() / 2]).filter(|dt| *dt > 0.0)
 }
 
+/// How far a grasp command of 1 closes the fingers in `seconds` (from 0 open to 1
+/// closed): [`FINGER_SPEED`] over their travel.
+pub fn closure_in(seconds: f64) -> f64 {
+    let travel = f64::from(FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
+    f64::from(FINGER_SPEED) * seconds / travel
+}
+
 /// The fingers' closure `rows[i].fingers` before each frame's command, from the grasp
 /// commands of the frames before it (frames `frame_s` apart): a run starts open, a grasp
 /// command of 1 closes the fingers at [`FINGER_SPEED`] over their travel, and closing stops
 /// where a box between the fingers holds them ([`closure_limit`]). The format has no finger
 /// column: this is what the original's motor did.
 pub fn estimate_finger_closure(rows: &mut [ReferenceRow], frame_s: f64) {
-    let travel = f64::from(FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
-    let per_frame = f64::from(FINGER_SPEED) * frame_s / travel;
+    let per_frame = closure_in(frame_s);
     let mut closure: f64 = 0.0;
     for row in rows {
         row.fingers = closure;

@@ -177,24 +177,30 @@ fn grasps_in(files: &[DataFile]) -> Vec<Grasp> {
     grasps
 }
 
-/// The angle between the gripper and the box's nearest side on the way in
-/// ([`LOOK_BACK_PX`] out) of every grasp in `files` that held and had one, degrees, in
-/// the order of the grasps: the distribution whose median is
-/// [`GraspApproach::side_angle_deg`].
-pub fn way_in_side_angles(files: &[DataFile]) -> Vec<f64> {
-    grasps_in(files)
-        .iter()
-        .filter_map(|g| g.way_in.as_ref().map(|w| w.side_angle_deg))
-        .collect()
-}
-
 /// How the runs of `files` come to their grasps: each close command (a finger command
 /// above [`ACTIVE_COMPONENT`] after one without, the fingers still nearly open) with a box between the open fingers
 /// that still lies within 12 px of the grasp point once the gripper has moved or turned
 /// [`CARRIED_PX`] (within 10 s) counts as a grasp that held. Each file is timed by its
 /// own frame time.
 pub fn grasp_approach(files: &[DataFile]) -> GraspApproach {
+    grasp_approach_and_side_angles(files).0
+}
+
+/// [`grasp_approach`] and the distribution behind its median off-side angle: the angle
+/// between the gripper and the box's nearest side on the way in ([`LOOK_BACK_PX`] out) of
+/// every grasp that held and had one, degrees, in the order of the grasps (one pass over
+/// the runs for both).
+pub fn grasp_approach_and_side_angles(files: &[DataFile]) -> (GraspApproach, Vec<f64>) {
     let grasps = grasps_in(files);
+    let angles = grasps
+        .iter()
+        .filter_map(|g| g.way_in.as_ref().map(|w| w.side_angle_deg))
+        .collect();
+    (summarise(&grasps), angles)
+}
+
+/// The medians of `grasps`.
+fn summarise(grasps: &[Grasp]) -> GraspApproach {
     let of = |f: &dyn Fn(&Grasp) -> Option<f64>| {
         median(&grasps.iter().filter_map(f).collect::<Vec<_>>())
     };

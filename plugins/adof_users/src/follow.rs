@@ -142,10 +142,10 @@ impl PathPull {
     /// The pull towards where `command` would take the gripper (fingers at `fingers`)
     /// in [`LEAD_S`] from here, with `weight`: a learned intent's command as a pose ahead.
     pub fn along(command: [f32; 4], fingers: f32, weight: f32) -> Self {
-        use adof_core::scene::{FINGER_SPEED, FINGER_TRAVEL, ROTATION_SPEED, TRANSLATION_SPEED};
+        use adof_core::scene::{ROTATION_SPEED, TRANSLATION_SPEED};
         let [forward, sideways, rotation, grasp] = command;
         let reach = TRANSLATION_SPEED * LEAD_S;
-        let closing = FINGER_SPEED * LEAD_S / (FINGER_TRAVEL[1] - FINGER_TRAVEL[0]);
+        let closing = adof_data::fingers::closure_in(f64::from(LEAD_S)) as f32;
         Self {
             pose: Pose2::new(
                 Vec2::new(forward * reach, sideways * reach),

@@ -30,11 +30,12 @@ use crate::nearest::NearestPoints;
 /// Features of a state: the 8 polar features and the fingers' closure.
 pub const FEATURES: usize = 9;
 
-/// Rows of neighbours whose commands are averaged, unless set otherwise.
+/// Rows of neighbours whose commands are summarised by [`LearnedIntent::from_paths`]
+/// ([`LearnedIntent::from_rows`] takes any number).
 pub const DEFAULT_NEIGHBOURS: usize = 20;
 
-/// Every this many rows of a recorded run one is kept (consecutive frames, 0.02-0.04 s
-/// apart, are nearly the same state), unless set otherwise.
+/// Every this many rows of a recorded run [`LearnedIntent::from_paths`] keeps one
+/// (consecutive frames, 0.02-0.04 s apart, are nearly the same state).
 pub const DEFAULT_ROW_STEP: usize = 4;
 
 /// How the neighbours' commands become one.
@@ -148,23 +149,18 @@ impl LearnedIntent {
 
     /// The command of the rows nearest to `state`, summarised (zero when it holds none).
     pub fn command(&self, state: &GripperState) -> [f32; 4] {
-        let polar = state.polar_features();
-        let mut query = [0.0; FEATURES];
-        query[..8].copy_from_slice(&polar);
-        query[8] = state.fingers;
-        let nearest = self.rows.nearest(&query, self.neighbours);
-        if nearest.is_empty() {
+        let mut nearest = self
+            .rows
+            .nearest(&features_of_row(&state.to_reference_row()), self.neighbours);
+        let n = nearest.len();
+        if n == 0 {
             return [0.0; 4];
         }
-        std::array::from_fn(|k| {
-            let mut values: Vec<f32> = nearest.iter().map(|c| c[k]).collect();
-            match self.summary {
-                Summary::Mean => values.iter().sum::<f32>() / values.len() as f32,
-                Summary::Median => {
-                    values.sort_by(f32::total_cmp);
-                    let n = values.len();
-                    (values[(n - 1) / 2] + values[n / 2]) / 2.0
-                }
+        std::array::from_fn(|k| match self.summary {
+            Summary::Mean => nearest.iter().map(|c| c[k]).sum::<f32>() / n as f32,
+            Summary::Median => {
+                nearest.sort_by(|a, b| a[k].total_cmp(&b[k]));
+                (nearest[(n - 1) / 2][k] + nearest[n / 2][k]) / 2.0
             }
         })
     }
@@ -181,7 +177,8 @@ impl std::fmt::Debug for LearnedIntent {
     }
 }
 
-/// The features of a recorded row: its polar features and the fingers' closure.
+/// The features of a recorded row (or a live state's, [`GripperState::to_reference_row`]):
+/// its polar features and the fingers' closure.
 fn features_of_row(row: &ReferenceRow) -> [f32; FEATURES] {
     let mut features = [0.0; FEATURES];
     for (f, v) in features.iter_mut().zip(row.polar_features()) {
