@@ -1,8 +1,9 @@
-//! People users' habits set on the command line: holding, keeping the person's way.
+//! People users' habits set on the command line: holding, keeping, turning in.
 //!
-//! `adof eval --hold-without-squeezing` and `--keep-the-persons-way`: the users are
-//! named for the habit (`people-hold`, `people-keep`), `run.json` says so and the folder
-//! merges back; the primary user has neither habit.
+//! `adof eval --hold-without-squeezing`, `--keep-the-persons-way` and
+//! `--turn-on-the-way-in`: the users are named for the habit (`people-hold`,
+//! `people-keep`, `people-turn`), `run.json` says so and the folder merges back; the
+//! primary user has none of the habits.
 
 use adof_users::UserProfile;
 
@@ -64,4 +65,18 @@ fn users_keeping_the_persons_way_are_named_so_and_merge_back() {
     let keeping = primary.keeping_the_persons_way();
     assert!(keeping.policy.keeps_the_persons_way);
     assert_eq!(keeping.name, "people-keep");
+}
+
+#[test]
+fn users_turning_on_the_way_in_are_named_so_and_merge_back() {
+    a_habit_is_named_and_merges_back(
+        |o| o.turn_on_the_way_in = true,
+        "people-turn",
+        "people_turn_on_the_way_in",
+    );
+    let primary = UserProfile::person(0.0);
+    assert!(!primary.policy.turns_on_the_way_in);
+    let turning = primary.turning_on_the_way_in();
+    assert!(turning.policy.turns_on_the_way_in);
+    assert_eq!(turning.name, "people-turn");
 }

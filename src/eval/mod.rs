@@ -105,6 +105,11 @@ pub struct EvalOptions {
     /// the primary user gives it up at the first).
     #[arg(long)]
     pub keep_the_persons_way: bool,
+    /// People users turn as they move in on the person's way: from the person's heading
+    /// where the way in began to the grasp's, by the share of the way gone (named
+    /// `people-turn`; the primary user aims at the grasp's heading from the first step).
+    #[arg(long)]
+    pub turn_on_the_way_in: bool,
     /// People users take their intent from these people's runs (reference CSV files or
     /// folders, e.g. the other demonstrators of the scene): the mean command they gave in
     /// the nearest recorded states, weighed by the path weight, instead of the run's own
@@ -257,6 +262,10 @@ pub struct RunInfo {
     /// (`--keep-the-persons-way`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub people_keep_the_persons_way: bool,
+    /// For runs with people users: whether they turn as they move in on the person's way
+    /// (`--turn-on-the-way-in`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub people_turn_on_the_way_in: bool,
     /// For runs with people users: where their learned intent was read from
     /// (`--learned-intent`; none: they follow the person of each run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -278,6 +287,7 @@ impl RunInfo {
         people::PeopleHabits {
             holds: self.people_hold_without_squeezing,
             keeps_way: self.people_keep_the_persons_way,
+            turns_on_the_way_in: self.people_turn_on_the_way_in,
         }
     }
 
@@ -299,6 +309,7 @@ impl RunInfo {
             people_hands: has_people(options).then(|| people_hands(options)),
             people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
             people_keep_the_persons_way: has_people(options) && options.keep_the_persons_way,
+            people_turn_on_the_way_in: has_people(options) && options.turn_on_the_way_in,
             people_learned_intent: options.learned_intent.clone(),
             people_learned_summary: (!options.learned_intent.is_empty())
                 .then(|| adof_users::learned::Summary::from_name(&options.learned_summary))

@@ -34,6 +34,8 @@ pub struct PeopleHabits {
     pub holds: bool,
     /// They try the person's way in again after it failed (`--keep-the-persons-way`).
     pub keeps_way: bool,
+    /// They turn as they move in on the person's way (`--turn-on-the-way-in`).
+    pub turns_on_the_way_in: bool,
 }
 
 /// A user setting: a preset's name, or `people:PATH[@LAMBDA]` (a user with `hands` and
@@ -75,6 +77,9 @@ pub fn parse_user(
     if habits.keeps_way {
         profile = profile.keeping_the_persons_way();
     }
+    if habits.turns_on_the_way_in {
+        profile = profile.turning_on_the_way_in();
+    }
     Ok(Some(PeopleUsers {
         path: PathBuf::from(path),
         profile,
@@ -86,6 +91,7 @@ pub fn habits(options: &super::EvalOptions) -> PeopleHabits {
     PeopleHabits {
         holds: options.hold_without_squeezing,
         keeps_way: options.keep_the_persons_way,
+        turns_on_the_way_in: options.turn_on_the_way_in,
     }
 }
 

@@ -54,7 +54,7 @@ impl TaskPolicy {
                 CostToGo {
                     way_in: keeps_line.then_some(WayIn { grasp }),
                     ..gripper_goal(
-                        grasp,
+                        self.moving_in_target(state, view, b, grasp),
                         self.in_the_way_in(state, view, b),
                         Some((0.0, 0.0)),
                         (self.grasp_tolerance_px(), c.line_up_rad),

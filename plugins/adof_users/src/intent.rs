@@ -131,6 +131,31 @@ impl TaskPolicy {
         }
     }
 
+    /// What a gripper moving in to box `b` aims at, given the `grasp` pose (relative): the
+    /// grasp itself, or with [`crate::PolicyConfig::turns_on_the_way_in`] on the person's
+    /// way its position at a heading between the grasp's and the person's where the way
+    /// in began, the person's by the share of that way still to go (so the gripper holds
+    /// the person's angle as it starts and turns as it moves in).
+    pub fn moving_in_target(
+        &self,
+        state: &GripperState,
+        view: &TaskView,
+        b: usize,
+        grasp: Pose2,
+    ) -> Pose2 {
+        if !self.config.turns_on_the_way_in || !self.comes_in_as_the_person(b) {
+            return grasp;
+        }
+        let began = self.standoff_pose(state, view, b, grasp.angle);
+        let way_length = began.position.distance(grasp.position);
+        if way_length < f32::EPSILON {
+            return grasp;
+        }
+        let to_go = (grasp.position.length() / way_length).min(1.0);
+        let turn_left = wrap_angle(began.angle - grasp.angle);
+        Pose2::new(grasp.position, wrap_angle(grasp.angle + to_go * turn_left))
+    }
+
     /// Whether a gripper moving in to box `b` on the person's way in has drifted off it:
     /// further from the grasp than the standoff was, with some slack.
     pub(crate) fn off_the_way_in(&self, target: Pose2) -> bool {
@@ -197,5 +222,52 @@ mod tests {
         policy.phase = Phase::Grasp(0);
         policy.note_a_lost_way(Phase::Approach(0));
         assert!(policy.persons_way_lost(0));
+    }
+
+    #[test]
+    fn moving_in_on_the_persons_way_turns_by_the_share_of_the_way_gone() {
+        use adof_core::scene::FINGER_OFFSET_X;
+        // The person began moving in 60 px behind the grasp, at 0.3 rad to its heading.
+        let began = Pose2::new(Vec2::new(-FINGER_OFFSET_X - 60.0, 0.0), 0.3);
+        let mut poses = (*intent()).clone();
+        poses.grasps[0] = Some(GraspPoses {
+            close: Pose2::default(),
+            way_in: Some(began),
+        });
+        let poses = Arc::new(poses);
+        let turning = PolicyConfig {
+            turns_on_the_way_in: true,
+            ..PolicyConfig::default()
+        };
+        // The heading aimed at with the gripper `to_go` px from the grasp, straight behind.
+        let aimed = |config: PolicyConfig, to_go: f32| {
+            let policy = TaskPolicy::new(config).with_intent(poses.clone());
+            let state = GripperState {
+                boxes: [Pose2::new(Vec2::new(FINGER_OFFSET_X + to_go, 0.0), 0.0); 2],
+                ..GripperState::default()
+            };
+            let view = TaskView::default();
+            let grasp = grasp_pose(&state, 0, 0.0, 0.0);
+            let target = policy.moving_in_target(&state, &view, 0, grasp);
+            assert_eq!(target.position, grasp.position, "it still drives to the grasp");
+            target.angle
+        };
+        for (to_go, heading) in [(90.0, 0.3), (60.0, 0.3), (30.0, 0.15), (0.0, 0.0)] {
+            assert!((aimed(turning, to_go) - heading).abs() < 1e-5, "{to_go} px");
+        }
+        // The primary aims at the grasp's heading from the first step.
+        assert_eq!(aimed(PolicyConfig::default(), 60.0), 0.0);
+        // So does a turning user whose way to the box is lost, or who follows nobody.
+        let mut lost = TaskPolicy::new(turning).with_intent(poses.clone());
+        lost.persons_way_lost[0] = true;
+        let state = GripperState {
+            boxes: [Pose2::new(Vec2::new(FINGER_OFFSET_X + 60.0, 0.0), 0.0); 2],
+            ..GripperState::default()
+        };
+        let grasp = grasp_pose(&state, 0, 0.0, 0.0);
+        let view = TaskView::default();
+        assert_eq!(lost.moving_in_target(&state, &view, 0, grasp), grasp);
+        let own = TaskPolicy::new(turning);
+        assert_eq!(own.moving_in_target(&state, &view, 0, grasp), grasp);
     }
 }

@@ -309,7 +309,7 @@ impl TaskPolicy {
                     // Knocked off the line: line up again.
                     self.enter(Phase::Approach(b));
                 }
-                self.drive_to(target, open)
+                self.drive_to(self.moving_in_target(state, view, b, target), open)
             }
             Phase::Grasp(b) => {
                 if view.held[b] {

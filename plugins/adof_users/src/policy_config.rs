@@ -64,6 +64,14 @@ pub struct PolicyConfig {
     /// gives the person's way up at the first).
     #[serde(default)]
     pub keeps_the_persons_way: bool,
+    /// Moving in on the person's way turns as it goes, as the people recorded did: the
+    /// heading aimed at is the person's heading where the way in began (65 px out), turned
+    /// towards the grasp's heading by the share of the way already gone
+    /// ([`TaskPolicy::moving_in_target`](crate::TaskPolicy::moving_in_target); `adof
+    /// eval --turn-on-the-way-in`; the primary people user aims at the grasp's heading
+    /// from the first step, so it turns nearly in place as it starts).
+    #[serde(default)]
+    pub turns_on_the_way_in: bool,
 }
 
 impl Default for PolicyConfig {
@@ -80,6 +88,7 @@ impl Default for PolicyConfig {
             stays_on_the_line: false,
             holds_without_squeezing: false,
             keeps_the_persons_way: false,
+            turns_on_the_way_in: false,
         }
     }
 }

@@ -179,6 +179,19 @@ impl UserProfile {
         }
     }
 
+    /// This profile turning as it moves in on the person's way
+    /// ([`PolicyConfig::turns_on_the_way_in`]), named with `-turn` after its name.
+    pub fn turning_on_the_way_in(self) -> Self {
+        Self {
+            name: format!("{}-turn", self.name),
+            policy: PolicyConfig {
+                turns_on_the_way_in: true,
+                ..self.policy
+            },
+            ..self
+        }
+    }
+
     /// The preset names [`UserProfile::preset`] knows.
     pub const PRESETS: [&str; 4] = ["expert", "novice", "arrow-expert", "arrow-novice"];
 
