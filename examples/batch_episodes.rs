@@ -27,6 +27,7 @@ fn main() -> Result<(), rayon::ThreadPoolBuildError> {
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: None,
                 learned_intent: None,
+                persons_task: false,
             })
         })
         .collect();

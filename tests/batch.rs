@@ -113,6 +113,7 @@ fn mixed_specs() -> Vec<EpisodeSpec> {
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: None,
                 learned_intent: None,
+                persons_task: false,
             });
         }
     }
@@ -355,6 +356,7 @@ fn the_update_policy_of_a_spec_reaches_its_episodes_controller() {
                 update_policy,
                 person: None,
                 learned_intent: None,
+                persons_task: false,
             })
             .collect()
     };

@@ -33,6 +33,7 @@ fn episode(option: ControlOption, seed: u64, source: &str) -> adof_eval::Episode
         update_policy: adof_core::UpdatePolicy::default(),
         person: None,
         learned_intent: None,
+        persons_task: false,
     })
 }
 

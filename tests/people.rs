@@ -175,6 +175,7 @@ fn people_specs(runs: &[PersonRun], user: UserProfile) -> Vec<EpisodeSpec> {
                 update_policy: adof_core::UpdatePolicy::default(),
                 person: Some(run.clone()),
                 learned_intent: None,
+                persons_task: false,
             })
         })
         .collect()

@@ -1,9 +1,10 @@
-//! People users' habits set on the command line: holding, keeping, turning in.
+//! People users' habits and task set on the command line, and what each does.
 //!
 //! `adof eval --hold-without-squeezing`, `--keep-the-persons-way` and
 //! `--turn-on-the-way-in`: the users are named for the habit (`people-hold`,
 //! `people-keep`, `people-turn`), `run.json` says so and the folder merges back; the
-//! primary user has none of the habits.
+//! primary user has none of the habits. A run asks only for the boxes the person held in
+//! it unless `--both-boxes` is given.
 
 use adof_users::UserProfile;
 
@@ -79,4 +80,87 @@ fn users_turning_on_the_way_in_are_named_so_and_merge_back() {
     let turning = primary.turning_on_the_way_in();
     assert!(turning.policy.turns_on_the_way_in);
     assert_eq!(turning.name, "people-turn");
+}
+
+#[test]
+fn a_run_for_the_persons_task_ends_with_the_boxes_the_person_held() {
+    use adof_eval::{AdaptiveSource, EpisodeSpec, ModelLibrary, RunSettings, run_episodes};
+    let mut run = adof_users::person_runs(&fixture("square/sDJRPFA_100-0.csv")).unwrap()[0].clone();
+    // The person held only the box it held first.
+    let mut intent = (*run.intent).clone();
+    let first = intent.box_order[0];
+    intent.box_order.truncate(1);
+    intent.grasps[1 - first] = None;
+    assert_eq!(intent.task_boxes(), [first == 0, first == 1]);
+    run.intent = std::sync::Arc::new(intent);
+    let spec = |persons_task| EpisodeSpec {
+        option: adof_gripper::ControlOption::Gamepad,
+        user: UserProfile::person(0.0),
+        seed: 1,
+        spikes: false,
+        time_limit_s: 200.0,
+        source: AdaptiveSource::Oracle,
+        completion: adof_sim::Completion::EachDelivered,
+        update_policy: adof_core::UpdatePolicy::default(),
+        person: Some(run.clone()),
+        learned_intent: None,
+        persons_task,
+    };
+    let settings = RunSettings {
+        threads: 1,
+        batch: 1,
+        record_frames: false,
+    };
+    let rows = run_episodes(
+        &[spec(false), spec(true)],
+        settings,
+        &ModelLibrary::default(),
+        &|_| {},
+    )
+    .unwrap()
+    .0;
+    let (both, persons) = (&rows[0], &rows[1]);
+    assert!(both.success && persons.success, "{rows:?}");
+    // The person's task is done as its one box is delivered; both boxes take longer.
+    let delivered = persons.first_delivery_s.unwrap();
+    assert!((persons.time_s - delivered).abs() < 0.05, "{persons:?}");
+    assert!(
+        both.time_s > both.first_delivery_s.unwrap() + 1.0,
+        "{both:?}"
+    );
+    // A run with no held box asks for both.
+    let mut nobody = (*run.intent).clone();
+    nobody.box_order.clear();
+    assert_eq!(nobody.task_boxes(), [true, true]);
+}
+
+#[test]
+fn the_persons_task_is_the_default_and_refused_with_boxes_delivered_at_once() {
+    let options = adof::eval::EvalOptions {
+        users: vec![format!("people:{}", fixture("square").display())],
+        persons_task: true,
+        completion: "both-at-once".into(),
+        ..crate::eval::short_eval(&[3], &["expert"])
+    };
+    let error = adof::eval::run_eval(&options).unwrap_err().to_string();
+    assert!(
+        error.contains("--both-boxes") && error.contains("both-at-once"),
+        "{error}"
+    );
+    // The person's task is the default; `--both-boxes` asks for both, and run.json says which.
+    assert!(adof::eval::EvalOptions::default().persons_task);
+    let scratch = scratch_dir("persons-task");
+    for persons_task in [true, false] {
+        let out = scratch.join(format!("run-{persons_task}"));
+        let options = adof::eval::EvalOptions {
+            users: vec![format!("people:{}", fixture("square").display())],
+            persons_task,
+            out: Some(out.clone()),
+            ..crate::eval::short_eval(&[3], &["expert"])
+        };
+        adof::eval::run_eval(&options).unwrap();
+        let run_json = std::fs::read_to_string(out.join("run.json")).unwrap();
+        let recorded = run_json.contains("\"people_persons_task\": true");
+        assert_eq!(recorded, persons_task, "{run_json}");
+    }
 }

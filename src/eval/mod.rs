@@ -110,6 +110,11 @@ pub struct EvalOptions {
     /// `people-turn`; the primary user aims at the grasp's heading from the first step).
     #[arg(long)]
     pub turn_on_the_way_in: bool,
+    /// People runs ask for both boxes whatever the person did, as before 2026-12-24 (by
+    /// default a person's run asks only for the boxes the person held in it, both where
+    /// the person held none, so a run the person ended after one box ends after it).
+    #[arg(long = "both-boxes", action = clap::ArgAction::SetFalse)]
+    pub persons_task: bool,
     /// People users take their intent from these people's runs (reference CSV files or
     /// folders, e.g. the other demonstrators of the scene): the mean command they gave in
     /// the nearest recorded states, weighed by the path weight, instead of the run's own
@@ -266,6 +271,10 @@ pub struct RunInfo {
     /// (`--turn-on-the-way-in`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub people_turn_on_the_way_in: bool,
+    /// For runs with people users: whether a run asks only for the boxes the person held
+    /// (the default; `--both-boxes` asks for both, and runs before 2026-12-24 did).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub people_persons_task: bool,
     /// For runs with people users: where their learned intent was read from
     /// (`--learned-intent`; none: they follow the person of each run).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -310,6 +319,7 @@ impl RunInfo {
             people_hold_without_squeezing: has_people(options) && options.hold_without_squeezing,
             people_keep_the_persons_way: has_people(options) && options.keep_the_persons_way,
             people_turn_on_the_way_in: has_people(options) && options.turn_on_the_way_in,
+            people_persons_task: has_people(options) && options.persons_task,
             people_learned_intent: options.learned_intent.clone(),
             people_learned_summary: (!options.learned_intent.is_empty())
                 .then(|| adof_users::learned::Summary::from_name(&options.learned_summary))

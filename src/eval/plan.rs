@@ -13,7 +13,7 @@ use adof_gripper::ControlOption;
 use adof_sim::Completion;
 use adof_users::{LearnedIntent, PersonRun, UserProfile};
 
-use super::{EvalOptions, Shard, people, people_hands};
+use super::{EvalOptions, Shard, has_people, people, people_hands};
 use crate::error::{AppError, AppResult};
 
 /// The episodes of one user per option: a preset's seeds or a person's recorded runs.
@@ -41,6 +41,8 @@ pub struct EpisodePlan {
     users: Vec<(UserProfile, UserEpisodes)>,
     /// The people users' learned intent (`--learned-intent`), if they have one.
     learned_intent: Option<Arc<LearnedIntent>>,
+    /// People runs ask only for the boxes the person held (not `--both-boxes`).
+    persons_task: bool,
     seed: u64,
     spikes: bool,
     time_limit_s: f64,
@@ -67,6 +69,13 @@ impl EpisodePlan {
                 UpdatePolicy::NAMES.join(", ")
             ))
         })?;
+        if options.persons_task && has_people(options) && completion != Completion::EachDelivered {
+            return Err(AppError::Arguments(format!(
+                "people runs ask for the person's task, which needs `--completion \
+                 each-delivered`, not `{}`: add `--both-boxes`",
+                options.completion
+            )));
+        }
         let learned_intent = people::learned_intent(options)?;
         let mut users = Vec::new();
         for name in &options.users {
@@ -100,6 +109,7 @@ impl EpisodePlan {
             options: numbers,
             users,
             learned_intent,
+            persons_task: options.persons_task,
             seed: options.seed,
             spikes,
             time_limit_s: options.time_limit,
@@ -155,6 +165,7 @@ impl EpisodeSource for EpisodePlan {
             update_policy: self.update_policy,
             person,
             learned_intent,
+            persons_task: self.persons_task,
         }
     }
 }

@@ -253,6 +253,11 @@ fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
         entity: scene,
         layout: spec.layout(),
     });
+    if let (true, Some(person)) = (spec.persons_task, &spec.person)
+        && let Some(mut progress) = app.world_mut().get_mut::<adof_sim::TaskProgress>(scene)
+    {
+        *progress = adof_sim::TaskProgress::asking_for(person.intent.task_boxes());
+    }
     let mut user = SimulatedUser::new(spec.user.clone(), spec.seed);
     match (&spec.learned_intent, &spec.person) {
         (Some(learned), _) => user = user.with_learned_intent(learned.clone()),

@@ -77,6 +77,18 @@ pub struct TaskProgress {
     pub completed_at: Option<u64>,
 }
 
+impl TaskProgress {
+    /// The progress at the start of a task that asks only for the boxes `asked` marks:
+    /// the others count as done from the start. Under [`Completion::EachDelivered`] a box
+    /// once done stays done, so the run completes when the asked boxes are delivered.
+    pub fn asking_for(asked: [bool; 2]) -> Self {
+        Self {
+            done: asked.map(|a| !a),
+            ..Self::default()
+        }
+    }
+}
+
 /// A box became held between both fingers.
 #[derive(Message, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BoxGrasped {

@@ -249,7 +249,10 @@ mod tests {
             let view = TaskView::default();
             let grasp = grasp_pose(&state, 0, 0.0, 0.0);
             let target = policy.moving_in_target(&state, &view, 0, grasp);
-            assert_eq!(target.position, grasp.position, "it still drives to the grasp");
+            assert_eq!(
+                target.position, grasp.position,
+                "it still drives to the grasp"
+            );
             target.angle
         };
         for (to_go, heading) in [(90.0, 0.3), (60.0, 0.3), (30.0, 0.15), (0.0, 0.0)] {

@@ -61,6 +61,17 @@ pub struct Intent {
     pub releases: [Option<Vec2>; 2],
 }
 
+impl Intent {
+    /// The boxes the person's run asks for: those the person held, or both where the
+    /// person held none (a run that shows no task of its own).
+    pub fn task_boxes(&self) -> [bool; 2] {
+        if self.box_order.is_empty() {
+            return [true; 2];
+        }
+        [0, 1].map(|b| self.box_order.contains(&b))
+    }
+}
+
 /// One recorded run of a person, ready to be run again by a simulated user.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PersonRun {
