@@ -91,7 +91,10 @@ fn a_run_for_the_persons_task_ends_with_the_boxes_the_person_held() {
     let first = intent.box_order[0];
     intent.box_order.truncate(1);
     intent.grasps[1 - first] = None;
-    assert_eq!(intent.task_boxes(), [first == 0, first == 1]);
+    assert_eq!(intent.task_boxes([false; 2]), [first == 0, first == 1]);
+    // A held box that lies delivered as the run starts is no task: both are asked then.
+    let on_the_goal = [first == 0, first == 1];
+    assert_eq!(intent.task_boxes(on_the_goal), [true, true]);
     run.intent = std::sync::Arc::new(intent);
     let spec = |persons_task| EpisodeSpec {
         option: adof_gripper::ControlOption::Gamepad,
@@ -131,7 +134,7 @@ fn a_run_for_the_persons_task_ends_with_the_boxes_the_person_held() {
     // A run with no held box asks for both.
     let mut nobody = (*run.intent).clone();
     nobody.box_order.clear();
-    assert_eq!(nobody.task_boxes(), [true, true]);
+    assert_eq!(nobody.task_boxes([false; 2]), [true, true]);
 }
 
 #[test]

@@ -249,14 +249,19 @@ fn set_up(app: &mut App, scene: Entity, spec: &EpisodeSpec) -> SceneEntities {
         .world()
         .get::<SceneEntities>(scene)
         .expect("a scene is populated when it is spawned");
+    let layout = spec.layout();
     app.world_mut().trigger(adof_sim::ResetScene {
         entity: scene,
-        layout: spec.layout(),
+        layout,
     });
-    if let (true, Some(person)) = (spec.persons_task, &spec.person)
-        && let Some(mut progress) = app.world_mut().get_mut::<adof_sim::TaskProgress>(scene)
-    {
-        *progress = adof_sim::TaskProgress::asking_for(person.intent.task_boxes());
+    if let (true, Some(person)) = (spec.persons_task, &spec.person) {
+        let radius = app.world().resource::<adof_sim::DeliveryRadius>().0;
+        let delivered = layout
+            .boxes
+            .map(|b| b.position.distance(layout.goal) <= radius);
+        if let Some(mut progress) = app.world_mut().get_mut::<adof_sim::TaskProgress>(scene) {
+            *progress = adof_sim::TaskProgress::asking_for(person.intent.task_boxes(delivered));
+        }
     }
     let mut user = SimulatedUser::new(spec.user.clone(), spec.seed);
     match (&spec.learned_intent, &spec.person) {

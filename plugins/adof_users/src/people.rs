@@ -62,13 +62,16 @@ pub struct Intent {
 }
 
 impl Intent {
-    /// The boxes the person's run asks for: those the person held, or both where the
-    /// person held none (a run that shows no task of its own).
-    pub fn task_boxes(&self) -> [bool; 2] {
-        if self.box_order.is_empty() {
-            return [true; 2];
+    /// The boxes the person's run asks for: those the person held, but for a box that
+    /// lies delivered as the run starts (`delivered_at_start`); both where none is left
+    /// (a run that shows no task of its own).
+    pub fn task_boxes(&self, delivered_at_start: [bool; 2]) -> [bool; 2] {
+        let asked = [0, 1].map(|b| self.box_order.contains(&b) && !delivered_at_start[b]);
+        if asked.contains(&true) {
+            asked
+        } else {
+            [true; 2]
         }
-        [0, 1].map(|b| self.box_order.contains(&b))
     }
 }
 
