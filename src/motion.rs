@@ -108,7 +108,7 @@ pub fn run_motion(options: &MotionOptions) -> AppResult<()> {
         "a component counts as given above {ACTIVE_COMPONENT}; shares of frames with input, but `input` and `fingers` (any finger command) of all frames"
     );
     println!(
-        "{:<44} {:>5} {:>6} {:>8} {:>7} {:>9} {:>8} {:>9} {:>11} {:>12} {:>8}",
+        "{:<44} {:>5} {:>6} {:>8} {:>7} {:>9} {:>8} {:>9} {:>11} {:>12} {:>8} {:>12}",
         "set",
         "files",
         "runs",
@@ -119,12 +119,13 @@ pub fn run_motion(options: &MotionOptions) -> AppResult<()> {
         "px/s",
         "1st close s",
         "close moving",
-        "fingers"
+        "fingers",
+        "s/run (SD)"
     );
     for report in &reports {
         let s = &report.statistics;
         println!(
-            "{:<44} {:>5} {:>6} {:>8} {:>6.1}% {:>8.1}% {:>7.1}% {:>9.1} {:>11} {:>11.1}% {:>7.1}%",
+            "{:<44} {:>5} {:>6} {:>8} {:>6.1}% {:>8.1}% {:>7.1}% {:>9.1} {:>11} {:>11.1}% {:>7.1}% {:>12}",
             report.path.display().to_string(),
             s.files,
             s.runs,
@@ -135,7 +136,12 @@ pub fn run_motion(options: &MotionOptions) -> AppResult<()> {
             s.mean_speed_px_s,
             s.first_close_s.map_or("-".into(), |t| format!("{t:.1}")),
             100.0 * s.close_while_moving_share,
-            100.0 * s.finger_command_share
+            100.0 * s.finger_command_share,
+            match (s.run_time_mean_s, s.run_time_sd_s) {
+                (Some(mean), Some(sd)) => format!("{mean:.1} ({sd:.1})"),
+                (Some(mean), None) => format!("{mean:.1}"),
+                _ => "-".into(),
+            }
         );
     }
     print_grasps(&reports);

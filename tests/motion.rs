@@ -66,6 +66,13 @@ fn motion_statistics_count_combined_turning_speed_and_grasp_timing() {
     );
     // 3 of 9 frames command the fingers at all.
     assert!((s.finger_command_share - 3.0 / 9.0).abs() < 1e-12, "{s:?}");
+    // Runs of 7 and 2 frames at 1/30 s: 4.5 frames a run, SD 2.5 * sqrt(2) frames.
+    assert!(
+        (s.run_time_mean_s.unwrap() - 4.5 / 30.0).abs() < 1e-12,
+        "{s:?}"
+    );
+    let sd = 2.5 * 2.0f64.sqrt() / 30.0;
+    assert!((s.run_time_sd_s.unwrap() - sd).abs() < 1e-12, "{s:?}");
     // No closing at all: no timing.
     let still = [DataFile {
         path: "still.csv".into(),
@@ -74,7 +81,10 @@ fn motion_statistics_count_combined_turning_speed_and_grasp_timing() {
             rows: vec![frame([1.0, 0.0, 0.0, 0.0])],
         }],
     }];
-    assert_eq!(motion_statistics(&still).first_close_s, None);
+    let still = motion_statistics(&still);
+    assert_eq!(still.first_close_s, None);
+    // A one-row run is no run of a person's: no time per run.
+    assert_eq!((still.run_time_mean_s, still.run_time_sd_s), (None, None));
 }
 
 /// A frame with `command`, the goal at `target` and the small box at `box1` (the large

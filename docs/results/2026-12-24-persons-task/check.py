@@ -1,7 +1,7 @@
 """The check's table: each held-out person's user on option 3 beside the person.
 
-Reads OUT/CHECK/S-P/summary.json and S-P.motion.json (check.sh), OUT/person-time.json
-(person_time.py); prints and writes OUT/CHECK.txt with how many people meet each target:
+Reads OUT/CHECK/S-P/summary.json and S-P.motion.json (check.sh: the person's report,
+with the person's time per run, then the user's); prints and writes OUT/CHECK.txt with how many people meet each target:
 input, combined, turning and fingers within 5 points, off side within 5 degrees, KS at
 most 0.2, time per run within one SD of the person's mean.
 """
@@ -21,7 +21,6 @@ SHARES = [
 
 
 def main():
-    times = json.loads((OUT / "person-time.json").read_text())
     met = {name: [] for name in ["input", "combined", "turning", "fingers", "off side", "KS", "time"]}
     lines = []
     for scene, people in SCENES.items():
@@ -41,9 +40,10 @@ def main():
                 met["off side"].append(p)
             if ks <= 0.2:
                 met["KS"].append(p)
-            t, person_time = option["mean_time_s"], times[p]
-            cells.append(f"time {t:.2f}/{person_time['mean_s']:.2f} ({person_time['sd_s']:.2f})")
-            if abs(t - person_time["mean_s"]) <= person_time["sd_s"]:
+            t = option["mean_time_s"]
+            mean, sd = person["statistics"]["run_time_mean_s"], person["statistics"]["run_time_sd_s"]
+            cells.append(f"time {t:.2f}/{mean:.2f} ({sd:.2f})")
+            if abs(t - mean) <= sd:
                 met["time"].append(p)
             cells.append(f"success {100 * option['success_rate']:.1f} %")
             lines.append("  ".join(cells))

@@ -1,15 +1,12 @@
 """Shared settings of the person's-task tables; imported by the other Python scripts.
 
-OUT is the folder the runs wrote under (default runs/p49), DATA the reference data; the
-scripts run from the repository root, as common.sh's do.
+OUT is the folder the runs wrote under (default runs/p49); the scripts run from the
+repository root, as common.sh's do.
 """
 
 import os
 import pathlib
 
 OUT = pathlib.Path(os.environ.get("OUT", "runs/p49"))
-DATA = pathlib.Path(os.environ.get("DATA", "../shared/datasets/reference-2d"))
 # Each scene's people, in the order the tables list them.
 SCENES = {"square": ["FoP", "PbY", "sDJRPFA_100"], "spikes": ["FmP", "GmP", "YmP_K"]}
-# Each scene's data folder.
-FOLDERS = {"square": "Dataset_square_boxes", "spikes": "Dataset_boxes_with_poles"}

@@ -5,9 +5,10 @@
 //! and how the fingers close), computed on reference-format sequences alike.
 
 use serde::Serialize;
+use statrs::statistics::Statistics;
 
 use crate::fingers::{NOMINAL_FRAME_S, estimate_frame_time};
-use crate::reference_data::DataFile;
+use crate::reference_data::{DataFile, MIN_RUN_ROWS};
 use adof_core::scene::TRANSLATION_SPEED;
 
 /// A command component counts as given when its magnitude exceeds this (a tenth of a full
@@ -41,6 +42,12 @@ pub struct MotionStatistics {
     /// Share of all frames whose finger command is not exactly zero (under the original
     /// label weighting, 5000 on the fingers, any such frame's label is nearly pure grasp).
     pub finger_command_share: f64,
+    /// Mean seconds per run (its rows times its file's frame time) over the runs of at
+    /// least [`MIN_RUN_ROWS`] rows, the runs a people evaluation makes episodes of (`None`
+    /// without any).
+    pub run_time_mean_s: Option<f64>,
+    /// The standard deviation (n - 1) of those seconds per run (`None` with fewer than two).
+    pub run_time_sd_s: Option<f64>,
 }
 
 /// The motion statistics of `files`, each file's runs timed by its own frame time
@@ -49,12 +56,15 @@ pub fn motion_statistics(files: &[DataFile]) -> MotionStatistics {
     let given = |v: f64| v.abs() > ACTIVE_COMPONENT;
     let (mut runs, mut frames, mut active, mut combined, mut turning) = (0, 0, 0, 0, 0);
     let (mut speed_sum, mut closing, mut closing_moving, mut fingers) = (0.0, 0, 0, 0);
-    let mut first_close = Vec::new();
+    let (mut first_close, mut run_times) = (Vec::new(), Vec::new());
     for file in files {
         let frame_s = estimate_frame_time(&file.sequences).unwrap_or(NOMINAL_FRAME_S);
         for sequence in &file.sequences {
             runs += 1;
             frames += sequence.rows.len();
+            if sequence.rows.len() >= MIN_RUN_ROWS {
+                run_times.push(sequence.rows.len() as f64 * frame_s);
+            }
             if let Some(index) = sequence
                 .rows
                 .iter()
@@ -93,6 +103,8 @@ pub fn motion_statistics(files: &[DataFile]) -> MotionStatistics {
         first_close_s: median(&first_close),
         close_while_moving_share: share(closing_moving, closing),
         finger_command_share: share(fingers, frames),
+        run_time_mean_s: (!run_times.is_empty()).then(|| run_times.iter().mean()),
+        run_time_sd_s: (run_times.len() >= 2).then(|| run_times.iter().std_dev()),
     }
 }
 

@@ -9,7 +9,9 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::fingers::{NOMINAL_FRAME_S, estimate_finger_closure, estimate_frame_time};
-pub use crate::reference_row::{COLUMNS, MIRROR_SIGNS, ReferenceRow, Sequence, csv_line};
+pub use crate::reference_row::{
+    COLUMNS, MIN_RUN_ROWS, MIRROR_SIGNS, ReferenceRow, Sequence, csv_line,
+};
 
 /// What is wrong with a reference file, and where.
 #[derive(Debug, Clone, PartialEq)]

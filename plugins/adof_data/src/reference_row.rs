@@ -115,6 +115,10 @@ impl ReferenceRow {
     }
 }
 
+/// The fewest rows a recorded run needs to count as a run of a person's (a start and one
+/// step): shorter ones are left out of people runs and of the people's time per run.
+pub const MIN_RUN_ROWS: usize = 2;
+
 /// A run between two separator rows: consecutive frames, in order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Sequence {

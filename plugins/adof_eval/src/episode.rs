@@ -40,9 +40,9 @@ pub struct EpisodeSpec {
     /// [`SimulatedUser::with_learned_intent`]: adof_users::SimulatedUser::with_learned_intent
     pub learned_intent: Option<std::sync::Arc<LearnedIntent>>,
     /// With a person's run: the task asks only for the boxes the person held in it and
-    /// that do not lie delivered as it starts ([`adof_users::people::Intent::task_boxes`]), so a
-    /// run the person ended after one box is done after that box (needs
-    /// [`Completion::EachDelivered`]).
+    /// that do not lie delivered as it starts
+    /// ([`adof_users::people::Intent::task_boxes`]), so a run the person ended after one
+    /// box is done after that box (needs [`Completion::EachDelivered`]).
     pub persons_task: bool,
 }
 

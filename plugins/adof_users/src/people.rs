@@ -16,7 +16,7 @@ use adof_core::scene::ROTATION_SPEED;
 use adof_data::fingers::{NOMINAL_FRAME_S, estimate_frame_time};
 use adof_data::grasp_approach::held_grasps;
 use adof_data::motion::ACTIVE_COMPONENT;
-use adof_data::reference_data::{DataError, ReferenceRow, read_paths};
+use adof_data::reference_data::{DataError, MIN_RUN_ROWS, ReferenceRow, read_paths};
 use adof_sim::frames::{Pose2, mirror};
 use adof_sim::{ARENA_LIMIT, DEFAULT_DELIVERY_RADIUS, Layout};
 use bevy::math::Vec2;
@@ -89,13 +89,13 @@ pub struct PersonRun {
 }
 
 /// Every run in the reference CSV files under `path` (a file or a folder), in file order;
-/// runs of fewer than two rows are left out.
+/// runs of fewer than [`MIN_RUN_ROWS`] rows are left out.
 pub fn person_runs(path: &Path) -> Result<Vec<PersonRun>, DataError> {
     let mut runs = Vec::new();
     for file in read_paths(&[path.to_path_buf()])? {
         let frame_s = estimate_frame_time(&file.sequences).unwrap_or(NOMINAL_FRAME_S);
         for (k, sequence) in file.sequences.iter().enumerate() {
-            if sequence.rows.len() < 2 {
+            if sequence.rows.len() < MIN_RUN_ROWS {
                 continue;
             }
             let (layout, intent) = intent_of(&sequence.rows, frame_s);
