@@ -47,9 +47,9 @@ pub struct DemoOptions {
     /// Settings file (TOML); default `adof.toml` in the current folder if it exists.
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// Model for the adaptive options: `cnn` or `mlp` (the scene's shipped model of that
-    /// kind, switched with the spikes), a shipped name or a folder (both scenes). Default:
-    /// the settings file's, else `cnn`.
+    /// Model for the adaptive options: `balanced`, `cnn` or `mlp` (the scene's shipped
+    /// model of that kind, switched with the spikes), a shipped name or a folder (both
+    /// scenes). Default: the settings file's, else `balanced`.
     #[arg(long, conflicts_with = "dofs")]
     pub model: Option<String>,
     /// A fixed DoF set (JSON) for the adaptive options instead of a model, e.g.

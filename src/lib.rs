@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod cli;
 pub mod crossval;
+pub mod crossval_report;
 #[cfg(feature = "window")]
 pub mod demo;
 pub mod demo_actions;
@@ -19,6 +20,7 @@ pub mod eval;
 pub mod fuzz;
 pub mod models;
 pub mod motion;
+pub mod new_person;
 #[cfg(feature = "window")]
 pub mod panel;
 pub mod plot;

@@ -1,7 +1,7 @@
 //! Where the application finds models: asset folders, then built-in copies.
 //!
 //! Where the application finds models: the folders of a user's assets path (`--assets`,
-//! `ADOF_ASSETS`), the checkout's or the executable's `assets`, and the four shipped models
+//! `ADOF_ASSETS`), the checkout's or the executable's `assets`, and the six shipped models
 //! built into the binary, so that every command runs from any folder; `adof models`
 //! lists what is on offer and from where.
 
@@ -37,10 +37,12 @@ macro_rules! built_in_model {
     };
 }
 
-/// The shipped models, built into the binary (about 3 MB).
-pub static BUILT_IN_MODELS: [BuiltInModel; 4] = [
+/// The shipped models, built into the binary (about 5 MB).
+pub static BUILT_IN_MODELS: [BuiltInModel; 6] = [
+    built_in_model!("spikes-balanced"),
     built_in_model!("spikes-cnn"),
     built_in_model!("spikes-mlp"),
+    built_in_model!("square-balanced"),
     built_in_model!("square-cnn"),
     built_in_model!("square-mlp"),
 ];

@@ -20,11 +20,14 @@ use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 /// The models the panel steps through (the settings file may name any other).
-pub const MODEL_CHOICES: [&str; 6] = [
+pub const MODEL_CHOICES: [&str; 9] = [
+    "balanced",
     "cnn",
     "mlp",
+    "square-balanced",
     "square-cnn",
     "square-mlp",
+    "spikes-balanced",
     "spikes-cnn",
     "spikes-mlp",
 ];

@@ -68,8 +68,9 @@ impl DemoAction {
 /// What the demo (and the study) reads from the settings file for itself.
 #[derive(Resource, Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DemoSettings {
-    /// The model behind the adaptive options: `cnn` or `mlp` (the scene's shipped model of
-    /// that kind, switched with the spikes), a shipped model's name, or a model folder.
+    /// The model behind the adaptive options: `balanced`, `cnn` or `mlp` (the scene's
+    /// shipped model of that kind, switched with the spikes), a shipped model's name, or a
+    /// model folder.
     pub model: String,
     /// Who draws the model's observation (`rasterizer` or `camera`).
     pub observation: ObservationSource,
@@ -100,7 +101,7 @@ impl Default for DemoSettings {
             (ToggleHud, GamepadButton::Select),
         ];
         Self {
-            model: "cnn".into(),
+            model: adof_infer::DEFAULT_MODEL_SETTING.into(),
             observation: ObservationSource::default(),
             spikes: false,
             keys: one_each(keys),

@@ -8,10 +8,11 @@ use std::path::PathBuf;
 
 use adof_data::dataset::{Fold, LabelWeighting};
 use adof_data::reference_data::{DataFile, read_paths};
-use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE};
+use adof_learn::inference::{CARD_FILE, FORMAT, PLOT_FILE, WEIGHTS_FILE};
 use adof_learn::{
     BaselineCovariances, DataSplit, EpochRecord, InputKind, MemberRun, ModelCard, ModelConfig,
     ModelSpec, SplitOptions, TrainedModel, TrainingConfig, TrainingObserver, TrainingRun, train,
+    weights_blake3,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
@@ -116,6 +117,10 @@ pub struct TrainOptions {
     /// L2 weight decay added to Adam's gradients (0: none).
     #[arg(long, default_value_t = 0.0)]
     pub weight_decay: f64,
+    /// Write into the card the new-person figures of `adof crossval --by person`'s folder
+    /// (checked to be this recipe's) for `adof train`.
+    #[arg(long)]
+    pub new_person: Option<PathBuf>,
 }
 
 /// Parses `K/N` (fold K of N, from 1).
@@ -262,6 +267,11 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<Model
         dead_zone: options.dead_zone,
         balance_people: options.balance_people,
     };
+    let new_person = options
+        .new_person
+        .as_deref()
+        .map(|dir| crate::new_person::new_person_figures(dir, &config, &split_options))
+        .transpose()?;
     let split = DataSplit::new(files, &split_options, &config.weighting);
     if let Some(fold) = options.fold.filter(|_| split.test_files.is_empty()) {
         return Err(AppError::Arguments(format!(
@@ -308,7 +318,8 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<Model
         .out
         .file_name()
         .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let card = ModelCard::of_training(
+    let weights = adof_data::files::read_bytes(&options.out.join(WEIGHTS_FILE))?;
+    let mut card = ModelCard::of_training(
         &model,
         TrainingRun {
             name: &name,
@@ -322,6 +333,8 @@ pub fn train_on(options: &TrainOptions, files: Vec<DataFile>) -> AppResult<Model
             baselines: &baselines,
         },
     )?;
+    card.weights_blake3 = Some(weights_blake3(&weights));
+    card.new_person = new_person;
     card.save(&options.out.join(CARD_FILE))?;
     loss_plot(&name, &outcome.members).save(&options.out.join(PLOT_FILE))?;
     let histories: Vec<String> = card

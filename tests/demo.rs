@@ -75,7 +75,7 @@ fn demo_plugins_run_headless_with_sprites_hud_and_the_shipped_model() {
         .single(world)
         .unwrap();
     assert!(hud.0.contains("Option 4"), "{}", hud.0);
-    assert_eq!(the_gripper(world).2, "model square-cnn");
+    assert_eq!(the_gripper(world).2, "model square-balanced");
     // The model's DoFs replace the cardinal ones.
     run_until(&mut app, |world| {
         the_gripper(world).0.adaptive_set() != &adof_core::cardinal::planar_gripper()
@@ -294,7 +294,11 @@ fn f3_starts_and_stops_recording_and_the_status_line_says_so() {
     let session = adof_record::read_log(log.unwrap()).unwrap();
     let settings = &session.session.settings;
     assert_eq!(settings["option"], "cardinal_pairs", "{settings}");
-    assert_eq!(settings["model"], "cnn", "{settings}");
+    assert_eq!(
+        settings["model"],
+        adof_infer::DEFAULT_MODEL_SETTING,
+        "{settings}"
+    );
     assert_eq!(settings["keys"]["restart"][0], "KeyR", "{settings}");
     assert_eq!(settings["keys"]["dof1_plus"][0], "KeyW", "{settings}");
 }

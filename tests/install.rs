@@ -71,7 +71,14 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
     let names: Vec<&str> = models.iter().map(|(name, _)| name.as_str()).collect();
     assert_eq!(
         names,
-        ["spikes-cnn", "spikes-mlp", "square-cnn", "square-mlp"]
+        [
+            "spikes-balanced",
+            "spikes-cnn",
+            "spikes-mlp",
+            "square-balanced",
+            "square-cnn",
+            "square-mlp"
+        ]
     );
     assert!(models.iter().all(|(_, from)| from.starts_with("built-in")));
 
@@ -91,15 +98,15 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
 
     let out = empty.join("eval");
     let evaluated = short_eval(&empty, &["--out", "eval"]);
-    let cnn = ModelLocation::Folder(shipped("square-cnn")).content_hash();
+    let default = ModelLocation::Folder(shipped("square-balanced")).content_hash();
     assert!(
-        evaluated.contains(&format!("model: built-in square-cnn (hash {cnn})")),
+        evaluated.contains(&format!("model: built-in square-balanced (hash {default})")),
         "{evaluated}"
     );
     let rows = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
     assert_eq!(rows.lines().count(), 1 + 4, "{rows}");
     let run = std::fs::read_to_string(out.join("run.json")).unwrap();
-    assert!(run.contains(&cnn), "{run}");
+    assert!(run.contains(&default), "{run}");
 
     // The README's cluster path: shards run there, one folder copied as from another
     // machine, merged into the unsharded run's rows.
@@ -129,7 +136,7 @@ fn from_an_empty_folder_the_binary_scores_a_built_in_model_and_runs_an_eval() {
     let run_file = copied.join("run.json");
     let other = std::fs::read_to_string(&run_file)
         .unwrap()
-        .replace(&cnn, "0123456789abcdef");
+        .replace(&default, "0123456789abcdef");
     std::fs::write(&run_file, other).unwrap();
     let refused = adof_in(
         &empty,

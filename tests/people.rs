@@ -353,6 +353,38 @@ fn crossval_by_person_leaves_each_person_out_once() {
         assert!(result["order"]["pairs"].as_u64().unwrap() > 100, "{result}");
         assert!(result["rows"].as_u64().unwrap() > 100);
     }
+    // A model of the same recipe carries these figures in its card; another recipe's
+    // model is refused before it trains, naming the setting that differs.
+    let model = scratch_dir("people-model");
+    let model_arg = model.as_ref().display().to_string();
+    let train = |extra: &[&str]| {
+        let mut args = vec!["adof", "train", "--data", &root_arg, "--input", "mlp"];
+        args.extend(["--out", &model_arg, "--epochs", "1", "--step", "10"]);
+        args.extend(["--time-limit", "0", "--new-person", &out_arg]);
+        args.extend(extra);
+        let cli = <adof::cli::Cli as clap::Parser>::try_parse_from(args).unwrap();
+        let Some(adof::cli::Command::Train(options)) = cli.command else {
+            panic!("not train");
+        };
+        adof::train::run_train(&options)
+    };
+    let refused = train(&["--eps", "0.2"]).unwrap_err().to_string();
+    assert!(refused.contains("training.model.eps"), "{refused}");
+    train(&[]).unwrap();
+    let card = adof_learn::ModelCard::load(&model.as_ref().join("card.json")).unwrap();
+    let figures = card.new_person.expect("new-person figures");
+    let people: Vec<&str> = figures.people.iter().map(|p| p.person.as_str()).collect();
+    assert_eq!(people, ["Ann", "Bob"]);
+    let root_name = data.as_ref().file_name().unwrap().to_string_lossy();
+    assert_eq!(
+        figures.sources,
+        [format!("{root_name}/Dataset_square_boxes")]
+    );
+    assert_eq!(figures.pooled.c2, report["C2"]["pooled"].as_f64().unwrap());
+    assert_eq!(
+        figures.people[1].scores.c1,
+        results[1]["C1"].as_f64().unwrap()
+    );
 }
 
 #[test]

@@ -12,11 +12,18 @@ use adof_learn::{InputKind, ModelLocation, TrainedModel};
 
 use crate::common::{fixture, fixture_rows, shipped};
 
+/// Every shipped model's name (each built into the binary).
+pub fn shipped_names() -> impl Iterator<Item = &'static str> {
+    adof::models::BUILT_IN_MODELS.iter().map(|model| model.name)
+}
+
 #[test]
 fn shipped_models_decode_and_give_unit_trace_covariances() {
     for (name, fixture_dir, spikes) in [
+        ("square-balanced", "square", false),
         ("square-cnn", "square", false),
         ("square-mlp", "square", false),
+        ("spikes-balanced", "spikes", true),
         ("spikes-cnn", "spikes", true),
         ("spikes-mlp", "spikes", true),
     ] {
@@ -69,8 +76,10 @@ fn score_shipped(name: &str, data: PathBuf, held_out: bool) -> adof::score::Scor
 #[test]
 fn shipped_models_beat_their_baselines_on_the_fixture() {
     for (name, fixture_dir) in [
+        ("square-balanced", "square"),
         ("square-cnn", "square"),
         ("square-mlp", "square"),
+        ("spikes-balanced", "spikes"),
         ("spikes-cnn", "spikes"),
         ("spikes-mlp", "spikes"),
     ] {
@@ -94,9 +103,21 @@ fn shipped_models_reproduce_the_readmes_held_out_figures() {
     else {
         return;
     };
-    // The README's table "Held-out figures of the shipped models": rows, L, C1, C2 as
-    // recorded, printed to three decimals.
+    // The table "Held-out figures of the shipped models" (docs/results): rows, L, C1, C2
+    // as recorded, printed to three decimals.
     for (name, folder, rows, figures) in [
+        (
+            "square-balanced",
+            "Dataset_square_boxes",
+            51_551,
+            [2.356, 0.785, 0.954],
+        ),
+        (
+            "spikes-balanced",
+            "Dataset_boxes_with_poles",
+            21_449,
+            [2.814, 0.665, 0.867],
+        ),
         (
             "square-cnn",
             "Dataset_square_boxes",
@@ -132,7 +153,7 @@ fn shipped_models_reproduce_the_readmes_held_out_figures() {
         ] {
             assert!(
                 (value - printed).abs() <= 5e-4 + 1e-9,
-                "{name}: {what} {value:.4}, the README prints {printed}"
+                "{name}: {what} {value:.4}, the table prints {printed}"
             );
         }
     }
@@ -229,7 +250,7 @@ fn shipped_models_take_the_fingers_and_the_mlps_offer_the_grasp_only_while_open(
     };
     // Closing but not yet on the box (2/3 for the small box), and closed on it.
     let (open, closed) = (state(0.3), state(2.0 / 3.0));
-    for name in ["square-cnn", "square-mlp", "spikes-cnn", "spikes-mlp"] {
+    for name in shipped_names() {
         let model = TrainedModel::load(&shipped(name)).unwrap();
         assert!(model.spec().model.fingers, "{name} reads the fingers");
         // The CNNs take the closure but learned little from it (S moves by 0.003 on the

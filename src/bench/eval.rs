@@ -29,7 +29,7 @@ pub struct EvalBenchOptions {
     #[arg(long, default_value_t = 300.0, value_parser = crate::parse_time_limit)]
     pub time_limit: f64,
     /// The adaptive options' DoF source (as `adof eval --model`).
-    #[arg(long, default_value = "cnn")]
+    #[arg(long, default_value = adof_infer::DEFAULT_MODEL_SETTING)]
     pub model: String,
     /// Episodes per app, and scenes per app of the step-rate baseline.
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]

@@ -142,11 +142,12 @@ pub struct EvalOptions {
     /// pass a step (the results do not depend on it).
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
     pub batch: u64,
-    /// DoF source of the adaptive options: a model (`cnn`, `mlp`, a name or a folder),
+    /// DoF source of the adaptive options: a model (`balanced`, `cnn`, `mlp`, a name or a
+    /// folder),
     /// `oracle` (the simulated user's own intention as the first DoF: the bound) or
     /// `oracle-cardinal` (the cardinal axes, the one most of the intention lies along
     /// first: the bound of DoFs that only pair the cardinal axes anew).
-    #[arg(long, default_value = "cnn")]
+    #[arg(long, default_value = adof_infer::DEFAULT_MODEL_SETTING)]
     pub model: String,
     /// What completes a run: `each-delivered` (each box brought to the goal once) or
     /// `both-at-once` (both boxes on the goal together).

@@ -14,6 +14,11 @@ pub fn read_text(path: &Path) -> Result<String, FileError> {
     std::fs::read_to_string(path).map_err(FileError::read(path))
 }
 
+/// Reads `path`'s bytes; the error names the file.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
+    std::fs::read(path).map_err(FileError::read(path))
+}
+
 /// Creates `folder` and its parents where missing; the error names the folder.
 pub fn create_folder(folder: &Path) -> Result<(), FileError> {
     std::fs::create_dir_all(folder).map_err(FileError::write(folder))

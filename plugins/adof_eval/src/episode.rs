@@ -92,7 +92,8 @@ pub enum AdaptiveSource {
 
 #[cfg(feature = "models")]
 impl AdaptiveSource {
-    /// `oracle`, `oracle-cardinal`, or a model setting (`cnn`, `mlp`, a name or a folder) in `catalog`.
+    /// `oracle`, `oracle-cardinal`, or a model setting (`balanced`, `cnn`, `mlp`, a name or
+    /// a folder) in `catalog`.
     pub fn from_setting(setting: &str, catalog: &adof_infer::ModelCatalog) -> Self {
         match setting {
             "oracle" => Self::Oracle,

@@ -18,8 +18,8 @@ pub use adof_learn::{ModelCatalog, ModelLocation};
 pub use assets::{GripperModelAssets, ModelAsset, ModelAssetLoader, ModelAssetPlugin};
 pub use error::PredictionError;
 pub use models::{
-    GripperModels, LoadSceneModels, ModelSlot, SceneModelLocations, SceneModelSource, SceneModels,
-    load_slot,
+    DEFAULT_MODEL_SETTING, GripperModels, LoadSceneModels, ModelSlot, SCENE_MODEL_KINDS,
+    SceneModelLocations, SceneModelSource, SceneModels, load_slot,
 };
 pub use observe::RasterizerClock;
 pub use predictor::{NamedModel, Predictor};
@@ -75,8 +75,9 @@ impl PluginGroup for LearnedScenePlugins {
     }
 }
 
-/// The shipped CNNs of `assets/models`, the rasterizer at its default rate, every gripper
-/// given its scene's model, inference in the background (the live demo's setting).
+/// The default shipped models of `assets/models` ([`DEFAULT_MODEL_SETTING`]), the
+/// rasterizer at its default rate, every gripper given its scene's model, inference in
+/// the background (the live demo's setting).
 impl Default for InferPlugin {
     fn default() -> Self {
         Self {

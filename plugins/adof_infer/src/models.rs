@@ -25,22 +25,34 @@ pub struct SceneModelLocations {
     pub spikes: ModelLocation,
 }
 
-/// The shipped CNNs under Bevy's `assets/models` (relative to the working folder).
+/// The model setting used where none is given: the shipped models trained for people
+/// they never saw (MLP ensembles, the people balanced, exactly mirror-symmetric).
+pub const DEFAULT_MODEL_SETTING: &str = "balanced";
+
+/// The settings that name a shipped model per scene (`square-KIND`, `spikes-KIND`).
+pub const SCENE_MODEL_KINDS: [&str; 3] = ["balanced", "cnn", "mlp"];
+
+/// The default shipped models ([`DEFAULT_MODEL_SETTING`]) under Bevy's `assets/models`
+/// (relative to the working folder).
 impl Default for SceneModelLocations {
     fn default() -> Self {
-        Self::from_setting("cnn", &ModelCatalog::folder("assets/models"))
+        Self::from_setting(
+            DEFAULT_MODEL_SETTING,
+            &ModelCatalog::folder("assets/models"),
+        )
     }
 }
 
 impl SceneModelLocations {
-    /// The models a model setting names in `catalog`: `cnn` or `mlp` give the shipped
-    /// model of that kind for each scene (`square-cnn`, `spikes-cnn`, ...); anything else
-    /// is a model's name or a folder, used for both scenes.
+    /// The models a model setting names in `catalog`: one of [`SCENE_MODEL_KINDS`]
+    /// (`balanced`, `cnn`, `mlp`) gives the shipped model of that kind for each scene
+    /// (`square-balanced`, `spikes-balanced`, ...); anything else is a model's name or a
+    /// folder, used for both scenes.
     pub fn from_setting(model: &str, catalog: &ModelCatalog) -> Self {
         match model {
-            "cnn" | "mlp" => Self {
-                square: catalog.resolve(&format!("square-{model}")),
-                spikes: catalog.resolve(&format!("spikes-{model}")),
+            kind if SCENE_MODEL_KINDS.contains(&kind) => Self {
+                square: catalog.resolve(&format!("square-{kind}")),
+                spikes: catalog.resolve(&format!("spikes-{kind}")),
             },
             other => {
                 let location = catalog.resolve(other);

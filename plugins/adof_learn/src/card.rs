@@ -1,7 +1,9 @@
 //! The model card written next to the weights.
 //!
 //! The model card written next to the weights: data, split, label weighting, architecture,
-//! parameter count, per-epoch losses, held-out figures and baselines, training time.
+//! parameter count, per-epoch losses, held-out figures and baselines, training time, the
+//! weights' hash and, where the recipe was cross-validated by person, how it served
+//! people it never saw.
 
 use std::path::Path;
 
@@ -77,6 +79,47 @@ pub struct ModelCard {
     pub test_baselines: BaselineScores,
     /// The baselines' covariances (from the training labels), for `adof score`.
     pub baseline_covariances: BaselineCovariances,
+    /// BLAKE3 of the weights file as written ([`weights_blake3`]), hex; absent in cards
+    /// of earlier versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights_blake3: Option<String>,
+    /// The same recipe's figures for people it never saw (`adof crossval --by person`),
+    /// where they were attached (`adof train --new-person`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub new_person: Option<NewPersonFigures>,
+}
+
+/// How a training recipe served people it never saw: one model per demonstrator left
+/// out, trained on the others and scored on every row of that person's files.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NewPersonFigures {
+    /// The data its folds were drawn from, named from the dataset's root (as
+    /// [`DataSummary::sources`]).
+    pub sources: Vec<String>,
+    /// Each person left out, in fold order.
+    pub people: Vec<PersonFigures>,
+    /// L, C1, C2 over all the people's rows, each scored by the model that never saw it.
+    pub pooled: Scores,
+}
+
+/// One person left out of training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PersonFigures {
+    /// The person (the folder of its files).
+    pub person: String,
+    /// The fold's model on every labelled row of that person's files.
+    #[serde(flatten)]
+    pub scores: Scores,
+    /// The best fixed cardinal pair on the same rows.
+    pub cardinal: Scores,
+    /// Share of consecutive frames whose first DoF swaps with the second, if measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order_flip_rate: Option<f64>,
+}
+
+/// The BLAKE3 hash of a weights file's bytes, 64 hex digits.
+pub fn weights_blake3(weights: &[u8]) -> String {
+    blake3::hash(weights).to_hex().to_string()
 }
 
 impl ModelCard {

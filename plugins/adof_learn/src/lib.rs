@@ -17,7 +17,7 @@ mod prediction;
 pub mod scoring;
 pub mod training;
 
-pub use card::ModelCard;
+pub use card::{ModelCard, NewPersonFigures, PersonFigures, weights_blake3};
 pub use compiled::{CompiledNet, NetInput};
 pub use data::{DataSplit, Example, InputEncoder, SplitOptions};
 pub use encoding_cache::{EncodingStatistics, encoding_statistics};

@@ -110,6 +110,8 @@ impl ModelCard {
             test_baselines: run.baselines.scores_on(&test_rows, &run.config.weighting)?,
             baseline_covariances: run.baselines.clone(),
             training: run.config.clone(),
+            weights_blake3: None,
+            new_person: None,
         })
     }
 }
