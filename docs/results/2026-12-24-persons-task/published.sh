@@ -9,9 +9,9 @@ TAG=${TAG:-now}
 dir="$OUT/pub-$TAG"
 run() { local name=$1; shift; "$ADOF" eval "$@" --log-every 0 --out "$dir/$name" > /dev/null; }
 for S in $SCENES; do
-  run "$S-arrow-cnn" --scene $S --options 2,3,4,5 --users arrow-expert,arrow-novice --episodes 200 --seed 1001 --time-limit 300
+  run "$S-arrow-cnn" --scene $S --options 2,3,4,5 --users arrow-expert,arrow-novice --episodes 200 --seed 1001 --time-limit 300 --model cnn
   run "$S-arrow-oracle" --scene $S --options 2,4,5 --users arrow-expert,arrow-novice --episodes 200 --seed 1001 --time-limit 300 --model oracle
-  run "$S-expert1001-cnn" --scene $S --options 2,3,4,5 --users expert --episodes 100 --seed 1001 --time-limit 300
+  run "$S-expert1001-cnn" --scene $S --options 2,3,4,5 --users expert --episodes 100 --seed 1001 --time-limit 300 --model cnn
   for U in expert novice; do
     run "$S-$U-cnn" --scene $S --options 2,3,4,5 --users $U --episodes 100 --seed 1 --time-limit 240 --model cnn
     run "$S-$U-mlp" --scene $S --options 2,4,5 --users $U --episodes 100 --seed 1 --time-limit 240 --model mlp
