@@ -42,6 +42,19 @@ pub struct MotionReport {
     /// The Kolmogorov-Smirnov distance of its off-side angles on the way in from the
     /// first set's (none for the first set, or without a way in on either side).
     pub side_angle_ks: Option<f64>,
+    /// Share of those angles under [`SQUARE_DEG`]: the grasps that came in squarely (none
+    /// without a way in).
+    pub square_share: Option<f64>,
+}
+
+/// An off-side angle on the way in below which a grasp counts as coming in squarely,
+/// degrees.
+pub const SQUARE_DEG: f64 = 5.0;
+
+/// The share of `angles` under [`SQUARE_DEG`]; `None` if there are none.
+pub fn square_share(angles: &[f64]) -> Option<f64> {
+    (!angles.is_empty())
+        .then(|| angles.iter().filter(|&&a| a < SQUARE_DEG).count() as f64 / angles.len() as f64)
 }
 
 /// The figures of each path; an error names the file, line and column that do not read.
@@ -54,6 +67,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
             return Err(AppError::Input(format!("{}: no CSV files", path.display())));
         }
         let (grasps, angles) = grasp_approach_and_side_angles(&files);
+        let square = square_share(&angles);
         let side_angle_ks = match &first_angles {
             Some(first) => ks_distance(first, &angles),
             None => {
@@ -66,6 +80,7 @@ pub fn motion_reports(paths: &[PathBuf]) -> AppResult<Vec<MotionReport>> {
             statistics: motion_statistics(&files),
             grasps,
             side_angle_ks,
+            square_share: square,
         });
     }
     Ok(reports)
@@ -154,7 +169,7 @@ fn print_grasps(reports: &[MotionReport]) {
         "grasps that held (a box between the fingers as they start to close, still there once the goal has moved {CARRIED_PX} px in the gripper's frame), medians; the way in {LOOK_BACK_PX} px from the grasp point"
     );
     println!(
-        "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12}",
+        "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12} {:>9}",
         "set",
         "grasps",
         "offset px",
@@ -162,13 +177,14 @@ fn print_grasps(reports: &[MotionReport]) {
         "bearing deg",
         "off side deg",
         "move in s",
-        "KS vs first"
+        "KS vs first",
+        "square %"
     );
     let figure = |value: Option<f64>| value.map_or("-".into(), |v| format!("{v:.1}"));
     for report in reports {
         let g = &report.grasps;
         println!(
-            "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12}",
+            "{:<44} {:>7} {:>11} {:>10} {:>12} {:>13} {:>10} {:>12} {:>9}",
             report.path.display().to_string(),
             g.grasps,
             figure(g.close_offset_px),
@@ -178,7 +194,8 @@ fn print_grasps(reports: &[MotionReport]) {
             figure(g.move_in_s),
             report
                 .side_angle_ks
-                .map_or("-".into(), |d| format!("{d:.3}"))
+                .map_or("-".into(), |d| format!("{d:.3}")),
+            figure(report.square_share.map(|s| 100.0 * s))
         );
     }
 }

@@ -190,6 +190,14 @@ fn the_ks_distance_is_the_largest_gap_between_the_distribution_functions() {
 }
 
 #[test]
+fn the_square_share_counts_the_ways_in_under_five_degrees() {
+    use adof::motion::{SQUARE_DEG, square_share};
+    assert_eq!(square_share(&[0.5, 4.9, SQUARE_DEG, 20.0]), Some(0.5));
+    assert_eq!(square_share(&[12.0]), Some(0.0));
+    assert_eq!(square_share(&[]), None);
+}
+
+#[test]
 fn eval_record_writes_each_episode_in_the_reference_format_and_changes_no_result() {
     let dir = scratch_dir("eval-record");
     let mut options = short_eval(&[3], &["expert"]);
