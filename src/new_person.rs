@@ -70,48 +70,29 @@ pub fn new_person_figures(
 }
 
 /// Checks that the fold model whose card is `card` was trained as `config` and `split`
-/// say, naming the first setting that differs.
+/// say (every setting but which files are held out), naming the first that differs.
 fn same_recipe(
     card_path: &Path,
     card: &ModelCard,
     config: &TrainingConfig,
     split: &adof_learn::SplitOptions,
 ) -> AppResult<()> {
-    let differs = |field: &str, theirs: String, ours: String| {
-        AppError::Input(format!(
-            "{}: field `{field}`: the fold was trained with {theirs}, this model with {ours}: \
-             the new-person figures must come from the same recipe",
-            card_path.display()
-        ))
+    let held_out_as_ours = adof_learn::SplitOptions {
+        test_fraction: split.test_fraction,
+        fold: split.fold,
+        ..card.split
     };
-    let theirs = serde_json::to_value(&card.training).unwrap_or(Value::Null);
-    let ours = serde_json::to_value(config).unwrap_or(Value::Null);
-    if let Some((field, a, b)) = first_difference("training", &theirs, &ours) {
-        return Err(differs(&field, a, b));
+    let value = |training: &TrainingConfig, split: &adof_learn::SplitOptions| serde_json::json!({ "training": training, "split": split });
+    let theirs = value(&card.training, &held_out_as_ours);
+    match first_difference("", &theirs, &value(config, split)) {
+        None => Ok(()),
+        Some((field, theirs, ours)) => Err(AppError::Input(format!(
+            "{}: field `{}`: the fold was trained with {theirs}, this model with {ours}: \
+             the new-person figures must come from the same recipe",
+            card_path.display(),
+            field.trim_start_matches('.')
+        ))),
     }
-    let splits = [
-        ("split.step", card.split.step as f64, split.step as f64),
-        ("split.dead_zone", card.split.dead_zone, split.dead_zone),
-        (
-            "split.validation_fraction",
-            card.split.validation_fraction,
-            split.validation_fraction,
-        ),
-        ("split.seed", card.split.seed as f64, split.seed as f64),
-    ];
-    for (field, a, b) in splits {
-        if a != b {
-            return Err(differs(field, a.to_string(), b.to_string()));
-        }
-    }
-    if card.split.balance_people != split.balance_people {
-        return Err(differs(
-            "split.balance_people",
-            card.split.balance_people.to_string(),
-            split.balance_people.to_string(),
-        ));
-    }
-    Ok(())
 }
 
 /// The first field (a dotted path under `at`) whose value differs between `a` and `b`.

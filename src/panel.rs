@@ -19,18 +19,17 @@ use adof_sim::{InScene, ObservationSettings, ObservationSource, Spikes};
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
-/// The models the panel steps through (the settings file may name any other).
-pub const MODEL_CHOICES: [&str; 9] = [
-    "balanced",
-    "cnn",
-    "mlp",
-    "square-balanced",
-    "square-cnn",
-    "square-mlp",
-    "spikes-balanced",
-    "spikes-cnn",
-    "spikes-mlp",
-];
+/// The models the panel steps through (the settings file may name any other): each kind
+/// of shipped model per scene, then every shipped model by name.
+pub fn model_choices() -> Vec<&'static str> {
+    let names = crate::models::BUILT_IN_MODELS
+        .iter()
+        .map(|model| model.name);
+    adof_infer::SCENE_MODEL_KINDS
+        .into_iter()
+        .chain(names)
+        .collect()
+}
 
 /// Idle times the panel steps through, seconds.
 pub const IDLE_TIMES_S: [f64; 6] = [2.0, 3.0, 5.0, 7.5, 10.0, 15.0];
@@ -168,9 +167,10 @@ pub fn step(row: PanelRow, settings: &Settings, camera: bool) -> Settings {
             next_control.idle_switch_s = IDLE_TIMES_S[at.unwrap_or(0)];
         }
         PanelRow::Model => {
-            let at = MODEL_CHOICES.iter().position(|&m| m == demo.model);
-            let next_at = at.map_or(0, |i| (i + 1) % MODEL_CHOICES.len());
-            next_demo.model = MODEL_CHOICES[next_at].into();
+            let choices = model_choices();
+            let at = choices.iter().position(|&m| m == demo.model);
+            let next_at = at.map_or(0, |i| (i + 1) % choices.len());
+            next_demo.model = choices[next_at].into();
         }
         PanelRow::Spikes => next_demo.spikes = !demo.spikes,
         PanelRow::Observation => {

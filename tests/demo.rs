@@ -218,7 +218,7 @@ fn panel_rows_step_through_every_value_and_come_back() {
         (PanelRow::Policy, 4),
         (PanelRow::SignRule, 2),
         (PanelRow::AutoSwitch, 2),
-        (PanelRow::Model, adof::panel::MODEL_CHOICES.len()),
+        (PanelRow::Model, adof::panel::model_choices().len()),
         (PanelRow::Spikes, 2),
         (PanelRow::Observation, 2),
     ] {
