@@ -7,5 +7,5 @@ source "$(dirname "$0")/common.sh"
 TAG=${TAG:-now}
 for S in $SCENES; do
   "$ADOF" eval --scene $S --options 1,2,3,4,5 --users expert,novice,arrow-expert,arrow-novice \
-    --episodes 20 --seed 1 --log-every 0 --out "$OUT/presets-$TAG/$S" > /dev/null
+    --episodes 20 --seed 1 --model cnn --log-every 0 --out "$OUT/presets-$TAG/$S" > /dev/null
 done
